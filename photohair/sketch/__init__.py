@@ -23,7 +23,8 @@ import numpy as np
 
 from photohair.errors import ParameterError, StrokeError
 from photohair.sketch.fit import (SpanFit, embed_side_view, fit_span, infer_ellipticity)
-from photohair.sketch.helix import HelixFit, fit_half_helices, tip_curvature_per_m
+from photohair.sketch.helix import HelixFit, fit_half_helices
+from photohair.sketch.hook import describe, fit_hook_grid, mismatch
 from photohair.sketch.segments import Segmentation, segment_stroke
 from photohair.sketch.straight import StraightTest, detect_straight
 from photohair.sketch.stroke import PreparedStroke, prepare_stroke
@@ -38,9 +39,6 @@ __all__ = [
 
 #: Smoothing window (metres) used to measure the length of a stroke found straight.
 STRAIGHT_SMOOTHING_WINDOW_M = 15e-3
-#: Rounds of the tip-hook curvature correction, and the hook-curvature agreement that ends it.
-HOOK_CORRECTION_ROUNDS = 3
-HOOK_TOLERANCE = 0.03
 #: Arc length over which the default root direction (the initial tangent) is measured, metres.
 ROOT_TANGENT_LENGTH_M = 3e-3
 
@@ -115,6 +113,7 @@ class SketchReport:
     search_s: float
     final_solve_s: float
     total_s: float
+    hook_mismatch: float | None = None  # tip hooks: side-view mismatch (photohair.sketch.hook)
 
     def to_dict(self) -> dict:
         """Plain-Python (JSON-serialisable) dictionary of the report."""
@@ -272,28 +271,21 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     root = embed_side_view(pts[0]) if root_m is None else np.asarray(root_m, dtype=np.float64)
     if root.shape != (3,) or not np.all(np.isfinite(root)):
         raise ParameterError(f"root_m must be 3 finite numbers, got {root_m!r}")
+    hook_mis = None
+    if m.helix.curvature_source == "tip_hook":
+        # A hook at the tip of a straight stroke: the most natural strand whose side view looks
+        # like the drawing gives length, kappa0 and e (photohair.sketch.hook); the stiffness is
+        # then fitted to the span from there, as for every stroke.
+        window = m.helix.tip_window_m
+        grid = fit_hook_grid(pts, window, m.stroke.length_m, m.curvature_per_m, root,
+                             direction, normal, obstacles)
+        base = grid.params
     fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
                    obstacles=obstacles)
     solves, final_s = fit.solves, fit.final_s
     if m.helix.curvature_source == "tip_hook":
-        # The circle fitted to a drawn hook averages a curvature that only reaches kappa0 at the
-        # free end.  Fit a circle to the same arc length at the tip of the simulated strand and
-        # rescale kappa0 until the two agree (the bias of the measurement cancels).
-        window = m.helix.tip_window_m
-        k_drawn = tip_curvature_per_m(pts, window)
-        for _ in range(HOOK_CORRECTION_ROUNDS):
-            k_sim = tip_curvature_per_m(fit.points_m[:, [2, 1]], window)
-            if k_sim <= 0.0 or k_drawn <= 0.0:
-                break
-            ratio = k_drawn / k_sim
-            if abs(ratio - 1.0) < HOOK_TOLERANCE:
-                break
-            ratio = float(np.clip(ratio, 0.5, 2.0))
-            base = base.replace(curvature_per_m=base.curvature_per_m * ratio)
-            fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
-                           obstacles=obstacles)
-            solves += fit.solves
-            final_s += fit.final_s
+        solves += grid.solves
+        hook_mis = mismatch(describe(fit.dense_points_m[:, [2, 1]], window), describe(pts, window))
     params = base.replace(young_modulus_pa=fit.young_modulus_pa,
                           density_kg_m3=fit.density_kg_m3)
     t2 = time.perf_counter()
@@ -305,7 +297,7 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
         box_length_m=seg.box_length_m, box_width_m=seg.box_width_m,
         segment_radius_m=hx.radius_m, segment_pitch_m=hx.pitch_m,
         segment_arc_length_m=hx.arc_length_m, drawn_length_m=m.stroke.drawn_length_m,
-        inferred_length_m=m.length_m, measured_curvature_per_m=m.curvature_per_m,
+        inferred_length_m=params.length_m, measured_curvature_per_m=m.curvature_per_m,
         curvature_source=m.helix.curvature_source,
         straight=m.straight.straight,
         straight_reasons=m.straight.reasons, sse_normalised=m.straight.sse_normalised,
@@ -314,6 +306,7 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
         curl_normal=normal, span_drawn_m=span_drawn, span_simulated_m=fit.span_simulated_m,
         span_relative_error=fit.relative_error, fit_method=fit.method, solves=solves,
         solver_iterations=fit.iterations, solver_converged=fit.converged,
-        geometry_s=t1 - t0, search_s=t2 - t1 - final_s, final_solve_s=final_s, total_s=t2 - t0)
+        geometry_s=t1 - t0, search_s=t2 - t1 - final_s, final_solve_s=final_s, total_s=t2 - t0,
+        hook_mismatch=hook_mis)
     return SketchInference(params=params, report=report, points_m=fit.points_m,
                            dense_points_m=fit.dense_points_m)

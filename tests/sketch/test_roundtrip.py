@@ -125,24 +125,9 @@ def test_write_sideways_table():
     assert len(rows) == len(SIDEWAYS)
 
 
-# Cases the inference does not read back within the tolerances (see docs/sketch.md):
-# Short curly strands whose one or two half turns hide their depth (length -10..-16 %).  Besides,
-# a kappa0 read from a tip hook (wavy and elliptic curly strands hang straight with one hook at
-# the tip) is within 20 % in only about half the cases: the hook's size trades off against E
-# and the circle fit is sensitive to the jitter; the span is matched all the same.
-KNOWN_BAD = {("curly", 0.15, 0.0), ("curly", 0.15, 0.1)}
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("case", FULL, ids=lambda c: f"{c[0]}-{c[1]}-{c[2]}")
 def test_round_trip_full(case):
-    row = run_cases([case])[0]
-    if case in KNOWN_BAD or row.get("curvature_source") == "tip_hook":
-        try:
-            _check(run_cases([case])[0])
-        except AssertionError:
-            pytest.xfail("known: see docs/sketch.md, round-trip limits")
-        return
     _check(run_cases([case])[0])
 
 
