@@ -22,9 +22,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from photohair.errors import ParameterError, StrokeError
-from photohair.sketch.fit import (SpanFit, embed_side_view, fit_span, infer_ellipticity)
-from photohair.sketch.helix import HelixFit, fit_half_helices
-from photohair.sketch.hook import describe, fit_hook_grid, mismatch
+from photohair.sketch.fit import (PENALTY_PER_LOG, SpanFit, embed_side_view, fit_span,
+                                  infer_ellipticity)
+from photohair.sketch.helix import HelixFit, fit_half_helices, tip_curvature_per_m
+from photohair.sketch.hook import describe, fit_hook_grid, mismatch, score
 from photohair.sketch.segments import Segmentation, segment_stroke
 from photohair.sketch.straight import StraightTest, detect_straight
 from photohair.sketch.stroke import PreparedStroke, prepare_stroke
@@ -39,6 +40,12 @@ __all__ = [
 
 #: Smoothing window (metres) used to measure the length of a stroke found straight.
 STRAIGHT_SMOOTHING_WINDOW_M = 15e-3
+#: Rounds of the tip-hook circle correction, and the hook-curvature agreement that ends it.
+HOOK_CORRECTION_ROUNDS = 3
+HOOK_TOLERANCE = 0.03
+#: Side-view mismatch (photohair.sketch.hook) below which the circle reading is kept without
+#: the grid search (which costs ~200 solves): its box terms are then within a few % of the span.
+HOOK_GOOD_MISMATCH = 0.05
 #: Arc length over which the default root direction (the initial tangent) is measured, metres.
 ROOT_TANGENT_LENGTH_M = 3e-3
 
@@ -113,6 +120,7 @@ class SketchReport:
     search_s: float
     final_solve_s: float
     total_s: float
+    hook_reading: str = ""           # tip hooks: "circle" or "grid" (_read_tip_hook)
     hook_mismatch: float | None = None  # tip hooks: side-view mismatch (photohair.sketch.hook)
 
     def to_dict(self) -> dict:
@@ -228,6 +236,55 @@ def _root_frame(m: StrokeMeasurement, root_direction) -> tuple[np.ndarray, np.nd
     return d, n / np.linalg.norm(n)
 
 
+def _read_tip_hook(m: StrokeMeasurement, base: StrandParams, fit: SpanFit, root, direction,
+                   normal, span_drawn: float, elements, obstacles):
+    """The two readings of a tip hook; the one whose side view matches the drawing better.
+
+    *Circle*: the circle fitted to a drawn hook averages a curvature that only reaches kappa0 at
+    the free end, so a circle is fitted to the same arc length at the tip of the simulated
+    strand and kappa0 rescaled until the two agree (the bias of the measurement cancels), each
+    round a new span fit.  *Grid*: the most natural strand whose side view looks like the
+    drawing, searched over length, kappa0 and e (photohair.sketch.hook), then the span fit.
+    They are compared by :func:`photohair.sketch.hook.score` (descriptor mismatch plus the
+    penalty on unnatural stiffness); the grid is skipped when the circle reading already
+    matches to ``HOOK_GOOD_MISMATCH``.  Returns (fit, params, reading, mismatch, solves, final_s).
+    """
+    pts = m.stroke.points_m
+    window = m.helix.tip_window_m
+    drawn = describe(pts, window)
+    solves, final_s = 0, 0.0
+    k_drawn = tip_curvature_per_m(pts, window)
+    for _ in range(HOOK_CORRECTION_ROUNDS):
+        k_sim = tip_curvature_per_m(fit.points_m[:, [2, 1]], window)
+        if k_sim <= 0.0 or k_drawn <= 0.0:
+            break
+        ratio = k_drawn / k_sim
+        if abs(ratio - 1.0) < HOOK_TOLERANCE:
+            break
+        ratio = float(np.clip(ratio, 0.5, 2.0))
+        base = base.replace(curvature_per_m=base.curvature_per_m * ratio)
+        fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
+                       obstacles=obstacles)
+        solves += fit.solves
+        final_s += fit.final_s
+    params = base.replace(young_modulus_pa=fit.young_modulus_pa, density_kg_m3=fit.density_kg_m3)
+    mis = mismatch(describe(fit.dense_points_m[:, [2, 1]], window), drawn)
+    if mis <= HOOK_GOOD_MISMATCH:
+        return fit, base, "circle", mis, solves, final_s
+    grid = fit_hook_grid(pts, window, m.stroke.length_m, m.curvature_per_m, root, direction,
+                         normal, obstacles)
+    fit_g = fit_span(grid.params, root, direction, normal, span_drawn, elements=elements,
+                     obstacles=obstacles)
+    solves += grid.solves + fit_g.solves
+    final_s += fit_g.final_s
+    params_g = grid.params.replace(young_modulus_pa=fit_g.young_modulus_pa,
+                                   density_kg_m3=fit_g.density_kg_m3)
+    mis_g = mismatch(describe(fit_g.dense_points_m[:, [2, 1]], window), drawn)
+    if score(mis_g, params_g, PENALTY_PER_LOG) < score(mis, params, PENALTY_PER_LOG):
+        return fit_g, grid.params, "grid", mis_g, solves, final_s
+    return fit, base, "circle", mis, solves, final_s
+
+
 def infer_strand(points, *, root_direction=None, elements: int | None = None, root_m=None,
                  obstacles=()) -> SketchInference:
     """Infer a physically-based strand from one stroke drawn over the side view (Section 2).
@@ -271,21 +328,15 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     root = embed_side_view(pts[0]) if root_m is None else np.asarray(root_m, dtype=np.float64)
     if root.shape != (3,) or not np.all(np.isfinite(root)):
         raise ParameterError(f"root_m must be 3 finite numbers, got {root_m!r}")
-    hook_mis = None
-    if m.helix.curvature_source == "tip_hook":
-        # A hook at the tip of a straight stroke: the most natural strand whose side view looks
-        # like the drawing gives length, kappa0 and e (photohair.sketch.hook); the stiffness is
-        # then fitted to the span from there, as for every stroke.
-        window = m.helix.tip_window_m
-        grid = fit_hook_grid(pts, window, m.stroke.length_m, m.curvature_per_m, root,
-                             direction, normal, obstacles)
-        base = grid.params
     fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
                    obstacles=obstacles)
     solves, final_s = fit.solves, fit.final_s
+    hook_reading, hook_mis = "", None
     if m.helix.curvature_source == "tip_hook":
-        solves += grid.solves
-        hook_mis = mismatch(describe(fit.dense_points_m[:, [2, 1]], window), describe(pts, window))
+        fit, base, hook_reading, hook_mis, extra, extra_s = _read_tip_hook(
+            m, base, fit, root, direction, normal, span_drawn, elements, obstacles)
+        solves += extra
+        final_s += extra_s
     params = base.replace(young_modulus_pa=fit.young_modulus_pa,
                           density_kg_m3=fit.density_kg_m3)
     t2 = time.perf_counter()
@@ -307,6 +358,6 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
         span_relative_error=fit.relative_error, fit_method=fit.method, solves=solves,
         solver_iterations=fit.iterations, solver_converged=fit.converged,
         geometry_s=t1 - t0, search_s=t2 - t1 - final_s, final_solve_s=final_s, total_s=t2 - t0,
-        hook_mismatch=hook_mis)
+        hook_reading=hook_reading, hook_mismatch=hook_mis)
     return SketchInference(params=params, report=report, points_m=fit.points_m,
                            dense_points_m=fit.dense_points_m)

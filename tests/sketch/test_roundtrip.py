@@ -19,6 +19,7 @@ import pytest
 from photohair.sketch import infer_strand
 from photohair.errors import StrokeError
 from photohair.strand import StrandParams, solve_statics
+from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA
 
 from tests.sketch.conftest import hand_jitter
 
@@ -92,6 +93,9 @@ def _check(row):
     else:
         assert abs(row["curvature_error"]) <= 0.20, row
     assert abs(row["span_error"]) <= 0.05, row
+    if row["curvature_source"] == "tip_hook":
+        # a hook is explained by the most natural strand: the truth's own stiffness (natural)
+        assert 1 / 1.5 < row["young_modulus_pa"] / NATURAL_YOUNG_MODULUS_PA < 1.5, row
 
 
 def _write(rows, name):
