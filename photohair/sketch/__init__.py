@@ -7,7 +7,8 @@ read as an *example* of the look the user wants, not fitted point by point:
 * :mod:`~photohair.sketch.segments` Section 2.1, PCA axes, inflection points, half-helical boxes;
 * :mod:`~photohair.sketch.helix`    Section 2.2, half-helix per box -> 3D length, kappa0;
 * :mod:`~photohair.sketch.straight` Section 2.3, straight-stroke tests;
-* :mod:`~photohair.sketch.fit`      Section 2.4, ellipticity, stiffness and mass by span matching.
+* :mod:`~photohair.sketch.fit`      Section 2.4, ellipticity, stiffness and mass by span matching;
+* :mod:`~photohair.sketch.hook`     (addition) reading a hook at the tip of a straight stroke.
 
 ``infer_strand(points)`` runs them all and returns the :class:`StrandParams` with a
 :class:`SketchReport` of everything measured (for the app to show).  Coordinates:

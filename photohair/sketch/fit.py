@@ -38,6 +38,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 from scipy.optimize import brentq
 
+from photohair.strand.statics import auto_elements
 from photohair.strand.params import NATURAL_DENSITY_KG_M3, NATURAL_YOUNG_MODULUS_PA, StrandParams
 
 #: Median inflection position (fraction of the extent) that maps to e = E_AT_EVEN / e = 0.
@@ -285,12 +286,13 @@ def fit_span(base: StrandParams, root_m, direction, normal, span_drawn_m: float,
     root = np.asarray(root_m, dtype=np.float64)
     direction = np.asarray(direction, dtype=np.float64)
     normal = np.asarray(normal, dtype=np.float64)
-    if search_elements is not None:  # never coarser than 1 rad of natural turn per element
+    if search_elements is not None:  # never coarser than 1 rad of natural turn per element,
+        # nor finer than the final strand (kinky strands would need 100+ elements otherwise)
         search_elements = max(int(search_elements),
                               math.ceil(base.curvature_per_m * base.length_m
                                         / SEARCH_MAX_TURN_PER_ELEMENT_RAD))
-        if elements is not None:
-            search_elements = min(search_elements, int(elements))
+        search_elements = min(search_elements, int(elements) if elements is not None
+                              else auto_elements([base]))
     model = _SpanModel(base, root, direction, normal,
                        elements if search_elements is None else search_elements, obstacles)
     nat_e = math.log(NATURAL_YOUNG_MODULUS_PA)

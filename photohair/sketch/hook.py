@@ -33,14 +33,15 @@ from photohair.strand.params import NATURAL_DENSITY_KG_M3, NATURAL_YOUNG_MODULUS
 
 #: Coarse grid: factors of the drawn 2D length, and of the drawn hook's circle curvature
 #: (log-spaced: the circle of a blurred or foreshortened hook is off by up to 2x either way).
-LENGTH_FACTORS = (1.0, 1.08, 1.16)
-CURVATURE_FACTORS = tuple(np.geomspace(0.5, 1.8, 8))
+LENGTH_FACTORS = (1.0, 1.1)
+CURVATURE_FACTORS = tuple(float(x) for x in np.geomspace(0.5, 1.8, 6))
 #: Ellipticities tried (the paper's range, 0 .. 0.3).
-ELLIPTICITIES = (0.0, 0.1, 0.2, 0.3)
+ELLIPTICITIES = (0.0, 0.15, 0.3)
 #: Local refinement: the best REFINE_STARTS candidates, each with a 3 x 3 x 3 stencil of these
 #: relative steps in length and curvature and absolute step in ellipticity, then once more
-#: around the best at half the steps.
-REFINE_STARTS = 3
+#: around the best at half the steps.  (A 3 x 8 x 4 coarse grid with 3 starts reads the round
+#: trip no better, 86 / 90 over three jitter seeds either way, at 1.7x the solves.)
+REFINE_STARTS = 2
 REFINE_STEPS = (0.03, 0.06, 0.05)
 #: Elements of the candidate strands (the chosen one is solved again finely by the span fit).
 ELEMENTS = 20
