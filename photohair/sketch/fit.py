@@ -321,7 +321,8 @@ def fit_span(base: StrandParams, root_m, direction, normal, span_drawn_m: float,
             method = "none"  # the natural stiffness matched best: nothing was changed
     e_pa, rho, span, (pts, conv, dense), it = model.records[best]
     t1 = time.perf_counter()
-    if search_elements is not None and search_elements != elements:
+    final_elements = auto_elements([base]) if elements is None else int(elements)
+    if search_elements is not None and search_elements != final_elements:
         final = _SpanModel(base, root, direction, normal, elements, obstacles)
         final.spans(np.array([e_pa]), rho)
         _, _, span, (pts, conv, dense), it = final.records[0]

@@ -138,9 +138,13 @@ def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int 
                              obstacles=obstacles, elements=elements)
     params = inference.params
     if overrides:
+        # the user's sliders: solve again, in the inference's frame (same clamp, same curl side)
         params = params.replace(**overrides)
-    res = solve_statics(params, root[None], normal[None], elements=elements,
-                        obstacles=obstacles)
-    pts = helix_points(res, per_element=2)[0]
+        res = solve_statics(params, root[None], normal[None],
+                            inference.report.curl_normal[None], elements=elements,
+                            obstacles=obstacles)
+        pts = helix_points(res, per_element=2)[0]
+    else:  # the strand the inference matched is the one to show
+        pts = inference.dense_points_m
     return ExampleStrand(stroke_id=stroke_id, params=params, report=inference.report,
                          root_m=root, normal=normal, face_id=face, points_m=pts)

@@ -1,0 +1,48 @@
+"""One example stroke on the head (photohair.style.solve_example, what the app previews)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from photohair.io import load_project
+from photohair.style import solve_example
+from photohair.style.hairstyle import load_project_head, project_scalp
+
+SAMPLES = Path(__file__).resolve().parents[2] / "samples"
+
+
+@pytest.fixture(scope="module")
+def head_and_scalp():
+    project = load_project(SAMPLES / "long_wavy.project.json")
+    head = load_project_head(project)
+    return project, head, project_scalp(head, project.hairline.points)
+
+
+def _span_side_view(points_m):
+    return float(np.linalg.norm(points_m[-1, 1:] - points_m[0, 1:]))
+
+
+def test_preview_is_the_strand_whose_span_was_matched(head_and_scalp):
+    project, head, scalp = head_and_scalp
+    stroke = project.strand_strokes[0].points
+    ex = solve_example(head, scalp, stroke)
+    np.testing.assert_allclose(ex.points_m[0], ex.root_m, atol=1e-9)
+    assert _span_side_view(ex.points_m) == pytest.approx(ex.report.span_simulated_m, rel=1e-6)
+    drawn = float(np.linalg.norm(stroke[-1] - stroke[0]))
+    assert abs(_span_side_view(ex.points_m) / drawn - 1) < 0.05
+
+
+def test_override_is_solved_in_the_inference_frame(head_and_scalp):
+    # overriding a parameter with its own value re-solves the same strand: same clamp, same
+    # curl side (the default curl normal, toward gravity, would give another shape)
+    project, head, scalp = head_and_scalp
+    stroke = project.strand_strokes[1].points
+    ex = solve_example(head, scalp, stroke)
+    same = solve_example(head, scalp, stroke,
+                         overrides={"curvature_per_m": ex.params.curvature_per_m})
+    tips = np.linalg.norm(same.points_m[-1] - ex.points_m[-1])
+    assert tips < 0.01 * ex.params.length_m, tips
+    stiffer = solve_example(head, scalp, stroke,
+                            overrides={"young_modulus_pa": 10 * ex.params.young_modulus_pa})
+    assert np.linalg.norm(stiffer.points_m[-1] - ex.points_m[-1]) > 0.05 * ex.params.length_m
