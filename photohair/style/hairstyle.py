@@ -23,6 +23,7 @@ from photohair.head import Head, load_head, scalp_from_hairline, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
+from photohair.strand.statics import default_normals
 from photohair.style.examples import ExampleStrand, locate_root
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.strands import interpolate_strands, resample_polylines
@@ -156,6 +157,20 @@ _SCALPS: "OrderedDict[tuple, Scalp]" = OrderedDict()
 _CACHE_SIZE = 4
 
 
+def curl_normals(directions: np.ndarray, curls: np.ndarray) -> np.ndarray:
+    """Where each clamped strand's natural curl first turns: ``curls`` (S, 3), e.g. the
+    examples' fitted curl sides blended like their parameters, made perpendicular to the clamp
+    ``directions`` (S, 3); toward gravity where that leaves (almost) nothing."""
+    d = np.asarray(directions, dtype=np.float64)
+    n = np.asarray(curls, dtype=np.float64)
+    n = n - np.sum(n * d, axis=1, keepdims=True) * d
+    norm = np.linalg.norm(n, axis=1)
+    out = default_normals(d, np.array([0.0, -9.81, 0.0]))
+    ok = norm > 0.2
+    out[ok] = n[ok] / norm[ok, None]
+    return out
+
+
 def _remember(cache: OrderedDict, key, make):
     if key in cache:
         cache.move_to_end(key)
@@ -276,7 +291,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     from photohair.sketch import infer_strand
 
     ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
-    ex_flows = []
+    ex_flows, ex_curls = [], []
     for i, st in enumerate(strokes):
         label = f"strand stroke {i + 1} (id {st.id})"
         root, normal, face = locate_root(head, scalp, st.points, label)
@@ -301,6 +316,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
             except (TypeError, ValueError) as exc:
                 raise StrokeError(f"{label}: bad parameter override: {exc}") from None
         ex_params.append(params)
+        ex_curls.append(inference.report.curl_normal)
         ex_reports.append(inference.report)
         ex_offsets.append(offset)
     ex_roots = np.array(ex_roots)
@@ -317,6 +333,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     guide_dirs = roots.normals
     if tilt > 0:  # the drawn flow is interpolated like the parameters
         guide_dirs = tilted_directions(roots.normals, weights @ np.array(ex_flows), tilt)
+    guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------
@@ -325,16 +342,17 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     all_params = list(guide_params) + list(ex_params)
     all_roots = np.r_[roots.positions_m, ex_roots]
     all_dirs = np.r_[guide_dirs, ex_dirs]
+    all_curls = np.r_[guide_curls, curl_normals(ex_dirs, np.array(ex_curls))]
     all_offsets = np.r_[offsets, ex_offsets]
     seeds = settings.seed * 100003 + np.arange(len(all_params))
 
-    def solve(params, roots_m, dirs, offs, sds):
+    def solve(params, roots_m, dirs, curls, offs, sds):
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
-        return solve_statics(params, roots_m, dirs, elements=settings.elements,
+        return solve_statics(params, roots_m, dirs, curls, elements=settings.elements,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)
 
-    res = solve(all_params, all_roots, all_dirs, all_offsets, seeds)
+    res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds)
     dense = helix_points(res, per_element=2)
     lengths = np.array([p.length_m for p in all_params])
     converged = res.converged.copy()
@@ -352,8 +370,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
             new_len = np.maximum(at[cut], MIN_CUT_LENGTH_M)
             idx = np.nonzero(cut)[0]
             cut_params = [guide_params[i].replace(length_m=float(L)) for i, L in zip(idx, new_len)]
-            r2 = solve(cut_params, roots.positions_m[idx], guide_dirs[idx], offsets[idx],
-                       seeds[idx])
+            r2 = solve(cut_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
+                       offsets[idx], seeds[idx])
             d2 = helix_points(r2, per_element=2)
             for j, i in enumerate(idx):
                 guide_params[i] = cut_params[j]

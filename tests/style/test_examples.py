@@ -46,3 +46,16 @@ def test_override_is_solved_in_the_inference_frame(head_and_scalp):
     stiffer = solve_example(head, scalp, stroke,
                             overrides={"young_modulus_pa": 10 * ex.params.young_modulus_pa})
     assert np.linalg.norm(stiffer.points_m[-1] - ex.points_m[-1]) > 0.05 * ex.params.length_m
+
+
+@pytest.mark.parametrize("name", ["long_wavy", "photo_bob_synthetic"])
+def test_full_build_hangs_each_example_as_it_was_fitted(name):
+    # the build solves the examples (and blends the guides' curl sides) in the frame the sketch
+    # fit used; with the default curl side (toward gravity) the bob's hook example came out 20 %
+    # short of its fitted span and the long-wavy one 6 %
+    from photohair.style import build_hairstyle
+    project = load_project(SAMPLES / f"{name}.project.json").with_settings(guides=40, strands=200)
+    hs = build_hairstyle(project)
+    for ex in hs.examples:
+        assert _span_side_view(ex.points_m) == pytest.approx(ex.report.span_simulated_m,
+                                                             rel=0.01), ex.stroke_id
