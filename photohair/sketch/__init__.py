@@ -45,7 +45,7 @@ STRAIGHT_SMOOTHING_WINDOW_M = 15e-3
 HOOK_CORRECTION_ROUNDS = 3
 HOOK_TOLERANCE = 0.03
 #: Side-view mismatch (photohair.sketch.hook) below which the circle reading is kept without
-#: the grid search (which costs ~200 solves): its box terms are then within a few % of the span.
+#: the grid search (about 100-130 more solves): its box terms are then within a few % of the span.
 HOOK_GOOD_MISMATCH = 0.05
 #: Arc length over which the default root direction (the initial tangent) is measured, metres.
 ROOT_TANGENT_LENGTH_M = 3e-3
