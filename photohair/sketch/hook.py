@@ -16,9 +16,9 @@ the most natural strand whose *look* matches, here by a batched search:
    coarse descriptors (:func:`describe`): 2D arc length, the tip's offset from the root, the
    bounding box of the whole stroke and of its tip window, all relative to the drawn span.
    These survive the hand jitter and the smoothing that blur a hook's curvature;
-3. a local stencil search around the best few candidates, then the caller fits the stiffness to the span
-   (paper Section 2.4) from there and keeps this reading if it matches the drawing better than
-   the circle-based one (:func:`score`, the same penalty on unnatural stiffness).
+3. a local stencil search around the best few candidates; the caller then fits the stiffness to
+   the span (paper Section 2.4) from there and keeps this reading if it matches the drawing
+   better than the circle-based one (:func:`score`, the same penalty on unnatural stiffness).
 """
 
 from __future__ import annotations
