@@ -12,7 +12,7 @@ frame, columns d1, d2, d3) and ^ the hat map:
 
 The clamp and inextensibility hold by construction.  Energy (joules):
 
-    E = sum_k l/2 (Omega_k - Omega0)^T K (Omega_k - Omega0)        K = diag(EI1, EI2, GJ)
+    E = sum_k l/2 (Omega_k - Omega0_k)^T K (Omega_k - Omega0_k)    K = diag(EI1, EI2, GJ)
         - sum_j m_j g . x_j                                          gravity, lumped at the nodes
         + sum_j kp/2 max(0, h_j - phi(x_j))^2                        head hull (signed distance)
         + sum_j sum_sph kp/2 max(0, r - |x_j - c|)^2                 spheres
@@ -20,7 +20,7 @@ The clamp and inextensibility hold by construction.  Energy (joules):
 The gradient is one O(N) backward sweep (the discrete moment balance): with F_j the force on node
 j, Fs the sum of the forces beyond element k and M their moment about x_{k+1},
 
-    dE/dOmega_k = l K (Omega_k - Omega0) - dh_k^T R_k^T Fs - A_k R_{k+1}^T M
+    dE/dOmega_k = l K (Omega_k - Omega0_k) - dh_k^T R_k^T Fs - A_k R_{k+1}^T M
 
 because a change dOmega moves x_{k+1} by R_k dh dOmega and turns everything beyond it by the
 spatial rotation vector R_{k+1} A_k^T dOmega (A^T = l J_r(l Omega), the right Jacobian).
@@ -131,7 +131,8 @@ def _sdf_lookup(sdf, origin, inv_h, p0, p1, p2, reach):
 @njit(cache=True)
 def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
                        hull, kpen, spheres, X, R, DH, AM, grad, want_grad):
-    """Energy of one strand at Darboux vectors ``om`` (N, 3); fills X (N+1, 3), R (N+1, 3, 3)
+    """Energy of one strand at Darboux vectors ``om`` (N, 3) with rest Darboux vectors ``om0``
+    (N, 3) per element; fills X (N+1, 3), R (N+1, 3, 3)
     and, when ``want_grad``, ``grad`` (N, 3).  ``hull`` (N+1,) is the hull offset per node (m),
     ``spheres`` (ns, 4) rows (cx, cy, cz, radius), ``kpen`` the penalty stiffness (N/m)."""
     n_el = om.shape[0]
@@ -144,9 +145,9 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         o0 = om[k, 0]
         o1 = om[k, 1]
         o2 = om[k, 2]
-        d0 = o0 - om0[0]
-        d1 = o1 - om0[1]
-        d2 = o2 - om0[2]
+        d0 = o0 - om0[k, 0]
+        d1 = o1 - om0[k, 1]
+        d2 = o2 - om0[k, 2]
         e_el += 0.5 * l * (kdiag[0] * d0 * d0 + kdiag[1] * d1 * d1 + kdiag[2] * d2 * d2)
         s1, s2, c1, c2, dc1, dc2 = _coeffs(o0, o1, o2, l)
         # W = hat(om), W2 = W @ W
@@ -275,7 +276,7 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
             bm1 = R[k + 1, 0, 1] * m0 + R[k + 1, 1, 1] * m1 + R[k + 1, 2, 1] * m2
             bm2 = R[k + 1, 0, 2] * m0 + R[k + 1, 1, 2] * m1 + R[k + 1, 2, 2] * m2
             for a in range(3):
-                ga = l * kdiag[a] * (om[k, a] - om0[a])
+                ga = l * kdiag[a] * (om[k, a] - om0[k, a])
                 ga -= DH[k, 0, a] * bf0 + DH[k, 1, a] * bf1 + DH[k, 2, a] * bf2
                 ga -= AM[k, a, 0] * bm0 + AM[k, a, 1] * bm1 + AM[k, a, 2] * bm2
                 grad[k, a] = ga
@@ -583,7 +584,8 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
                 hull, kpen, spheres, ramp, gtol, max_iter, check_stability, n_lanczos,
                 seeds, out_X, out_R, out_energy, out_iters, out_conv, out_mincurv, out_om):
     """Solve S strands in parallel.  Per strand s: ``om_init[s]`` (N, 3) start (the natural
-    shape plus a tiny perturbation), ``om0[s]`` natural Darboux vector, ``kdiag[s]``
+    shape plus a tiny perturbation), ``om0[s]`` (N, 3) rest Darboux vector per element,
+    ``kdiag[s]``
     stiffnesses (N m^2), ``lengths[s]`` element length l (m), ``R0[s]`` clamp frame,
     ``x0[s]`` root, ``mass[s]`` (N+1,) lumped node masses (kg), ``hull[s]`` (N+1,) offsets,
     ``kpen[s]`` penalty stiffness.  ``ramp`` gravity factors (last = 1).  Outputs are filled
@@ -615,7 +617,11 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
         # tolerance in curvature units (1/m), relative to the curvature scale: the natural
         # curvature, 1/L, or the curvature the strand's own weight causes at the root
         ei_min = min(kdiag[s, 0], kdiag[s, 1])
-        kscale = max(abs(om0[s, 1]), 1.0 / total_len, 0.5 * tension[0] * total_len / ei_min)
+        k0max = 0.0
+        for k in range(n_el):
+            k0max = max(k0max, math.sqrt(om0[s, k, 0] ** 2 + om0[s, k, 1] ** 2
+                                         + om0[s, k, 2] ** 2))
+        kscale = max(k0max, 1.0 / total_len, 0.5 * tension[0] * total_len / ei_min)
         its = 0
         conv = False
         energy = 0.0

@@ -23,6 +23,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from photohair.errors import ParameterError
 
 #: Standard gravity, m/s^2.
@@ -35,6 +37,46 @@ NATURAL_RADIUS_M = 40e-6
 NATURAL_POISSON_RATIO = 0.4
 #: Largest ellipticity accepted (real hair: 0 .. ~0.2; the sketch maps to 0 .. 0.3).
 MAX_ELLIPTICITY = 0.6
+#: Largest magnitude of a rest-curvature profile entry, 1/m (a 1 mm curl radius).
+MAX_REST_CURVATURE_PER_M = 1000.0
+#: Most rows of a rest-curvature profile.
+MAX_PROFILE_ROWS = 1000
+
+
+def _as_profile(value) -> tuple | None:
+    """Validate a rest-curvature profile: None, or M >= 1 rows of finite (k1, k2, tau) in 1/m,
+    returned as a tuple of 3-tuples of floats (hashable, so StrandParams stays frozen)."""
+    if value is None:
+        return None
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError("StrandParams.rest_curvature must be an (M, 3) array of numbers, "
+                             f"got {type(value).__name__}") from None
+    if arr.ndim != 2 or arr.shape[1] != 3 or not 1 <= arr.shape[0] <= MAX_PROFILE_ROWS:
+        raise ParameterError("StrandParams.rest_curvature must have shape (M, 3) with "
+                             f"1 <= M <= {MAX_PROFILE_ROWS}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError("StrandParams.rest_curvature contains NaN or inf")
+    big = float(np.max(np.abs(arr)))
+    if big > MAX_REST_CURVATURE_PER_M:
+        raise ParameterError(f"StrandParams.rest_curvature has |entry| {big:.4g} 1/m, more than "
+                             f"{MAX_REST_CURVATURE_PER_M:g} 1/m (a curl radius under 1 mm)")
+    return tuple(tuple(float(v) for v in row) for row in arr)
+
+
+def resample_profile(profile: np.ndarray, elements: int) -> np.ndarray:
+    """Arc-length average of a piecewise-constant profile (M, 3) over ``elements`` equal
+    elements of normalised arc length: (elements, 3).  Exact (a copy) when M == elements."""
+    prof = np.asarray(profile, dtype=np.float64)
+    m = prof.shape[0]
+    if m == elements:
+        return prof.copy()
+    cum = np.vstack([np.zeros((1, 3)), np.cumsum(prof, axis=0) / m])  # integral at u = i / M
+    u_old = np.arange(m + 1) / m
+    u_new = np.arange(elements + 1) / elements
+    at = np.stack([np.interp(u_new, u_old, cum[:, a]) for a in range(3)], axis=1)
+    return np.diff(at, axis=0) * elements
 
 
 @dataclass(frozen=True)
@@ -58,6 +100,14 @@ class StrandParams:
         Radius of the round fiber of the same area, metres (> 0).
     poisson_ratio : float
         nu in [0, 0.5]; gives the shear modulus G = E / (2 (1 + nu)).
+    rest_curvature : (M, 3) array_like or None
+        Rest (natural) Darboux vector per element, material components (k1, k2, tau) in 1/m,
+        row i holding on the normalised arc length [i / M, (i + 1) / M) (see
+        :func:`resample_profile` for other element counts).  None: the paper's constant
+        natural curvature, ``(0, curvature_per_m, 0)`` everywhere.  Stored as a tuple of
+        3-tuples.  Inverse statics (``photohair.strand.inverse``) computes such profiles so that
+        a drawn shape is the equilibrium; ``curvature_per_m`` then stays the paper's reading
+        (what the report shows) and does not enter the statics.
     """
 
     length_m: float
@@ -67,9 +117,13 @@ class StrandParams:
     density_kg_m3: float = NATURAL_DENSITY_KG_M3
     radius_m: float = NATURAL_RADIUS_M
     poisson_ratio: float = NATURAL_POISSON_RATIO
+    rest_curvature: tuple | None = None
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "rest_curvature", _as_profile(self.rest_curvature))
         for f in fields(self):
+            if f.name == "rest_curvature":
+                continue
             value = getattr(self, f.name)
             try:
                 value = float(value)
@@ -131,6 +185,22 @@ class StrandParams:
         """gamma = rho A g L^3 / (E I) with the round-fiber I = pi r^4 / 4 (dimensionless)."""
         ei = self.young_modulus_pa * math.pi * self.radius_m ** 4 / 4.0
         return self.weight_per_length_n_m * self.length_m ** 3 / ei
+
+    def rest_profile(self, elements: int) -> np.ndarray:
+        """(elements, 3) rest Darboux vector per element, 1/m: the profile resampled, or
+        ``(0, curvature_per_m, 0)`` on every element when there is none."""
+        if self.rest_curvature is None:
+            out = np.zeros((int(elements), 3))
+            out[:, 1] = self.curvature_per_m
+            return out
+        return resample_profile(np.array(self.rest_curvature), int(elements))
+
+    @property
+    def rest_curvature_scale_per_m(self) -> float:
+        """Largest rest curvature magnitude, 1/m (kappa0 without a profile)."""
+        if self.rest_curvature is None:
+            return self.curvature_per_m
+        return float(np.max(np.linalg.norm(np.array(self.rest_curvature), axis=1)))
 
     def replace(self, **changes) -> "StrandParams":
         """A copy with some fields changed (validated again)."""

@@ -140,7 +140,7 @@ def default_normals(directions: np.ndarray, gravity: np.ndarray) -> np.ndarray:
 def auto_elements(params: Sequence[StrandParams]) -> int:
     """Element count: enough that no element turns by more than MAX_TURN_PER_ELEMENT in the
     natural shape, clipped to [MIN_ELEMENTS, MAX_ELEMENTS]."""
-    turn = max(p.curvature_per_m * p.length_m for p in params)
+    turn = max(p.rest_curvature_scale_per_m * p.length_m for p in params)
     return int(np.clip(math.ceil(turn / MAX_TURN_PER_ELEMENT), MIN_ELEMENTS, MAX_ELEMENTS))
 
 
@@ -209,8 +209,8 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -
     # per-strand constants
     lengths = np.array([p.length_m for p in plist]) / n_el
     kdiag = np.array([p.stiffness_nm2 for p in plist])
-    om0 = np.zeros((S, 3))
-    om0[:, 1] = [p.curvature_per_m for p in plist]
+    om0 = np.ascontiguousarray(np.stack([p.rest_profile(n_el) for p in plist]))  # (S, N, 3)
+    k0max = np.max(np.linalg.norm(om0, axis=2), axis=1)  # (S,)
     lin_mass = np.array([p.density_kg_m3 * p.area_m2 for p in plist])  # kg/m
     mass = np.repeat((lin_mass * lengths)[:, None], n_el + 1, axis=1)
     mass[:, 0] = 0.0
@@ -254,7 +254,7 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -
         kpen = np.full(S, float(kpen_user))
     else:
         load = lin_mass * float(np.linalg.norm(gvec)) * total_len
-        load += kdiag[:, 1] * (om0[:, 1] + 1.0 / total_len) / total_len
+        load += kdiag[:, 1] * (k0max + 1.0 / total_len) / total_len
         kpen = load / PENALTY_DEPTH_M
 
     return _Problem(S, n_el, plist, gvec, lengths, kdiag, om0, mass, R0, roots, sdf,
@@ -315,8 +315,8 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     u = (np.arange(n_el) + 0.5) / n_el
     freq = np.array([2.0, 3.0, 5.0]) * np.pi
     wiggle = np.sin(u[None, :, None] * freq[None, None, :] + phases[:, None, :])
-    kscale = np.maximum(om0[:, 1], 1.0 / total_len)
-    om_init = np.ascontiguousarray(om0[:, None, :] + perturbation * kscale[:, None, None] * wiggle)
+    kscale = np.maximum(np.max(np.linalg.norm(om0, axis=2), axis=1), 1.0 / total_len)
+    om_init = np.ascontiguousarray(om0 + perturbation * kscale[:, None, None] * wiggle)
     ramp = gravity_ramp(pb.plist, pb.gvec)
 
     out_X = np.zeros((S, n_el + 1, 3))

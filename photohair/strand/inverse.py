@@ -1,0 +1,263 @@
+"""Inverse statics: the rest curvature that makes a given super-helix shape a stable equilibrium.
+
+Derouet-Jourdan, Bertails-Descoubes & Thollot, "Stable Inverse Dynamic Curves" (SIGGRAPH Asia
+2010), on the super-helix of ``_kernel`` (its energy ``E(q) = sum_k l/2 (q_k - q0_k)^T K
+(q_k - q0_k) + E_ext(q)``, q_k = (k1, k2, tau) per element):
+
+* **Generalised force** ``G = dE_ext/dq`` at the target curvatures q*: one backward sweep of the
+  moment of the downstream loads (the discrete moment balance; the same lumped gravity the
+  forward solver uses, so a forward solve from the result returns q* to solver precision).
+* **Rest curvature** in closed form: ``q0 = q* + (l K)^-1 G`` (no optimisation).
+* **Contacts** (Derouet-Jourdan et al. 2013, frictionless): nodes lying on an obstacle may carry
+  a push ``lambda_j >= 0`` along the surface normal; the pushes that leave the rest shape least
+  extreme, ``min ||(l K)^-1/2 (G - B lambda)||``, are a non-negative least-squares problem
+  (``scipy.optimize.nnls``), B's columns the generalised forces of unit pushes.
+* **Stability** does not depend on q0: ``H = l K + d2E_g/dq2`` (restricted to motions that keep
+  the pushing contacts) must be positive definite.  The smallest stiffness factor a with
+  ``a l K + d2E_g`` positive semi-definite is the top of the generalised eigenproblem
+  ``-d2E_g v = a l K v``; above 1 the shape needs hair stiffer than the strand's (the paper's
+  "styling product"), e.g. gamma / 7.837 for a straight strand standing up (Greenhill 1881).
+
+Units: SI.  The Hessian is central differences of the exact force (6N sweeps, compiled).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numba import njit
+from scipy.optimize import nnls
+
+from photohair.errors import ParameterError
+from photohair.strand import _kernel
+from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
+from photohair.strand.params import StrandParams
+from photohair.strand.statics import _prepare
+
+#: A node closer than this (m) to an obstacle's surface (its hull) may be pushed by it.
+CONTACT_GAP_M = 1e-3
+#: Step of the Hessian's central differences: turning angle per element, radians.
+HESSIAN_STEP_RAD = 1e-5
+
+
+@dataclass(frozen=True)
+class InverseResult:
+    """Rest curvatures that hold one strand's target shape, and how stable the shape is.
+
+    Attributes
+    ----------
+    rest_curvature : (N, 3) ndarray
+        q0 per element, material (k1, k2, tau), 1/m: give it to ``StrandParams.rest_curvature``.
+    curvatures : (N, 3) ndarray
+        The target q*, 1/m.
+    gravity_force : (N, 3) ndarray
+        dE_g/dq at q*, N m (the moment the rest curvature must carry).
+    contact_nodes : (c,) int ndarray
+        Nodes that may be pushed by an obstacle; ``contact_forces_n`` (c,) their pushes, N (>= 0).
+    contact_normals : (c, 3) ndarray
+    min_eigenvalue : float
+        Smallest eigenvalue of (l K)^-1/2 H (l K)^-1/2 at the strand's stiffness (> 0: stable).
+    stiffness_factor : float
+        Smallest factor on the stiffness that makes the shape stable (0 when gravity alone would
+        hold it, e.g. a hanging strand; < 1: natural hair of these parameters holds it).
+    """
+
+    rest_curvature: np.ndarray
+    curvatures: np.ndarray
+    gravity_force: np.ndarray
+    contact_nodes: np.ndarray
+    contact_forces_n: np.ndarray
+    contact_normals: np.ndarray
+    min_eigenvalue: float
+    stiffness_factor: float
+
+    @property
+    def stable(self) -> bool:
+        """The target is a strict minimum at the strand's own stiffness."""
+        return bool(self.min_eigenvalue > 0.0)
+
+    @property
+    def max_rest_change_per_m(self) -> float:
+        """Largest |q0 - q*| over elements, 1/m: how much "styling" holding the shape takes."""
+        return float(np.max(np.linalg.norm(self.rest_curvature - self.curvatures, axis=1)))
+
+
+def _one(params, root, direction, normal, curvatures, gravity, obstacles=()):
+    q = np.ascontiguousarray(curvatures, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != 3 or q.shape[0] < 2:
+        raise ParameterError(f"curvatures must have shape (N, 3) with N >= 2, got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ParameterError("curvatures contain NaN or inf")
+    if not isinstance(params, StrandParams):
+        raise ParameterError(f"params must be a StrandParams, got {type(params).__name__}")
+    pb = _prepare([params], np.reshape(root, (1, 3)), np.reshape(direction, (1, 3)),
+                  None if normal is None else np.reshape(normal, (1, 3)), gravity, q.shape[0],
+                  obstacles)
+    return q, pb
+
+
+@njit(cache=True)
+def _ext_force(om, kzero, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull, kpen,
+               spheres, X, R, DH, AM, grad):
+    """dE_ext/dq at ``om`` (elastic part switched off by zero stiffness)."""
+    return _kernel.strand_energy_grad(om, om, kzero, l, R0, x0, mass, gvec, sdf, sdf_origin,
+                                      sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, grad, True)
+
+
+@njit(cache=True)
+def _ext_hessian(om, l, R0, x0, mass, gvec, h, out):
+    """Central-difference Hessian (3N, 3N) of the gravity energy at ``om`` (no contacts)."""
+    n_el = om.shape[0]
+    n = 3 * n_el
+    kzero = np.zeros(3)
+    no_sdf = np.zeros((1, 1, 1))
+    no_sph = np.zeros((0, 4))
+    hull = np.zeros(n_el + 1)
+    X = np.zeros((n_el + 1, 3))
+    R = np.zeros((n_el + 1, 3, 3))
+    DH = np.zeros((n_el, 3, 3))
+    AM = np.zeros((n_el, 3, 3))
+    gp = np.zeros((n_el, 3))
+    gm = np.zeros((n_el, 3))
+    trial = om.copy()
+    for i in range(n):
+        k = i // 3
+        a = i % 3
+        trial[k, a] = om[k, a] + h
+        _kernel.strand_energy_grad(trial, trial, kzero, l, R0, x0, mass, gvec, no_sdf,
+                                   np.zeros(3), 1.0, hull, 0.0, no_sph, X, R, DH, AM, gp, True)
+        trial[k, a] = om[k, a] - h
+        _kernel.strand_energy_grad(trial, trial, kzero, l, R0, x0, mass, gvec, no_sdf,
+                                   np.zeros(3), 1.0, hull, 0.0, no_sph, X, R, DH, AM, gm, True)
+        trial[k, a] = om[k, a]
+        for j in range(n):
+            out[j, i] = (gp[j // 3, j % 3] - gm[j // 3, j % 3]) / (2.0 * h)
+
+
+def _force_and_points(q, pb, gvec=None, mass=None, obstacles=True):
+    n_el = q.shape[0]
+    X = np.zeros((n_el + 1, 3))
+    R = np.zeros((n_el + 1, 3, 3))
+    DH = np.zeros((n_el, 3, 3))
+    AM = np.zeros((n_el, 3, 3))
+    grad = np.zeros((n_el, 3))
+    sdf = pb.sdf if obstacles else _NO_SDF
+    sph = pb.spheres if obstacles else np.zeros((0, 4))
+    _ext_force(q, np.zeros(3), pb.lengths[0], pb.R0[0], pb.roots[0],
+               pb.mass[0] if mass is None else mass, pb.gvec if gvec is None else gvec, sdf,
+               pb.sdf_origin, pb.sdf_inv_h, pb.hull[0], pb.kpen[0], sph, X, R, DH, AM, grad)
+    return grad, X
+
+
+_NO_SDF = np.zeros((1, 1, 1))
+_NO_SDF.flags.writeable = False
+
+
+def generalized_force(params: StrandParams, root, direction, curvatures, normal=None, *,
+                      gravity=(0.0, -9.81, 0.0), obstacles=()) -> np.ndarray:
+    """dE_ext/dq (N, 3) of one strand at super-helix curvatures ``curvatures`` (N, 3): the
+    gravity (and penalty contact) part of the solver's energy gradient, N m.  Same conventions
+    as :func:`photohair.strand.solve_statics` (root, clamp direction, curl normal = d1)."""
+    q, pb = _one(params, root, direction, normal, curvatures, gravity, obstacles)
+    return _force_and_points(q, pb)[0]
+
+
+def gravity_hessian(params: StrandParams, root, direction, curvatures, normal=None, *,
+                    gravity=(0.0, -9.81, 0.0)) -> np.ndarray:
+    """d2E_g/dq2 (3N, 3N) at ``curvatures`` by central differences of the exact force."""
+    q, pb = _one(params, root, direction, normal, curvatures, gravity)
+    out = np.zeros((q.size, q.size))
+    _ext_hessian(q, pb.lengths[0], pb.R0[0], pb.roots[0], pb.mass[0], pb.gvec,
+                 HESSIAN_STEP_RAD / pb.lengths[0], out)
+    return 0.5 * (out + out.T)
+
+
+def _contact_candidates(X: np.ndarray, pb, obstacles) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes within CONTACT_GAP_M of an obstacle's surface (its hull), with outward normals."""
+    nodes, normals = [], []
+    for ob in obstacles:
+        if isinstance(ob, SphereObstacle):
+            v = X[1:] - np.asarray(ob.center_m)
+            d = np.linalg.norm(v, axis=1)
+            near = np.nonzero(d - ob.radius_m < CONTACT_GAP_M)[0]
+            nodes += list(near + 1)
+            normals += list(v[near] / np.maximum(d[near, None], 1e-12))
+        elif isinstance(ob, SignedDistanceObstacle):
+            for j in range(1, len(X)):
+                phi, g0, g1, g2 = _kernel._sdf_lookup(pb.sdf, pb.sdf_origin, pb.sdf_inv_h,
+                                                      X[j, 0], X[j, 1], X[j, 2],
+                                                      pb.hull[0][j] + CONTACT_GAP_M)
+                if math.isfinite(phi) and phi - pb.hull[0][j] < CONTACT_GAP_M:
+                    g = np.array([g0, g1, g2])
+                    gn = np.linalg.norm(g)
+                    if gn > 1e-9:
+                        nodes.append(j)
+                        normals.append(g / gn)
+    return np.array(nodes, dtype=np.int64), np.array(normals, dtype=np.float64).reshape(-1, 3)
+
+
+def _stiffness_factor(hg: np.ndarray, kflat: np.ndarray, constraints: np.ndarray | None):
+    """(min eigenvalue of K^-1/2 (K + Hg) K^-1/2, smallest stable stiffness factor), on the
+    motions that keep the rows of ``constraints`` (pushing contacts) at zero."""
+    isq = 1.0 / np.sqrt(kflat)
+    a = hg * isq[:, None] * isq[None, :]
+    if constraints is not None and len(constraints):
+        c = constraints * isq[None, :]
+        z = scipy.linalg.null_space(c)
+        if z.shape[1] == 0:
+            return 1.0, 0.0
+        a = z.T @ a @ z
+    lam = float(scipy.linalg.eigh(0.5 * (a + a.T), eigvals_only=True, subset_by_index=[0, 0])[0])
+    return 1.0 + lam, max(0.0, -lam)
+
+
+def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, normal=None, *,
+                           gravity=(0.0, -9.81, 0.0), obstacles=(),
+                           check_stability: bool = True) -> InverseResult:
+    """Rest curvatures q0 that make the shape with curvatures q* (N, 3) an equilibrium.
+
+    Parameters
+    ----------
+    params : StrandParams
+        Length, stiffness, density (its rest curvature is ignored: it is what is computed).
+    root, direction, normal : (3,) arrays
+        Root (m), clamp direction and curl normal (material d1 at the root), as for
+        :func:`photohair.strand.solve_statics`.
+    curvatures : (N, 3) array
+        The target shape q*, 1/m (e.g. from :func:`photohair.strand.shape.fit_curve`).
+    obstacles : sequence
+        Obstacles whose surface may push the nodes lying on it (frictionless, >= 0; the
+        pushes are chosen by NNLS to make the rest shape least extreme).
+    check_stability : bool
+        Compute the Hessian check (else min_eigenvalue and stiffness_factor are nan).
+    """
+    q, pb = _one(params, root, direction, normal, curvatures, gravity, obstacles)
+    n_el = q.shape[0]
+    l = float(pb.lengths[0])
+    kflat = np.tile(l * pb.kdiag[0], n_el)  # diag of l K, element-major
+    g, X = _force_and_points(q, pb, obstacles=False)
+    gflat = g.reshape(-1)
+    nodes, normals = _contact_candidates(X, pb, obstacles)
+    lam = np.zeros(len(nodes))
+    cols = np.zeros((gflat.size, len(nodes)))
+    if len(nodes):
+        for c, (j, nv) in enumerate(zip(nodes, normals)):
+            unit = np.zeros(n_el + 1)
+            unit[j] = 1.0
+            # a unit push n at node j: its potential's gradient is -J_j^T n
+            cols[:, c] = -_force_and_points(q, pb, gvec=nv, mass=unit, obstacles=False)[0].ravel()
+        isq = 1.0 / np.sqrt(kflat)
+        lam, _ = nnls(cols * isq[:, None], gflat * isq)
+    total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
+    q0 = q + (total / kflat).reshape(n_el, 3)
+    min_eig, factor = math.nan, math.nan
+    if check_stability:
+        hg = gravity_hessian(params, root, direction, q, normal, gravity=gravity)
+        active = cols[:, lam > 1e-12 * max(1.0, float(np.abs(lam).max(initial=0.0)))].T
+        min_eig, factor = _stiffness_factor(hg, kflat, active)
+    return InverseResult(rest_curvature=q0, curvatures=q.copy(), gravity_force=g,
+                         contact_nodes=nodes, contact_forces_n=lam, contact_normals=normals,
+                         min_eigenvalue=min_eig, stiffness_factor=factor)

@@ -1,0 +1,213 @@
+"""Super-helix curvatures of a given 3-D curve (the target shape of inverse statics).
+
+A G1 piecewise helix through a clamped root: first "floating tangents" (Derouet-Jourdan,
+Bertails-Descoubes & Thollot, CAGD 2013) in their simplest form, the material frames at the N+1
+element ends from the curve's tangents (parallel-transported, so no twist is invented; the first
+frame is the clamp, so the first element absorbs any difference between the clamp and the
+curve), each element the helix rotating one frame into the next, ``q_k = log(R_k^T R_{k+1}) / l``;
+then Gauss-Newton on the node positions (exact kinematic Jacobian of the super-helix chain) with
+a weak pull toward that start, which removes the drift of the chords.
+
+Units: SI (metres, 1/m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from photohair.errors import ParameterError
+from photohair.strand import _kernel
+
+#: Gauss-Newton rounds and the relative cost change that ends them.
+GN_ROUNDS = 12
+GN_RTOL = 1e-6
+#: Weight of the pull toward the floating-tangent start, per element, in metres of position
+#: per 1/m of curvature, times the element length squared.
+PRIOR_WEIGHT = 0.05
+
+
+@dataclass(frozen=True)
+class CurveFit:
+    """Super-helix curvatures fitted to a 3-D curve.
+
+    Attributes
+    ----------
+    curvatures : (N, 3) ndarray
+        (k1, k2, tau) per element, 1/m.
+    length_m : float
+        Arc length of the curve (= of the strand), metres.
+    points_m : (N + 1, 3) ndarray
+        The fitted strand's nodes, metres.
+    rms_error_m, max_error_m : float
+        Node distance to the curve at the same arc length, metres.
+    """
+
+    curvatures: np.ndarray
+    length_m: float
+    points_m: np.ndarray
+    rms_error_m: float
+    max_error_m: float
+
+
+def _so3_log(Rm: np.ndarray) -> np.ndarray:
+    """Rotation vectors (k, 3) of rotation matrices (k, 3, 3)."""
+    tr = np.clip((np.trace(Rm, axis1=1, axis2=2) - 1.0) * 0.5, -1.0, 1.0)
+    th = np.arccos(tr)
+    v = np.stack([Rm[:, 2, 1] - Rm[:, 1, 2], Rm[:, 0, 2] - Rm[:, 2, 0],
+                  Rm[:, 1, 0] - Rm[:, 0, 1]], axis=1)
+    s = np.sin(th)
+    small = s < 1e-6
+    fac = np.where(small, 0.5 + th * th / 12.0, th / (2.0 * np.where(small, 1.0, s)))
+    out = v * fac[:, None]
+    near_pi = (th > np.pi - 1e-3)
+    if np.any(near_pi):  # axis from the symmetric part
+        for i in np.nonzero(near_pi)[0]:
+            w, vec = np.linalg.eigh(0.5 * (Rm[i] + Rm[i].T))
+            axis = vec[:, -1]
+            if axis @ v[i] < 0:
+                axis = -axis
+            out[i] = axis * th[i]
+    return out
+
+
+def _resample(points: np.ndarray, s_new: np.ndarray) -> np.ndarray:
+    d = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(d)])
+    return np.stack([np.interp(s_new, s, points[:, a]) for a in range(3)], axis=1)
+
+
+def _transport(d1: np.ndarray, t_old: np.ndarray, t_new: np.ndarray) -> np.ndarray:
+    """Parallel transport of the unit vector d1 (normal to t_old) to be normal to t_new."""
+    c = np.cross(t_old, t_new)
+    s = np.linalg.norm(c)
+    cos = float(np.clip(t_old @ t_new, -1.0, 1.0))
+    if s < 1e-12:
+        out = d1 - (d1 @ t_new) * t_new
+    else:
+        k = c / s
+        out = d1 * cos + np.cross(k, d1) * s + k * (k @ d1) * (1.0 - cos)
+    return out / np.linalg.norm(out)
+
+
+def chain(q: np.ndarray, l: float, R0: np.ndarray, x0: np.ndarray):
+    """Nodes X (N+1, 3), frames R (N+1, 3, 3), dh/dq DH (N, 3, 3), A (N, 3, 3) of a chain."""
+    n = q.shape[0]
+    X = np.zeros((n + 1, 3))
+    R = np.zeros((n + 1, 3, 3))
+    DH = np.zeros((n, 3, 3))
+    AM = np.zeros((n, 3, 3))
+    grad = np.zeros((n, 3))
+    _kernel.strand_energy_grad(np.ascontiguousarray(q), np.ascontiguousarray(q), np.zeros(3),
+                               float(l), R0, x0, np.zeros(n + 1), np.zeros(3),
+                               _NO_SDF, np.zeros(3), 1.0, np.zeros(n + 1), 0.0,
+                               np.zeros((0, 4)), X, R, DH, AM, grad, False)
+    return X, R, DH, AM
+
+
+_NO_SDF = np.zeros((1, 1, 1))
+_NO_SDF.flags.writeable = False
+
+
+def node_jacobian(X, R, DH, AM) -> np.ndarray:
+    """d x_j / d q_k as a (3 (N+1), 3 N) matrix (rows node-major x, y, z; columns element-major).
+
+    A change dq of element k moves node k+1 by R_k DH_k dq and turns everything beyond it by the
+    spatial rotation vector R_{k+1} A_k^T dq about node k+1 (see ``_kernel``)."""
+    n = DH.shape[0]
+    T = np.einsum("kab,kbc->kac", R[:n], DH)  # (N, 3, 3)
+    W = np.einsum("kab,kcb->kac", R[1:], AM)  # R_{k+1} A_k^T
+    V = X[:, None, :] - X[None, 1:, :]  # (N+1, N, 3): x_j - x_{k+1}
+    Wc = np.transpose(W, (0, 2, 1))  # (N, col, 3)
+    cr = np.cross(Wc[None, :, :, :], V[:, :, None, :])  # (N+1, N, col, 3)
+    J = T[None, :, :, :] + np.transpose(cr, (0, 1, 3, 2))  # (N+1, N, 3, col)
+    mask = (np.arange(n + 1)[:, None] >= np.arange(n)[None, :] + 1)
+    J = J * mask[:, :, None, None]
+    return np.transpose(J, (0, 2, 1, 3)).reshape(3 * (n + 1), 3 * n)
+
+
+def fit_curve(points_m, direction, normal, elements: int) -> CurveFit:
+    """Super-helix curvatures (N, 3) of a strand clamped at ``points_m[0]`` along ``direction``
+    (material d1 = ``normal`` there) that follows the 3-D polyline ``points_m`` (n, 3).
+
+    Raises
+    ------
+    ParameterError
+        Bad shapes, fewer than 2 distinct points, or a normal parallel to the direction.
+    """
+    pts = np.asarray(points_m, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 2 or not np.all(np.isfinite(pts)):
+        raise ParameterError(f"points_m must be (n >= 2, 3) finite, got {pts.shape}")
+    n_el = int(elements)
+    if n_el < 2:
+        raise ParameterError(f"elements must be >= 2, got {elements!r}")
+    d3 = np.asarray(direction, dtype=np.float64)
+    d3 = d3 / np.linalg.norm(d3)
+    d1 = np.asarray(normal, dtype=np.float64)
+    d1 = d1 - (d1 @ d3) * d3
+    if np.linalg.norm(d1) < 1e-9:
+        raise ParameterError("normal is parallel to direction")
+    d1 /= np.linalg.norm(d1)
+    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    length = float(seg.sum())
+    if length <= 0:
+        raise ParameterError("points_m has zero length")
+    l = length / n_el
+    s_nodes = np.arange(n_el + 1) * l
+    target = _resample(pts, s_nodes)
+    # tangents at the nodes from a finer resampling (central differences)
+    fine = _resample(pts, np.linspace(0.0, length, 8 * n_el + 1))
+    tf = np.gradient(fine, axis=0)
+    tf /= np.linalg.norm(tf, axis=1, keepdims=True)
+    t_nodes = tf[::8]
+    frames = np.zeros((n_el + 1, 3, 3))
+    frames[0] = np.stack([d1, np.cross(d3, d1), d3], axis=1)
+    cur_d1, cur_t = d1, d3
+    for k in range(1, n_el + 1):
+        t = t_nodes[k]
+        cur_d1 = _transport(cur_d1, cur_t, t)
+        cur_t = t
+        frames[k] = np.stack([cur_d1, np.cross(t, cur_d1), t], axis=1)
+    rel = np.einsum("kba,kbc->kac", frames[:-1], frames[1:])  # R_k^T R_{k+1}
+    q_init = _so3_log(rel) / l
+    q = q_init.copy()
+    R0 = np.ascontiguousarray(frames[0])
+    x0 = np.ascontiguousarray(pts[0])
+    mu = PRIOR_WEIGHT * l * l
+
+    def cost(qq):
+        X = chain(qq, l, R0, x0)[0]
+        r = (X[1:] - target[1:]).ravel()
+        p = mu * (qq - q_init).ravel()
+        return float(r @ r + p @ p)
+
+    c = cost(q)
+    damp = 1e-6
+    for _ in range(GN_ROUNDS):
+        X, R, DH, AM = chain(q, l, R0, x0)
+        J = node_jacobian(X, R, DH, AM)[3:]
+        r = (X[1:] - target[1:]).ravel()
+        p = (q - q_init).ravel()
+        A = J.T @ J + mu * mu * np.eye(J.shape[1])
+        b = J.T @ r + mu * mu * p
+        improved = False
+        for _ls in range(8):
+            step = np.linalg.solve(A + damp * np.trace(A) / len(A) * np.eye(len(A)), -b)
+            q_new = q + step.reshape(n_el, 3)
+            c_new = cost(q_new)
+            if c_new < c:
+                improved = True
+                damp = max(damp * 0.3, 1e-9)
+                break
+            damp *= 10.0
+        if not improved:
+            break
+        rel_change = (c - c_new) / max(c, 1e-300)
+        q, c = q_new, c_new
+        if rel_change < GN_RTOL:
+            break
+    X = chain(q, l, R0, x0)[0]
+    err = np.linalg.norm(X - target, axis=1)
+    return CurveFit(curvatures=q, length_m=length, points_m=X,
+                    rms_error_m=float(np.sqrt(np.mean(err ** 2))), max_error_m=float(err.max()))

@@ -1,0 +1,177 @@
+"""Rest-curvature profiles, inverse statics and the curve fit, against independent references.
+
+References: finite differences of the solver's energy (the gravity force), Greenhill's critical
+load of a heavy upright column (gamma = 7.837), the exact super-helix of a circular helix, and
+forward solves from the natural shape (the inverse must make the drawn shape the equilibrium
+the solver reaches with its gravity ramp, not warm-started at the target).
+"""
+
+import numpy as np
+import pytest
+
+from photohair.errors import ParameterError
+from photohair.strand import SphereObstacle, StrandParams, solve_statics, strand_energies
+from photohair.strand.inverse import generalized_force, inverse_rest_curvature
+from photohair.strand.params import resample_profile
+from photohair.strand.shape import chain, fit_curve, node_jacobian
+
+GREENHILL = 7.8373
+
+
+def _frame(curve):
+    t0 = curve[1] - curve[0]
+    t0 /= np.linalg.norm(t0)
+    n = np.array([1.0, 0.0, 0.0]) if abs(t0[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    n -= (n @ t0) * t0
+    return t0, n / np.linalg.norm(n)
+
+
+# --- the model ------------------------------------------------------------------------------
+def test_constant_profile_is_the_papers_kappa0():
+    p = StrandParams(0.15, curvature_per_m=40.0, ellipticity=0.2)
+    prof = p.replace(rest_curvature=np.tile([0.0, 40.0, 0.0], (17, 1)))
+    args = (np.zeros((1, 3)), np.array([[0.0, -1.0, 0.0]]), np.array([[0.0, 0.0, 1.0]]))
+    a = solve_statics(p, *args, elements=34)
+    b = solve_statics(prof, *args, elements=34)
+    assert np.abs(a.points - b.points).max() < 1e-9
+    assert a.converged[0] and b.converged[0]
+
+
+@pytest.mark.parametrize("bad", [np.zeros((3, 2)), np.zeros((0, 3)), [[0.0, np.nan, 0.0]],
+                                 [[0.0, 5e3, 0.0]], "abc"])
+def test_bad_profiles_are_refused(bad):
+    with pytest.raises(ParameterError, match="rest_curvature"):
+        StrandParams(0.1, rest_curvature=bad)
+
+
+def test_profile_resampling_keeps_the_integral():
+    prof = np.random.default_rng(1).normal(0, 30, (7, 3))
+    out = resample_profile(prof, 11)
+    assert np.allclose(out.sum(axis=0) / 11, prof.sum(axis=0) / 7)
+    assert np.allclose(resample_profile(prof, 7), prof)
+    assert np.allclose(resample_profile(prof, 14)[::2], prof)
+
+
+# --- kinematics and the gravity force ---------------------------------------------------------
+def test_node_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(0)
+    q = rng.normal(0, 20, (12, 3))
+    R0 = np.eye(3)
+    x0 = np.zeros(3)
+    l = 0.01
+    J = node_jacobian(*chain(q, l, R0, x0))
+    h = 1e-6
+    Jf = np.zeros_like(J)
+    for i in range(q.size):
+        e = np.zeros(q.size)
+        e[i] = h
+        xp = chain(q + e.reshape(q.shape), l, R0, x0)[0]
+        xm = chain(q - e.reshape(q.shape), l, R0, x0)[0]
+        Jf[:, i] = ((xp - xm) / (2 * h)).ravel()
+    assert np.abs(J - Jf).max() < 1e-6 * np.abs(Jf).max()
+
+
+def test_gravity_force_matches_finite_differences_of_the_energy():
+    rng = np.random.default_rng(2)
+    n_el = 20
+    q = rng.normal(0, 25, (n_el, 3))
+    p = StrandParams(0.2, ellipticity=0.2, rest_curvature=q)  # elastic term flat at q
+    root, d, n = np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([0.0, -1.0, 0.0])
+    G = generalized_force(p, root, d, q, n)
+    Gf = np.zeros(q.size)
+    h = 1e-4
+    for i in range(q.size):
+        e = np.zeros(q.size)
+        e[i] = h
+        ep = strand_energies(p, root[None], d[None], (q + e.reshape(q.shape))[None], n[None])[0]
+        em = strand_energies(p, root[None], d[None], (q - e.reshape(q.shape))[None], n[None])[0]
+        Gf[i] = (ep[0] - em[0]) / (2 * h)
+    assert np.abs(G.ravel() - Gf).max() < 1e-6 * np.abs(Gf).max()
+
+
+# --- stability: Greenhill ---------------------------------------------------------------------
+@pytest.mark.parametrize("length_m", [0.1, 0.2])
+def test_upright_strand_above_greenhill_is_unstable_and_needs_gamma_over_7_837(length_m):
+    p = StrandParams(length_m)
+    inv = inverse_rest_curvature(p, np.zeros(3), [0.0, 1.0, 0.0], np.zeros((60, 3)),
+                                 [0.0, 0.0, 1.0])
+    gamma = p.gravity_parameter
+    assert gamma > GREENHILL and not inv.stable
+    assert inv.stiffness_factor == pytest.approx(gamma / GREENHILL, rel=2e-3)
+    assert np.allclose(inv.rest_curvature, 0.0, atol=1e-9)  # straight up: no moment
+
+
+def test_short_upright_strand_is_stable():
+    p = StrandParams(0.04)
+    inv = inverse_rest_curvature(p, np.zeros(3), [0.0, 1.0, 0.0], np.zeros((40, 3)),
+                                 [0.0, 0.0, 1.0])
+    assert p.gravity_parameter < GREENHILL and inv.stable
+    assert inv.stiffness_factor == pytest.approx(p.gravity_parameter / GREENHILL, rel=2e-3)
+
+
+# --- inverse then forward -------------------------------------------------------------------------
+def _wave(L=0.2):
+    s = np.linspace(0, 1, 600)
+    return np.stack([np.zeros_like(s), -L * 0.95 * s, 0.012 * np.sin(6 * np.pi * s)], 1)
+
+
+def _helix(L=0.2, R=0.01, c=0.004):
+    s = np.linspace(0, L, 600)
+    t = s / np.hypot(R, c)
+    return np.stack([R * np.sin(t), -c * t, R * (1 - np.cos(t))], 1)
+
+
+def _hook(L=0.2):
+    s = np.linspace(0, L, 600)
+    straight = s < 0.7 * L
+    y = np.where(straight, -s, 0.0)
+    z = np.zeros_like(s)
+    a = (s - 0.7 * L) / 0.02  # 2 cm radius at the tip, turning 3 rad
+    y[~straight] = -0.7 * L - 0.02 * np.sin(a[~straight])
+    z[~straight] = 0.02 * (1 - np.cos(a[~straight]))
+    return np.stack([np.zeros_like(s), y, z], 1)
+
+
+@pytest.mark.parametrize("make", [_wave, _helix, _hook], ids=["wave", "helix", "hook"])
+def test_inverse_then_forward_returns_the_shape(make):
+    curve = make()
+    d, n = _frame(curve)
+    fit = fit_curve(curve, d, n, 60)
+    assert fit.max_error_m < 1e-3 * fit.length_m
+    p = StrandParams(fit.length_m)
+    inv = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n)
+    held = p.replace(rest_curvature=inv.rest_curvature)
+    res = solve_statics(held, curve[0][None], d[None], n[None], elements=60)
+    assert res.converged[0]
+    assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
+    # the drawing itself as the rest shape sags far from it
+    sag = solve_statics(p.replace(rest_curvature=fit.curvatures), curve[0][None], d[None],
+                        n[None], elements=60)
+    assert np.abs(sag.points[0] - fit.points_m).max() > 5e-3 * fit.length_m
+
+
+def test_combed_back_over_a_sphere_is_held_by_contact():
+    radius = 0.1
+    th = np.deg2rad(np.linspace(-40, 120, 400))  # from the front, over the top, down the back
+    curve = np.stack([np.zeros_like(th), radius * np.cos(th), -radius * np.sin(th)], 1)
+    d, _ = _frame(curve)
+    n = curve[0] - (curve[0] @ d) * d  # the curl side: away from the sphere
+    n /= np.linalg.norm(n)
+    fit = fit_curve(curve, d, n, 40)
+    sphere = SphereObstacle(np.zeros(3), radius, stiffness_n_m=10.0)
+    p = StrandParams(fit.length_m)
+    free = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n)
+    inv = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n, obstacles=[sphere])
+    assert len(inv.contact_nodes) > 20 and np.all(inv.contact_forces_n >= 0)
+    assert inv.contact_forces_n.sum() > 0.5 * p.weight_per_length_n_m * fit.length_m
+    # the head holds it: the rest shape stays near the drawn one instead of a root curl
+    assert free.max_rest_change_per_m > 100.0 > 10 * inv.max_rest_change_per_m
+    # frictionless, a 28 cm strand on a dome slides sideways unless stiffer (styling product)
+    assert not inv.stable and inv.stiffness_factor > 1.0
+    stiff = p.replace(young_modulus_pa=p.young_modulus_pa * 1.25 * inv.stiffness_factor)
+    inv = inverse_rest_curvature(stiff, curve[0], d, fit.curvatures, n, obstacles=[sphere])
+    assert inv.stable
+    held = stiff.replace(rest_curvature=inv.rest_curvature)
+    res = solve_statics(held, curve[0][None], d[None], n[None], elements=40, obstacles=[sphere])
+    assert res.converged[0]
+    assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
