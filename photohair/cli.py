@@ -16,7 +16,9 @@ from pathlib import Path
 
 from photohair.errors import PhotohairError
 
-EXPORT_FORMATS = ("usdc", "hair", "ply", "obj")
+#: Formats ``build --formats`` accepts; DEFAULT_FORMATS are written when it is not given.
+EXPORT_FORMATS = ("usdc", "usda", "hair", "ply", "obj")
+DEFAULT_FORMATS = ("usdc", "hair", "ply", "obj")
 SAMPLES_DIR = Path(__file__).resolve().parents[1] / "samples"
 DEMO_PROJECT = "photo_long_wavy.project.json"
 
@@ -59,34 +61,64 @@ def _add_overrides(p) -> None:
     p.add_argument("--seed", type=int, default=None, help="override the random seed")
 
 
+def parse_formats(text: str) -> list[str]:
+    """``--formats`` -> a list of export formats, checked before any work.
+
+    Raises
+    ------
+    OutputError
+        An unknown format or an empty list.
+    """
+    from photohair.errors import OutputError
+
+    formats = []
+    for f in str(text).split(","):
+        f = f.strip().lower().lstrip(".")
+        if not f:
+            continue
+        if f not in EXPORT_FORMATS:
+            raise OutputError(f"--formats: unknown export format {f!r}; choose from "
+                              f"{', '.join(EXPORT_FORMATS)}")
+        if f not in formats:
+            formats.append(f)
+    if not formats:
+        raise OutputError(f"--formats is empty; give one or more of {', '.join(EXPORT_FORMATS)}")
+    return formats
+
+
+def _overrides_of(args) -> dict:
+    return {k: getattr(args, k) for k in ("guides", "strands", "seed")
+            if getattr(args, k, None) is not None}
+
+
 def cmd_build(args) -> int:
     from photohair.io import export_hair, load_project
+    from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
+    formats = parse_formats(args.formats)
+    check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
-    out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
-    progress = _Progress(args.quiet)
-    hs = build_hairstyle(project, progress=progress)
-    t = time.perf_counter()
-    files = []
-    formats = [f.strip().lower() for f in args.formats.split(",") if f.strip()]
-    for fmt in formats:
-        if fmt not in EXPORT_FORMATS:
-            raise SystemExit(f"photohair build: unknown export format {fmt!r}; choose from "
-                             f"{', '.join(EXPORT_FORMATS)}")
-        written = export_hair(out / f"hair.{fmt}", hs.strands_m, guides=hs.guides_m,
-                              widths_m=hs.strand_widths_m)
-        files += [str(p) for p in written]
-    summary = hs.summary()
-    summary["timings_s"]["export_s"] = time.perf_counter() - t
-    summary["project"] = str(Path(args.project).resolve())
-    summary["files"] = files
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    params = {"formats": formats, "overrides": _overrides_of(args)}
+    with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
+                           params=params) as out:
+        progress = _Progress(args.quiet)
+        hs = build_hairstyle(project, progress=progress)
+        t = time.perf_counter()
+        files = []
+        for fmt in formats:
+            written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
+                                  widths_m=hs.strand_widths_m)
+            files += [str(out.final(Path(p).name)) for p in written]
+        summary = hs.summary()
+        summary["timings_s"]["export_s"] = time.perf_counter() - t
+        summary["project"] = str(Path(args.project).resolve())
+        summary["files"] = files
+        out.file("summary.json").write_text(json.dumps(summary, indent=1))
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")
-    for f in files + [str(out / "summary.json")]:
+    for f in files + [str(out.final("summary.json"))]:
         _say(args, f"  wrote {f}")
     return 0
 
@@ -119,14 +151,20 @@ def _render_views(hs, out: Path, size: int, prefix: str = "render") -> list[Path
 
 def cmd_render(args) -> int:
     from photohair.io import load_project
+    from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
+    if not 16 <= args.size <= 8192:
+        from photohair.errors import OutputError
+        raise OutputError(f"--size must be 16..8192 pixels, got {args.size}")
+    check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
-    out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
-    hs = build_hairstyle(project, progress=_Progress(args.quiet))
-    for p in _render_views(hs, out, args.size):
-        _say(args, f"  wrote {p}")
+    with atomic_output_dir(args.output, kind="render", project_sha256=project_digest(project),
+                           params={"size": args.size, "overrides": _overrides_of(args)}) as out:
+        hs = build_hairstyle(project, progress=_Progress(args.quiet))
+        paths = _render_views(hs, out.staging, args.size)
+    for p in paths:
+        _say(args, f"  wrote {out.final(p.name)}")
     return 0
 
 
@@ -167,7 +205,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "USD, cyHair .hair, PLY and OBJ exports and summary.json.")
     p.add_argument("project", help="project file (.project.json)")
     p.add_argument("-o", "--output", required=True, help="output folder")
-    p.add_argument("--formats", default=",".join(EXPORT_FORMATS),
+    p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
                    help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)})")
     p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     _add_overrides(p)

@@ -58,3 +58,16 @@ class RenderError(PhotohairError, RuntimeError):
 
 class ReportError(PhotohairError, RuntimeError):
     """The validation report could not be produced."""
+
+
+class OutputError(PhotohairError, ValueError):
+    """An output folder or file (``-o``) cannot be used: an existing file, a read-only folder, a
+    folder holding the user's own files, a device node as a save target ..."""
+
+
+class OutputLockedError(OutputError):
+    """Another photohair process is writing the same output folder now."""
+
+
+class SaveConflictError(PhotohairError, RuntimeError):
+    """The file changed on disk since it was opened; saving would overwrite those changes."""

@@ -19,7 +19,52 @@ from photohair.app.controller import Controller
 from photohair.app.state import AppState, Mode
 from photohair.app.transform import CanvasTransform
 
-__all__ = ["main", "Controller", "AppState", "Mode", "CanvasTransform"]
+__all__ = ["main", "display_problem", "Controller", "AppState", "Mode", "CanvasTransform"]
+
+
+def display_problem(env=None) -> str | None:
+    """Why no window can open here (no X/Wayland display, or one that does not answer), or None.
+
+    Checked before any worker process starts, so ``photohair gui`` without a display exits with
+    a clear message instead of dying on a GLFW assertion with its workers left behind.
+    """
+    import os
+    import socket
+    import sys
+
+    env = os.environ if env is None else env
+    if sys.platform in ("darwin", "win32"):
+        return None
+    if env.get("WAYLAND_DISPLAY"):
+        return None
+    disp = env.get("DISPLAY", "")
+    if not disp:
+        return ("no display: DISPLAY is not set (run it in a desktop session, or under a "
+                "virtual display: xvfb-run photohair gui)")
+    host, _, rest = disp.rpartition(":")
+    num = rest.split(".", 1)[0]
+    if not num.isdigit():
+        return f"the display DISPLAY={disp!r} is not of the form [host]:N"
+    try:
+        if host in ("", "unix"):
+            path, err = f"/tmp/.X11-unix/X{num}", None
+            for addr in (path, "\0" + path):  # the file, then Linux's abstract socket
+                with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as s:
+                    s.settimeout(2.0)
+                    try:
+                        s.connect(addr)
+                        err = None
+                        break
+                    except OSError as exc:
+                        err = exc
+            if err is not None:
+                raise err
+        else:
+            with socket.create_connection((host, 6000 + int(num)), timeout=2.0):
+                pass
+    except OSError as exc:
+        return f"cannot connect to the display DISPLAY={disp!r} ({exc.strerror or exc})"
+    return None
 
 
 def main(project_path: str | None = None) -> int:
@@ -31,6 +76,10 @@ def main(project_path: str | None = None) -> int:
     """
     import sys
 
+    problem = display_problem()
+    if problem is not None:
+        print(f"photohair gui: cannot open the window: {problem}", file=sys.stderr)
+        return 1
     controller = Controller(processes=True)
     if project_path:
         controller.open(project_path)

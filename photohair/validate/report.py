@@ -248,6 +248,10 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
                 settings: Mapping | None = None, build: Callable | None = None) -> ReportResult:
     """Build, render and compare a photo project, and write ``report.html`` + ``report.json``.
 
+    ``out_dir`` is written whole or not at all (:func:`photohair.io.atomic.atomic_output_dir`):
+    the files go to a folder beside it that replaces it once complete, under an exclusive lock,
+    so a failed or killed report leaves the previous one as it was.
+
     Parameters
     ----------
     project_path : path-like
@@ -272,7 +276,25 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
         names the stage and the cause).
     ProjectFileError
         The project file is malformed or its mesh/photo is missing.
+    OutputError
+        ``out_dir`` is unusable (an existing file, a read-only parent, somebody else's files) or
+        another process writes it now; raised before any work.
     """
+    import dataclasses
+
+    from photohair.io.atomic import atomic_output_dir
+
+    with atomic_output_dir(out_dir, kind="report",
+                           params={"settings": dict(settings or {})}) as out:
+        res = _make_report(project_path, out.staging, progress=progress, settings=settings,
+                           build=build)
+        out.meta["project_sha256"] = res.data.get("project_sha256")
+    return dataclasses.replace(res, html_path=out.final(res.html_path.name),
+                               json_path=out.final(res.json_path.name))
+
+
+def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportResult:
+    """:func:`make_report` writing straight into ``out_dir`` (the staging folder)."""
     from photohair.head import load_head
     from photohair.io import load_project
     from photohair.photo import hair_mask, load_photo
@@ -336,12 +358,14 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
     t = stage("write", 0.9)
     out.mkdir(parents=True, exist_ok=True)
     from photohair.io import project_to_dict
+    from photohair.io.atomic import project_digest
 
     pdict = project_to_dict(project, base_dir=project_path.parent)
     data = {
         "format": "photohair-report",
         "version": 1,
         "project": str(project_path),
+        "project_sha256": project_digest(project),
         "photo": {"image": str(project.photo.image), "width_px": w, "height_px": h},
         "registration": {**reg.to_dict(), **_jsonable(reg_info)},
         "metrics": cmp.metrics(),
