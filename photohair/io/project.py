@@ -329,6 +329,19 @@ def _check_colour(value, path, problems):
     return _vector(value, path, problems, 3, "null or [r, g, b] sRGB numbers in 0..1", 0.0, 1.0)
 
 
+#: Strand models (photohair.sketch.infer_strand): the drawn shape held by inverse statics, or
+#: the paper's constant-curvature strand fitted to the drawn span.
+STRAND_MODELS = ("shape", "paper")
+
+
+def _one_of(value, path, problems, choices):
+    if isinstance(value, str) and value in choices:
+        return value
+    problems.append((path, f"expected one of {', '.join(map(repr, choices))}, got "
+                           f"{_show(value)}"))
+    return _BAD
+
+
 #: Upper limits of the count settings (far above use; they stop a typo from exhausting memory).
 MAX_GUIDES = 100_000
 MAX_STRANDS = 1_000_000
@@ -346,6 +359,7 @@ _SETTING_CHECKS: dict[str, Callable[[Any, str, _Problems], Any]] = {
     "variation": lambda v, p, pr: _float_range(v, p, pr, 0.0, 1.0),
     "elements": lambda v, p, pr: _int_at_least(v, p, pr, 1, MAX_ELEMENTS),
     "root_tilt_deg": lambda v, p, pr: _float_range(v, p, pr, 0.0, 80.0),
+    "strand_model": lambda v, p, pr: _one_of(v, p, pr, STRAND_MODELS),
 }
 
 
@@ -376,6 +390,10 @@ class Settings:
         tilt each root's clamp direction toward the examples' drawn direction, interpolated like
         their parameters.  This is the paper's future-work remedy for short hair that would
         otherwise stand up.
+    strand_model : str
+        ``"shape"`` (default): each example strand holds its drawn shape (inverse statics,
+        rest-curvature profiles blended over the guides); ``"paper"``: the paper's strand with
+        constant natural curvature and the stiffness fitted to the drawn span.
 
     Raises
     ------
@@ -398,6 +416,7 @@ class Settings:
     variation: float = 0.05
     elements: int = 40
     root_tilt_deg: float = 0.0
+    strand_model: str = "shape"
 
     def __post_init__(self) -> None:
         problems: _Problems = []

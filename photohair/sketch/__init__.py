@@ -17,6 +17,7 @@ side-view ``(u, v) = (z, y)`` metres; the strand is solved in the sagittal plane
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import asdict, dataclass
 
@@ -27,6 +28,8 @@ from photohair.sketch.fit import (PENALTY_PER_LOG, SpanFit, embed_side_view, fit
                                   infer_ellipticity)
 from photohair.sketch.helix import HelixFit, fit_half_helices, tip_curvature_per_m
 from photohair.sketch.hook import describe, fit_hook_grid, mismatch, score
+from photohair.sketch.inverse import fit_shape
+from photohair.sketch.lift import denoise_straight, side_view
 from photohair.sketch.segments import Segmentation, segment_stroke
 from photohair.sketch.straight import StraightTest, detect_straight
 from photohair.sketch.stroke import PreparedStroke, prepare_stroke
@@ -49,6 +52,11 @@ HOOK_TOLERANCE = 0.03
 HOOK_GOOD_MISMATCH = 0.05
 #: Arc length over which the default root direction (the initial tangent) is measured, metres.
 ROOT_TANGENT_LENGTH_M = 3e-3
+#: RMS distance (m) of a stroke from its smooth low-degree fit below which the shape model
+#: reads it as straight hair with hand jitter (the issue's 1 mm, white or a slow wobble).
+JITTER_RMS_M = 1.2e-3
+#: The strand models: inverse statics of the drawn shape, or the paper's span fit.
+STRAND_MODELS = ("shape", "paper")
 
 
 @dataclass(frozen=True)
@@ -123,6 +131,16 @@ class SketchReport:
     total_s: float
     hook_reading: str = ""           # tip hooks: "circle" or "grid" (_read_tip_hook)
     hook_mismatch: float | None = None  # tip hooks: side-view mismatch (photohair.sketch.hook)
+    strand_model: str = "paper"      # "shape" (inverse statics) or "paper" (span fit)
+    shape_error: float | None = None  # side-view chamfer / length of the solved strand
+    stiffness_factor: float | None = None  # least stiffness factor holding the shape (shape)
+    stable: bool | None = None       # the solved strand is a confirmed minimum
+    max_rest_change_per_m: float | None = None  # max |q0 - q*|: the styling the shape takes
+    contact_force_n: float | None = None  # total push of the head on the drawn shape, N
+    parametric_curvature_per_m: float | None = None  # constant-kappa0 rod closest to holding it
+    parametric_young_modulus_pa: float | None = None
+    parametric_residual: float | None = None  # 0: natural hair holds the drawing; ~1: it cannot
+    elements: int | None = None      # super-helix elements of the solved strand
 
     def to_dict(self) -> dict:
         """Plain-Python (JSON-serialisable) dictionary of the report."""
@@ -287,7 +305,7 @@ def _read_tip_hook(m: StrokeMeasurement, base: StrandParams, fit: SpanFit, root,
 
 
 def infer_strand(points, *, root_direction=None, elements: int | None = None, root_m=None,
-                 obstacles=()) -> SketchInference:
+                 obstacles=(), model: str = "shape") -> SketchInference:
     """Infer a physically-based strand from one stroke drawn over the side view (Section 2).
 
     Parameters
@@ -305,6 +323,11 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     obstacles : sequence, optional
         Contact terms for the simulated strands (the head's hull, a sphere), so that the span
         is matched by a strand lying on the head as it will on the full head of hair.
+    model : str
+        ``"shape"`` (default): the drawn shape, lifted to 3-D, made the strand's stable
+        equilibrium by inverse statics (photohair.sketch.inverse); ``params.rest_curvature``
+        holds the rest-curvature profile.  ``"paper"``: the paper's constant-kappa0 strand with
+        E (then rho) fitted to the drawn span (Section 2.4).
 
     Returns
     -------
@@ -318,6 +341,8 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     ParameterError
         If ``root_direction`` is not a finite non-zero 3- or 2-vector.
     """
+    if model not in STRAND_MODELS:
+        raise ParameterError(f"model must be one of {', '.join(STRAND_MODELS)}, got {model!r}")
     t0 = time.perf_counter()
     m = measure_stroke(points)
     direction, normal = _root_frame(m, root_direction)
@@ -329,6 +354,25 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     root = embed_side_view(pts[0]) if root_m is None else np.asarray(root_m, dtype=np.float64)
     if root.shape != (3,) or not np.all(np.isfinite(root)):
         raise ParameterError(f"root_m must be 3 finite numbers, got {root_m!r}")
+    if model == "shape":
+        denoised, jitter = denoise_straight(pts)
+        if not m.straight.straight and jitter <= JITTER_RMS_M:
+            # within hand jitter of a smooth low-degree curve: straight hair (Section 2.3's
+            # tests miss a slow millimetre wobble)
+            st = dataclasses.replace(m.straight, straight=True,
+                                     reasons=(*m.straight.reasons, "jitter"))
+            m = dataclasses.replace(m, straight=st, curvature_per_m=0.0,
+                                    median_inflection_fraction=None, ellipticity=0.0,
+                                    length_m=float(np.sum(np.linalg.norm(
+                                        np.diff(denoised, axis=0), axis=1))))
+            base = base.replace(length_m=m.length_m, curvature_per_m=0.0, ellipticity=0.0)
+        if m.straight.straight:  # jitter on a straight stroke: its low-degree shape
+            if root_direction is None:
+                direction, normal = _root_frame(m, embed_side_view(denoised[1] - denoised[0]))
+        else:
+            denoised = None
+        return _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised,
+                            t0, t1)
     fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
                    obstacles=obstacles)
     solves, final_s = fit.solves, fit.final_s
@@ -341,8 +385,18 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     params = base.replace(young_modulus_pa=fit.young_modulus_pa,
                           density_kg_m3=fit.density_kg_m3)
     t2 = time.perf_counter()
-    seg, hx = m.segmentation, m.helix
-    report = SketchReport(
+    report = _report(
+        m, params, direction, normal, span_drawn, fit.span_simulated_m, t0, t1, t2,
+        fit_method=fit.method, solves=solves, solver_iterations=fit.iterations,
+        solver_converged=fit.converged, search_s=t2 - t1 - final_s, final_solve_s=final_s,
+        hook_reading=hook_reading, hook_mismatch=hook_mis, elements=len(fit.points_m) - 1)
+    return SketchInference(params=params, report=report, points_m=fit.points_m,
+                           dense_points_m=fit.dense_points_m)
+
+
+def _report(m, params, direction, normal, span_drawn, span_sim, t0, t1, t2, **extra):
+    seg, hx, pts = m.segmentation, m.helix, m.stroke.points_m
+    return SketchReport(
         samples_m=pts, principal_axis=seg.principal_axis, secondary_axis=seg.secondary_axis,
         inflection_indices=seg.inflection_indices,
         inflection_points_m=pts[seg.inflection_indices], box_corners_m=seg.box_corners_m(),
@@ -350,15 +404,33 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
         segment_radius_m=hx.radius_m, segment_pitch_m=hx.pitch_m,
         segment_arc_length_m=hx.arc_length_m, drawn_length_m=m.stroke.drawn_length_m,
         inferred_length_m=params.length_m, measured_curvature_per_m=m.curvature_per_m,
-        curvature_source=m.helix.curvature_source,
-        straight=m.straight.straight,
+        curvature_source=m.helix.curvature_source, straight=m.straight.straight,
         straight_reasons=m.straight.reasons, sse_normalised=m.straight.sse_normalised,
         length_width_ratio=m.straight.length_width_ratio,
         median_inflection_fraction=m.median_inflection_fraction, root_direction=direction,
-        curl_normal=normal, span_drawn_m=span_drawn, span_simulated_m=fit.span_simulated_m,
-        span_relative_error=fit.relative_error, fit_method=fit.method, solves=solves,
-        solver_iterations=fit.iterations, solver_converged=fit.converged,
-        geometry_s=t1 - t0, search_s=t2 - t1 - final_s, final_solve_s=final_s, total_s=t2 - t0,
-        hook_reading=hook_reading, hook_mismatch=hook_mis)
-    return SketchInference(params=params, report=report, points_m=fit.points_m,
-                           dense_points_m=fit.dense_points_m)
+        curl_normal=normal, span_drawn_m=span_drawn, span_simulated_m=span_sim,
+        span_relative_error=abs(span_sim - span_drawn) / span_drawn,
+        geometry_s=t1 - t0, total_s=t2 - t0, **extra)
+
+
+def _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised, t0, t1):
+    """The shape path of :func:`infer_strand` (photohair.sketch.inverse)."""
+    sf = fit_shape(m, base, root, direction, normal, obstacles=obstacles, elements=elements,
+                   denoised_uv=denoised)
+    t2 = time.perf_counter()
+    pts = m.stroke.points_m
+    span_drawn = float(np.linalg.norm(pts[-1] - pts[0]))
+    tip = side_view(sf.points_m[-1] - sf.points_m[0])
+    method = "stiffness" if sf.stiffness_factor > 1.0 else "none"
+    report = _report(
+        m, sf.params, direction, normal, span_drawn, float(np.linalg.norm(tip)), t0, t1, t2,
+        fit_method=method, solves=1, solver_iterations=sf.iterations,
+        solver_converged=sf.converged, search_s=t2 - t1 - sf.solve_s, final_solve_s=sf.solve_s,
+        strand_model="shape", shape_error=sf.shape_error, stiffness_factor=sf.stiffness_factor,
+        stable=sf.stable, max_rest_change_per_m=sf.max_rest_change_per_m,
+        contact_force_n=sf.contact_force_n,
+        parametric_curvature_per_m=sf.parametric_curvature_per_m,
+        parametric_young_modulus_pa=sf.parametric_young_modulus_pa,
+        parametric_residual=sf.parametric_residual, elements=sf.elements)
+    return SketchInference(params=sf.params, report=report, points_m=sf.points_m,
+                           dense_points_m=sf.dense_points_m)

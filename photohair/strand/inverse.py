@@ -30,6 +30,7 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 from scipy.optimize import nnls
+from threadpoolctl import threadpool_limits
 
 from photohair.errors import ParameterError
 from photohair.strand import _kernel
@@ -250,14 +251,16 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
             # a unit push n at node j: its potential's gradient is -J_j^T n
             cols[:, c] = -_force_and_points(q, pb, gvec=nv, mass=unit, obstacles=False)[0].ravel()
         isq = 1.0 / np.sqrt(kflat)
-        lam, _ = nnls(cols * isq[:, None], gflat * isq)
+        with threadpool_limits(1, "blas"):
+            lam, _ = nnls(cols * isq[:, None], gflat * isq)
     total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
     q0 = q + (total / kflat).reshape(n_el, 3)
     min_eig, factor = math.nan, math.nan
     if check_stability:
         hg = gravity_hessian(params, root, direction, q, normal, gravity=gravity)
         active = cols[:, lam > 1e-12 * max(1.0, float(np.abs(lam).max(initial=0.0)))].T
-        min_eig, factor = _stiffness_factor(hg, kflat, active)
+        with threadpool_limits(1, "blas"):  # a 3N x 3N problem: threads only cost
+            min_eig, factor = _stiffness_factor(hg, kflat, active)
     return InverseResult(rest_curvature=q0, curvatures=q.copy(), gravity_force=g,
                          contact_nodes=nodes, contact_forces_n=lam, contact_normals=normals,
                          min_eigenvalue=min_eig, stiffness_factor=factor)

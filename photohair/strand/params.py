@@ -65,6 +65,15 @@ def _as_profile(value) -> tuple | None:
     return tuple(tuple(float(v) for v in row) for row in arr)
 
 
+def clip_profile(profile, fraction: float = 0.9) -> np.ndarray:
+    """A profile (M, 3) with each row's magnitude at most ``fraction`` of
+    MAX_REST_CURVATURE_PER_M (what a validated profile may hold)."""
+    q0 = np.asarray(profile, dtype=np.float64)
+    cap = fraction * MAX_REST_CURVATURE_PER_M
+    mag = np.linalg.norm(q0, axis=1, keepdims=True)
+    return q0 * np.minimum(1.0, cap / np.maximum(mag, 1e-300))
+
+
 def resample_profile(profile: np.ndarray, elements: int) -> np.ndarray:
     """Arc-length average of a piecewise-constant profile (M, 3) over ``elements`` equal
     elements of normalised arc length: (elements, 3).  Exact (a copy) when M == elements."""

@@ -16,6 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+from threadpoolctl import threadpool_limits
 
 from photohair.errors import ParameterError
 from photohair.strand import _kernel
@@ -110,21 +112,34 @@ _NO_SDF = np.zeros((1, 1, 1))
 _NO_SDF.flags.writeable = False
 
 
+@njit(cache=True)
+def _jacobian(X, R, DH, AM, out):
+    n = DH.shape[0]
+    for k in range(n):
+        T = R[k] @ DH[k]
+        W = R[k + 1] @ AM[k].T
+        for j in range(k + 1, n + 1):
+            v0 = X[j, 0] - X[k + 1, 0]
+            v1 = X[j, 1] - X[k + 1, 1]
+            v2 = X[j, 2] - X[k + 1, 2]
+            for c in range(3):
+                w0 = W[0, c]
+                w1 = W[1, c]
+                w2 = W[2, c]
+                out[3 * j, 3 * k + c] = T[0, c] + w1 * v2 - w2 * v1
+                out[3 * j + 1, 3 * k + c] = T[1, c] + w2 * v0 - w0 * v2
+                out[3 * j + 2, 3 * k + c] = T[2, c] + w0 * v1 - w1 * v0
+
+
 def node_jacobian(X, R, DH, AM) -> np.ndarray:
     """d x_j / d q_k as a (3 (N+1), 3 N) matrix (rows node-major x, y, z; columns element-major).
 
     A change dq of element k moves node k+1 by R_k DH_k dq and turns everything beyond it by the
     spatial rotation vector R_{k+1} A_k^T dq about node k+1 (see ``_kernel``)."""
     n = DH.shape[0]
-    T = np.einsum("kab,kbc->kac", R[:n], DH)  # (N, 3, 3)
-    W = np.einsum("kab,kcb->kac", R[1:], AM)  # R_{k+1} A_k^T
-    V = X[:, None, :] - X[None, 1:, :]  # (N+1, N, 3): x_j - x_{k+1}
-    Wc = np.transpose(W, (0, 2, 1))  # (N, col, 3)
-    cr = np.cross(Wc[None, :, :, :], V[:, :, None, :])  # (N+1, N, col, 3)
-    J = T[None, :, :, :] + np.transpose(cr, (0, 1, 3, 2))  # (N+1, N, 3, col)
-    mask = (np.arange(n + 1)[:, None] >= np.arange(n)[None, :] + 1)
-    J = J * mask[:, :, None, None]
-    return np.transpose(J, (0, 2, 1, 3)).reshape(3 * (n + 1), 3 * n)
+    out = np.zeros((3 * (n + 1), 3 * n))
+    _jacobian(X, R, DH, AM, out)
+    return out
 
 
 def fit_curve(points_m, direction, normal, elements: int) -> CurveFit:
@@ -175,6 +190,17 @@ def fit_curve(points_m, direction, normal, elements: int) -> CurveFit:
     R0 = np.ascontiguousarray(frames[0])
     x0 = np.ascontiguousarray(pts[0])
     mu = PRIOR_WEIGHT * l * l
+    with threadpool_limits(1, "blas"):  # small dense solves: threads only cost
+        q = _gauss_newton(q, q_init, l, R0, x0, target, mu)
+    X = chain(q, l, R0, x0)[0]
+    err = np.linalg.norm(X - target, axis=1)
+    return CurveFit(curvatures=q, length_m=length, points_m=X,
+                    rms_error_m=float(np.sqrt(np.mean(err ** 2))), max_error_m=float(err.max()))
+
+
+def _gauss_newton(q, q_init, l, R0, x0, target, mu):
+    """Levenberg-damped Gauss-Newton on the node positions with a pull toward ``q_init``."""
+    n_el = q.shape[0]
 
     def cost(qq):
         X = chain(qq, l, R0, x0)[0]
@@ -207,7 +233,4 @@ def fit_curve(points_m, direction, normal, elements: int) -> CurveFit:
         q, c = q_new, c_new
         if rel_change < GN_RTOL:
             break
-    X = chain(q, l, R0, x0)[0]
-    err = np.linalg.norm(X - target, axis=1)
-    return CurveFit(curvatures=q, length_m=length, points_m=X,
-                    rms_error_m=float(np.sqrt(np.mean(err ** 2))), max_error_m=float(err.max()))
+    return q

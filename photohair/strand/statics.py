@@ -139,9 +139,13 @@ def default_normals(directions: np.ndarray, gravity: np.ndarray) -> np.ndarray:
 
 def auto_elements(params: Sequence[StrandParams]) -> int:
     """Element count: enough that no element turns by more than MAX_TURN_PER_ELEMENT in the
-    natural shape, clipped to [MIN_ELEMENTS, MAX_ELEMENTS]."""
-    turn = max(p.rest_curvature_scale_per_m * p.length_m for p in params)
-    return int(np.clip(math.ceil(turn / MAX_TURN_PER_ELEMENT), MIN_ELEMENTS, MAX_ELEMENTS))
+    natural shape, clipped to [MIN_ELEMENTS, MAX_ELEMENTS]; at least the rows of any
+    rest-curvature profile (its resolution)."""
+    turn = max(p.curvature_per_m * p.length_m for p in params if p.rest_curvature is None) \
+        if any(p.rest_curvature is None for p in params) else 0.0
+    n = int(np.clip(math.ceil(turn / MAX_TURN_PER_ELEMENT), MIN_ELEMENTS, MAX_ELEMENTS))
+    rows = [len(p.rest_curvature) for p in params if p.rest_curvature is not None]
+    return max([n, *rows])
 
 
 def gravity_ramp(params: Sequence[StrandParams], gravity: np.ndarray) -> np.ndarray:

@@ -16,6 +16,7 @@ from photohair.errors import StrokeError
 from photohair.head import project_to_mesh
 from photohair.sketch import infer_strand
 from photohair.strand import SignedDistanceObstacle, StrandParams, helix_points, solve_statics
+from photohair.strand.params import clip_profile
 
 #: How far (m) a stroke's first point may project from the scalp and still count as on it:
 #: about one triangle of the bundled head, so a root drawn on the hairline is accepted.
@@ -104,6 +105,25 @@ def locate_root(head, scalp, points_uv: np.ndarray, label: str = "strand stroke"
     return root, _face_normal_at(mesh, face, root), face
 
 
+def apply_overrides(params: StrandParams, overrides: dict | None) -> StrandParams:
+    """Parameters after the user's sliders (StrandParams fields).  With a rest-curvature
+    profile (the shape model) the curl slider, ``curvature_per_m``, scales the profile's
+    deviation from straight by new / inferred kappa0 (adds the new kappa0 to a straight one);
+    stiffness and length act as on the paper's strand.
+
+    Raises ParameterError (a ValueError) for a bad value or field."""
+    if not overrides:
+        return params
+    changes = dict(overrides)
+    if params.rest_curvature is not None and "curvature_per_m" in changes:
+        new = float(changes["curvature_per_m"])
+        old = params.curvature_per_m
+        prof = np.array(params.rest_curvature)
+        prof = prof * (new / old) if old > 0 else prof + np.array([0.0, new, 0.0])
+        changes["rest_curvature"] = clip_profile(prof)
+    return params.replace(**changes)
+
+
 def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:
     """The head's distance field as a strand obstacle with a hull offset (m, scalar or (S,))."""
     return SignedDistanceObstacle.from_field(head.distance_field, offset_m=offset_m)
@@ -111,7 +131,7 @@ def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:
 
 def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int | None = None,
                   overrides: dict | None = None, offset_m: float = 0.005,
-                  extra_obstacles=()) -> ExampleStrand:
+                  extra_obstacles=(), model: str = "shape") -> ExampleStrand:
     """One strand stroke -> its inferred parameters and solved 3-D strand on the head.
 
     Parameters
@@ -131,15 +151,17 @@ def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int 
         Hull offset of the preview (the full build uses the layer of the root's height).
     extra_obstacles : sequence
         More obstacles, e.g. the face sphere.
+    model : str
+        ``Settings.strand_model``: "shape" or "paper" (photohair.sketch.infer_strand).
     """
     root, normal, face = locate_root(head, scalp, points_uv)
     obstacles = (head_obstacle(head, offset_m), *extra_obstacles)
     inference = infer_strand(points_uv, root_direction=normal, root_m=root,
-                             obstacles=obstacles, elements=elements)
+                             obstacles=obstacles, elements=elements, model=model)
     params = inference.params
     if overrides:
         # the user's sliders: solve again, in the inference's frame (same clamp, same curl side)
-        params = params.replace(**overrides)
+        params = apply_overrides(params, overrides)
         res = solve_statics(params, root[None], normal[None],
                             inference.report.curl_normal[None], elements=elements,
                             obstacles=obstacles)

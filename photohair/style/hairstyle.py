@@ -24,7 +24,7 @@ from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
 from photohair.strand.statics import default_normals
-from photohair.style.examples import ExampleStrand, locate_root
+from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
@@ -116,10 +116,25 @@ class Hairstyle:
                      "length_m", "curvature_per_m", "ellipticity", "young_modulus_pa",
                      "density_kg_m3", "radius_m", "poisson_ratio")},
                  "fit": getattr(e.report, "fit_method", None),
-                 "straight": bool(getattr(e.report, "straight", False))}
+                 "straight": bool(getattr(e.report, "straight", False)),
+                 **_shape_feedback(e.report)}
                 for e in self.examples],
             "timings_s": {k: float(v) for k, v in self.timings.items()},
         }
+
+
+def _shape_feedback(report) -> dict:
+    """The shape model's numbers of one example (absent in the paper model)."""
+    if getattr(report, "strand_model", "paper") != "shape":
+        return {"strand_model": "paper"}
+    keys = ("shape_error", "stiffness_factor", "stable", "max_rest_change_per_m",
+            "contact_force_n", "parametric_curvature_per_m", "parametric_young_modulus_pa",
+            "parametric_residual", "elements")
+    out = {"strand_model": "shape"}
+    for k in keys:
+        v = getattr(report, k, None)
+        out[k] = None if v is None else (bool(v) if isinstance(v, bool) else float(v))
+    return out
 
 
 def _noop(stage: str, fraction: float) -> None:
@@ -290,8 +305,10 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                           "starting on the scalp")
     from photohair.sketch import infer_strand
 
+    shape = settings.strand_model == "shape"
+
     ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
-    ex_flows, ex_curls = [], []
+    ex_flows, ex_curls, ex_obstacles = [], [], []
     for i, st in enumerate(strokes):
         label = f"strand stroke {i + 1} (id {st.id})"
         root, normal, face = locate_root(head, scalp, st.points, label)
@@ -303,22 +320,37 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         ex_flows.append(flow)
         try:
             inference = infer_strand(st.points, root_direction=clamp, root_m=root,
-                                     obstacles=obstacles, elements=settings.elements)
+                                     obstacles=obstacles, model=settings.strand_model,
+                                     elements=None if shape else settings.elements)
         except StrokeError as exc:
             raise StrokeError(f"{label}: {exc}") from None
         ex_roots.append(root)
         ex_dirs.append(clamp)
+        ex_obstacles.append(obstacles)
         ex_faces.append(face)
         params = inference.params
         if overrides and overrides.get(st.id):
             try:
-                params = params.replace(**overrides[st.id])
+                params = apply_overrides(params, overrides[st.id])
             except (TypeError, ValueError) as exc:
                 raise StrokeError(f"{label}: bad parameter override: {exc}") from None
         ex_params.append(params)
         ex_curls.append(inference.report.curl_normal)
         ex_reports.append(inference.report)
         ex_offsets.append(offset)
+    if shape:  # one resolution for every profile: examples solved at another are redone
+        n_shape = max(len(p.rest_curvature) for p in ex_params if p.rest_curvature is not None)
+        for k, st in enumerate(strokes):
+            if ex_params[k].rest_curvature is not None and len(ex_params[k].rest_curvature) \
+                    != n_shape:
+                inference = infer_strand(st.points, root_direction=ex_dirs[k],
+                                         root_m=ex_roots[k], obstacles=ex_obstacles[k],
+                                         model="shape", elements=n_shape)
+                params = inference.params
+                if overrides and overrides.get(st.id):
+                    params = apply_overrides(params, overrides[st.id])
+                ex_params[k] = params
+                ex_reports[k] = inference.report
     ex_roots = np.array(ex_roots)
     ex_dirs = np.array(ex_dirs)
     ex_offsets = np.array(ex_offsets)
@@ -349,9 +381,14 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     def solve(params, roots_m, dirs, curls, offs, sds):
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
-        return solve_statics(params, roots_m, dirs, curls, elements=settings.elements,
+        return solve_statics(params, roots_m, dirs, curls, elements=n_el,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)
 
+    # the shape model's profiles set the resolution (their curls would average out on fewer)
+    n_el = settings.elements
+    if shape:
+        n_el = max([n_el, *(len(p.rest_curvature) for p in all_params
+                            if p.rest_curvature is not None)])
     res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds)
     dense = helix_points(res, per_element=2)
     lengths = np.array([p.length_m for p in all_params])

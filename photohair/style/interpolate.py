@@ -111,10 +111,22 @@ def interpolation_weights(example_uv, guide_uv) -> np.ndarray:
 
 
 def blend_params(weights: np.ndarray, example_params: Sequence[StrandParams]) -> list[StrandParams]:
-    """Guide parameters from interpolation weights (G, E) and the E examples' parameters."""
+    """Guide parameters from interpolation weights (G, E) and the E examples' parameters.
+
+    Rest-curvature profiles (shape model) are blended with the same weights, row by row in
+    the material frame over normalised arc length, at the finest example's resolution; an
+    example without one contributes its constant ``(0, kappa0, 0)``."""
     table = np.array([[getattr(p, f) for f in INTERPOLATED_FIELDS] for p in example_params])
-    values = np.asarray(weights) @ table
-    return [StrandParams(**dict(zip(INTERPOLATED_FIELDS, row))) for row in values]
+    W = np.asarray(weights)
+    values = W @ table
+    rows = [len(p.rest_curvature) for p in example_params if p.rest_curvature is not None]
+    if not rows:
+        return [StrandParams(**dict(zip(INTERPOLATED_FIELDS, row))) for row in values]
+    m = max(rows)
+    prof = np.stack([p.rest_profile(m) for p in example_params])  # (E, M, 3)
+    blended = np.einsum("ge,emc->gmc", W, prof)
+    return [StrandParams(**dict(zip(INTERPOLATED_FIELDS, row)), rest_curvature=blended[g])
+            for g, row in enumerate(values)]
 
 
 def interpolate_params(example_uv, example_params: Sequence[StrandParams],

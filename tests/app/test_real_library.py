@@ -37,7 +37,8 @@ def test_stroke_gives_a_strand_rooted_on_the_scalp(real):
     assert root[0] < 0                          # on the viewer's (-X) side of the head
     arc = np.linalg.norm(np.diff(ex.points_m, axis=0), axis=1).sum()
     assert arc == pytest.approx(ex.params.length_m, rel=0.05)
-    assert ex.params.length_m == pytest.approx(np.hypot(0.3, 1.0) * 0.25, rel=0.1)
+    # the drawn length, a little more where the shape model lays the strand over the head
+    assert 0.9 < ex.params.length_m / (np.hypot(0.3, 1.0) * 0.25) < 1.3
     # a curvature override re-solves from the same root
     c.set_override("curvature_per_m", 60.0)
     ex2 = c.state.examples[sid]

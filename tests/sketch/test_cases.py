@@ -10,7 +10,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from photohair.errors import PhotohairError, StrokeError
-from photohair.sketch import infer_strand, measure_stroke
+from photohair.sketch import infer_strand as _infer_strand, measure_stroke
+
+
+def infer_strand(*args, **kw):
+    """The paper's strand model (span fit): these tests are its reference checks."""
+    return _infer_strand(*args, model="paper", **kw)
 
 
 def _coil(z_of_t, y_of_t, t):

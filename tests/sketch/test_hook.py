@@ -5,9 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from photohair.sketch import infer_strand
+from photohair.sketch import infer_strand as _infer_strand
 from photohair.sketch.hook import HookDescriptors, describe, mismatch, score
 from photohair.strand import StrandParams
+
+
+def infer_strand(*args, **kw):
+    """The paper's strand model (span fit): these tests are its reference checks."""
+    return _infer_strand(*args, model="paper", **kw)
 
 
 def _hooked(radius=0.02, drop=0.2, turn=np.pi / 2, n=400):

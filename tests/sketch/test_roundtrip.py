@@ -16,10 +16,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from photohair.sketch import infer_strand
+from photohair.sketch import infer_strand as _infer_strand
 from photohair.errors import StrokeError
 from photohair.strand import StrandParams, solve_statics
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA
+
+
+def infer_strand(*args, **kw):
+    """The paper's strand model (span fit): these tests are its reference checks."""
+    return _infer_strand(*args, model="paper", **kw)
 
 from tests.sketch.conftest import hand_jitter
 

@@ -16,9 +16,10 @@ SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 SKETCH_SAMPLES = ["short_straight", "long_wavy", "curly"]
 
 
-@pytest.fixture(scope="module")
-def curly_build():
-    project = load_project(SAMPLES / "curly.project.json").with_settings(guides=60, strands=800)
+@pytest.fixture(scope="module", params=["shape", "paper"])
+def curly_build(request):
+    project = load_project(SAMPLES / "curly.project.json").with_settings(
+        guides=60, strands=800, strand_model=request.param)
     return project, build_hairstyle(project)
 
 
@@ -40,8 +41,14 @@ def test_silhouette_follows_the_volume_stroke(curly_build):
     top_hair = hs.guides_m[..., 1].max()
     head_top = hs.head.bounds_m[1, 1]
     # the hull offset lifts the crown hair to about the drawn silhouette height
-    assert abs(top_hair - top_drawn) < 0.4 * (top_drawn - head_top)
+    tol = 0.4 * (top_drawn - head_top)
     assert top_hair > head_top + 0.5 * hs.max_offset_m
+    if project.settings.strand_model == "paper":
+        assert abs(top_hair - top_drawn) < tol
+    else:  # the crown reaches it; the stiffened curls of a few crown guides may rise above
+        assert top_hair > top_drawn - tol
+        tops = hs.guides_m[..., 1].max(axis=1)
+        assert np.mean(tops > top_drawn + tol) <= 0.05
 
 
 def test_cut_guides_end_at_the_volume_stroke(curly_build):

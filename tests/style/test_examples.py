@@ -33,19 +33,35 @@ def test_preview_is_the_strand_whose_span_was_matched(head_and_scalp):
     assert abs(_span_side_view(ex.points_m) / drawn - 1) < 0.05
 
 
-def test_override_is_solved_in_the_inference_frame(head_and_scalp):
+@pytest.mark.parametrize("model", ["shape", "paper"])
+def test_override_is_solved_in_the_inference_frame(head_and_scalp, model):
     # overriding a parameter with its own value re-solves the same strand: same clamp, same
     # curl side (the default curl normal, toward gravity, would give another shape)
     project, head, scalp = head_and_scalp
     stroke = project.strand_strokes[1].points
-    ex = solve_example(head, scalp, stroke)
-    same = solve_example(head, scalp, stroke,
+    ex = solve_example(head, scalp, stroke, model=model)
+    same = solve_example(head, scalp, stroke, model=model,
                          overrides={"curvature_per_m": ex.params.curvature_per_m})
     tips = np.linalg.norm(same.points_m[-1] - ex.points_m[-1])
     assert tips < 0.01 * ex.params.length_m, tips
-    stiffer = solve_example(head, scalp, stroke,
-                            overrides={"young_modulus_pa": 10 * ex.params.young_modulus_pa})
-    assert np.linalg.norm(stiffer.points_m[-1] - ex.points_m[-1]) > 0.05 * ex.params.length_m
+    if model == "paper":  # the stiffness sets how far the paper's strand sags
+        stiffer = solve_example(head, scalp, stroke, model=model,
+                                overrides={"young_modulus_pa": 10 * ex.params.young_modulus_pa})
+        assert np.linalg.norm(stiffer.points_m[-1] - ex.points_m[-1]) > 0.05 * ex.params.length_m
+    else:  # the curl slider scales the rest curvature's deviation from straight
+        stroke = project.strand_strokes[3].points  # a wavy one (stroke 1 reads straight here)
+        ex = solve_example(head, scalp, stroke, model=model)
+        assert ex.params.rest_curvature is not None and ex.params.curvature_per_m > 0
+        curlier = solve_example(head, scalp, stroke, model=model,
+                                overrides={"curvature_per_m": 2 * ex.params.curvature_per_m})
+        twice = 2 * np.array(ex.params.rest_curvature)
+        free = np.linalg.norm(twice, axis=1) < 850.0  # rows below the profile bound
+        assert free.mean() > 0.8
+        assert np.allclose(np.array(curlier.params.rest_curvature)[free], twice[free])
+        assert np.linalg.norm(curlier.points_m[-1] - ex.points_m[-1]) > 0.05 * ex.params.length_m
+        softer = solve_example(head, scalp, stroke, model=model,
+                               overrides={"young_modulus_pa": 0.1 * ex.params.young_modulus_pa})
+        assert softer.points_m[-1, 1] < ex.points_m[-1, 1] - 0.02 * ex.params.length_m  # sags
 
 
 @pytest.mark.parametrize("name", ["long_wavy", "photo_bob_synthetic"])

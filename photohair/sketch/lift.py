@@ -1,0 +1,236 @@
+"""The 3-D target of a stroke: the paper's helix reading lifted off the side view.
+
+Section 2.2 reads each half-helical box as half a turn of a circular helix seen from the side:
+the secondary coordinate is ``q = q_c + R cos t``.  The hidden depth of that helix is
+``x = +-R sin t``, alternating in sign from one half turn to the next (a helix passes the
+side-view plane at every peak and trough).  Adding that depth to the drawn (denoised) points
+gives a 3-D curve whose side view *is* the stroke, a G1 chain of half helices where the paper
+saw them and a planar curve elsewhere (straight parts, bows, hooks, combed-back strokes).  The
+end segments next to a half turn are partial half turns of the neighbour's radius, as for the
+length (photohair.sketch.helix).  A stroke found straight (Section 2.3) is the strongly smoothed
+stroke, so that hand jitter reads straight.  Near a head the depth is the only freedom the side
+view leaves: points inside the strand's hull are moved along the view direction until they lie
+on it, where the head can hold them (photohair.strand.inverse contacts).
+
+Also the side-view shape metrics the shape path is judged by.  Units: metres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from scipy.signal import savgol_filter
+from scipy.spatial import cKDTree
+
+from photohair.strand import _kernel
+from photohair.strand.obstacles import SignedDistanceObstacle
+
+#: Savitzky-Golay window (samples) smoothing the lifted depth (the arccos amplifies noise at
+#: the peaks).
+DEPTH_SMOOTHING_SAMPLES = 9
+#: Farthest a target point is moved out of the hull along the view direction, metres, and
+#: the clearance it is left at (the solver's penalty acts inside the hull only).
+PUSH_REACH_M = 0.3
+HULL_CLEARANCE_M = 2e-4
+#: Polynomial degree of a straight stroke's shape (a sag and a bow).
+STRAIGHT_DEGREE = 3
+
+
+def lift_depth(m, depth_sign: float = -1.0) -> np.ndarray:
+    """Depth x (n,) of each stroke sample of a StrokeMeasurement ``m`` (0 at the root),
+    ``depth_sign`` the side of the view plane the first half turn bulges to."""
+    pts = m.stroke.points_m
+    n = len(pts)
+    x = np.zeros(n)
+    if m.straight.straight or m.helix.curvature_source != "helices":
+        return x
+    seg = m.segmentation
+    infl = seg.inflection_indices
+    k = len(infl) - 1
+    q = seg.coords_m[:, 1]
+    radius = m.helix.radius_m
+    helical = m.helix.half_turn.copy()
+    if k >= 3:
+        helical[0], helical[-1] = helical[1], helical[-2]
+    sign = 1.0
+    for i in range(k):
+        a, b = int(infl[i]), int(infl[i + 1])
+        if helical[i]:
+            if 0 < i < k - 1:
+                r, qc = radius[i], 0.5 * (q[a] + q[b])
+            elif i == 0:
+                r = radius[1]
+                qc = q[b] - r * np.sign(q[b] - q[a])
+            else:
+                r = radius[k - 2]
+                qc = q[a] + r * np.sign(q[b] - q[a])
+            if r > 0:
+                c = np.clip((q[a:b + 1] - qc) / r, -1.0, 1.0)
+                x[a:b + 1] = sign * r * np.sqrt(1.0 - c * c)
+        sign = -sign
+    if n > DEPTH_SMOOTHING_SAMPLES:
+        x = savgol_filter(x, DEPTH_SMOOTHING_SAMPLES, 2, mode="interp")
+    return depth_sign * (x - x[0])
+
+
+def target_curve(m, root_m, *, depth_sign: float = -1.0, denoised_uv=None,
+                 obstacles=()) -> np.ndarray:
+    """World 3-D target (n, 3) of a stroke: ``(x_root + depth, v, u)`` shifted so it starts at
+    ``root_m``; ``denoised_uv`` (n, 2) replaces the stroke samples (the straight reading).
+
+    With a head obstacle the depth-free curve is first moved out of the hull along x
+    (:func:`push_out_of_hull`), and the helices ride on it, their inner side on the hull."""
+    uv = m.stroke.points_m if denoised_uv is None else np.asarray(denoised_uv)
+    x = lift_depth(m, depth_sign) if denoised_uv is None else np.zeros(len(uv))
+    planar = np.column_stack([np.zeros(len(uv)), uv[:, 1] - uv[0, 1], uv[:, 0] - uv[0, 0]])
+    planar += np.asarray(root_m, dtype=np.float64)
+    pushed, on = push_out_of_hull(planar, obstacles, depth_sign)
+    if not np.any(on):
+        planar[:, 0] += x
+        return planar
+    shift = pushed[:, 0] - planar[:, 0]  # >= 0 toward depth_sign
+    reach = float(np.max(np.abs(x))) or 1.0
+    ride = np.clip(np.abs(shift) / reach, 0.0, 1.0)  # 1 where the curve lies on the head
+    # a helix lying on the head: its axis one radius out, so the inner half turns touch it
+    x_on = x + depth_sign * 0.5 * reach
+    pushed[:, 0] += (1.0 - ride) * x + ride * x_on
+    out, _ = push_out_of_hull(pushed, obstacles, depth_sign)
+    return out
+
+
+def clamp_transition(curve: np.ndarray, direction, length_m: float) -> np.ndarray:
+    """The target's first ``length_m`` blended from the clamp (root + s * direction) into the
+    drawn curve (smoothstep weight), so that a clamp far from the drawn root tangent is a bend
+    over that length rather than a kink in the first element."""
+    c = np.asarray(curve, dtype=np.float64)
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))])
+    t = np.clip(s / max(length_m, 1e-9), 0.0, 1.0)
+    w = t * t * (3.0 - 2.0 * t)
+    line = c[0] + s[:, None] * d
+    return w[:, None] * c + (1.0 - w[:, None]) * line
+
+
+def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float) -> tuple[np.ndarray, np.ndarray]:
+    """Move target points that lie inside the head's hull along the view direction (x, toward
+    ``depth_sign``) onto it: the first crossing of the hull by bisection.  Returns (curve,
+    on_hull (n,) bool).  The side view is unchanged."""
+    out = np.array(curve, dtype=np.float64)
+    on = np.zeros(len(out), dtype=bool)
+    for ob in obstacles:
+        if not isinstance(ob, SignedDistanceObstacle):
+            continue
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(out, axis=0), axis=1))])
+        hull = np.minimum(float(np.max(ob.offset_m)), ob.ramp * s) + HULL_CLEARANCE_M
+        inside = _push(ob.values, np.asarray(ob.origin, dtype=np.float64), 1.0 / ob.spacing_m,
+                       out, hull, float(depth_sign), PUSH_REACH_M)
+        on |= inside
+    if np.any(on) and len(out) > DEPTH_SMOOTHING_SAMPLES:
+        dx = savgol_filter(out[:, 0] - curve[:, 0], DEPTH_SMOOTHING_SAMPLES, 2, mode="interp")
+        dx = np.minimum(dx, 0.0) if depth_sign < 0 else np.maximum(dx, 0.0)
+        out[1:, 0] = curve[1:, 0] + np.where(np.abs(dx[1:]) > np.abs(out[1:, 0] - curve[1:, 0]),
+                                             dx[1:], out[1:, 0] - curve[1:, 0])
+    return out, on
+
+
+@njit(cache=True)
+def _push(values, origin, inv_h, pts, hull, sign, reach):
+    """In place: x of each point inside its hull moved (toward ``sign``) to the hull surface."""
+    n = pts.shape[0]
+    inside = np.zeros(n, dtype=np.bool_)
+    for j in range(1, n):
+        phi = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0], pts[j, 1], pts[j, 2],
+                                  hull[j] + 1.0)[0]
+        if not (phi < hull[j]):
+            continue
+        inside[j] = True
+        lo = 0.0  # offsets along x: lo inside, hi outside
+        hi = 0.005
+        while hi < reach:
+            ph = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0] + sign * hi, pts[j, 1],
+                                     pts[j, 2], hull[j] + 1.0)[0]
+            if ph >= hull[j]:
+                break
+            lo = hi
+            hi *= 2.0
+        for _ in range(20):
+            mid = 0.5 * (lo + hi)
+            ph = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0] + sign * mid, pts[j, 1],
+                                     pts[j, 2], hull[j] + 1.0)[0]
+            if ph >= hull[j]:
+                hi = mid
+            else:
+                lo = mid
+        pts[j, 0] += sign * hi
+    return inside
+
+
+def denoise_straight(points_uv, samples: int = 200,
+                     degree: int = STRAIGHT_DEGREE) -> tuple[np.ndarray, float]:
+    """A stroke found straight, without its jitter: the secondary coordinate as a polynomial
+    of degree ``degree`` (no constant term: the root is kept) of the principal one, by least
+    squares over all drawn points; (samples, 2) side-view metres.  White jitter and smooth
+    wobbles of a millimetre average out over the stroke; a sagging or bowed straight strand is
+    a low-degree curve and stays.  Returns (curve, RMS distance of the points from it across
+    the principal axis, metres)."""
+    uv = np.asarray(points_uv, dtype=np.float64)
+    root = uv[0]
+    d = uv - root
+    chord = d[-1]
+    cn = float(np.linalg.norm(chord))
+    w, v = np.linalg.eigh(np.cov((uv - uv.mean(axis=0)).T))
+    a1 = v[:, 1] if cn == 0 or abs(v[:, 1] @ chord) > 0.3 * cn else chord / cn
+    if a1 @ chord < 0:
+        a1 = -a1
+    a2 = np.array([-a1[1], a1[0]])
+    p, q = d @ a1, d @ a2
+    span = float(p.max())
+    if span <= 0:
+        return uv.copy(), float("inf")
+    x = p / span
+    A = np.column_stack([x ** k for k in range(1, degree + 1)])
+    coef, *_ = np.linalg.lstsq(A, q, rcond=None)
+    xs = np.linspace(0.0, 1.0, samples)
+    qs = np.column_stack([xs ** k for k in range(1, degree + 1)]) @ coef
+    rms = float(np.sqrt(np.mean((A @ coef - q) ** 2)))
+    return root + (xs * span)[:, None] * a1 + qs[:, None] * a2, rms
+
+
+def side_view(points_m: np.ndarray) -> np.ndarray:
+    """World (..., 3) -> side view (u, v) = (z, y)."""
+    p = np.asarray(points_m)
+    return np.stack([p[..., 2], p[..., 1]], axis=-1)
+
+
+def _arc(p: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+
+
+def _dense(p: np.ndarray, step: float) -> np.ndarray:
+    s = _arc(p)
+    t = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1] / step)) + 1))
+    return np.stack([np.interp(t, s, p[:, a]) for a in range(p.shape[1])], axis=1)
+
+
+def chamfer_over_length(uv_a: np.ndarray, uv_b: np.ndarray, length_m: float) -> float:
+    """Symmetric mean closest distance between two 2-D polylines (densified to 0.25 mm),
+    divided by ``length_m``."""
+    a = _dense(np.asarray(uv_a, dtype=np.float64), 2.5e-4)
+    b = _dense(np.asarray(uv_b, dtype=np.float64), 2.5e-4)
+    da = cKDTree(b).query(a)[0].mean()
+    db = cKDTree(a).query(b)[0].mean()
+    return float(0.5 * (da + db) / length_m)
+
+
+def curliness_by_quarter(uv: np.ndarray) -> np.ndarray:
+    """(4,) 1 - chord / arc of each quarter (by arc length) of a 2-D polyline."""
+    p = _dense(np.asarray(uv, dtype=np.float64), 2.5e-4)
+    s = _arc(p)
+    out = np.zeros(4)
+    for i in range(4):
+        sel = (s >= s[-1] * i / 4) & (s <= s[-1] * (i + 1) / 4)
+        q = p[sel]
+        arc = s[sel][-1] - s[sel][0]
+        out[i] = 0.0 if arc <= 0 else 1.0 - np.linalg.norm(q[-1] - q[0]) / arc
+    return out

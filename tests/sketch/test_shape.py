@@ -1,0 +1,135 @@
+"""The shape model: the drawn stroke, lifted to 3-D, is the strand's equilibrium.
+
+Independent references: the stroke itself (side-view chamfer / drawn length and curliness per
+quarter), the clean line under hand jitter, the exact side view of a lifted helix, and strands the
+forward solver made from known parameters (for the parametric fit).
+"""
+
+import numpy as np
+import pytest
+
+from photohair.sketch import infer_strand, measure_stroke
+from photohair.sketch.inverse import parametric_fit
+from photohair.sketch.lift import (chamfer_over_length, curliness_by_quarter, lift_depth,
+                                   side_view, target_curve)
+from photohair.strand import StrandParams, helix_points, solve_statics
+from photohair.strand.inverse import generalized_force
+
+from .conftest import hand_jitter, projected_helix
+
+S = np.linspace(0.0, 1.0, 600)
+
+
+def _hook():
+    a = np.linspace(0, 2.5, 100)
+    return np.vstack([np.column_stack([0 * S, -0.15 * S]),
+                      np.column_stack([0.02 * (1 - np.cos(a)), -0.15 - 0.02 * np.sin(a)])[1:]])
+
+
+def _lower_half():
+    top = np.column_stack([0 * S[:300], -0.1 * S[:300] / S[299]])
+    return np.vstack([top, projected_helix(0.008, 0.004, 8)[1:] + [0.0, -0.1]])
+
+
+CASES = {
+    "helix": projected_helix(0.01, 0.005, 10),
+    "tight_helix": projected_helix(0.006, 0.003, 14),
+    "wave": np.column_stack([0.01 * np.sin(8 * np.pi * S), -0.25 * S]),
+    "lower_half_curls": _lower_half(),
+    "hook": _hook(),
+    "sideways_bow": np.column_stack([0.15 * S, 0.03 * np.sin(np.pi * S) - 0.05 * S ** 2]),
+}
+
+
+def _side(inf, stroke):
+    uv = side_view(inf.dense_points_m)
+    return uv - uv[0] + stroke[0]
+
+
+def test_lifted_helix_projects_onto_the_stroke_and_has_its_depth():
+    stroke = projected_helix(0.01, 0.005, 10)
+    m = measure_stroke(stroke)
+    curve = target_curve(m, np.zeros(3))
+    length = np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()
+    assert chamfer_over_length(side_view(curve), m.stroke.points_m, length) < 0.005
+    # the hidden depth of a helix of radius R: x spans about 2 R
+    x = lift_depth(m)
+    assert np.ptp(x) == pytest.approx(0.02, rel=0.15)
+    # and the 3-D length is the helix's (pi sqrt(R^2 + c^2) per half turn)
+    assert length == pytest.approx(10 * np.pi * np.hypot(0.01, 0.005), rel=0.05)
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_solved_strand_looks_like_the_drawing(name):
+    stroke = CASES[name]
+    inf = infer_strand(stroke)
+    r = inf.report
+    assert r.strand_model == "shape" and r.solver_converged
+    uv = _side(inf, stroke)
+    assert chamfer_over_length(uv, stroke, r.drawn_length_m) < 0.01
+    assert np.abs(curliness_by_quarter(uv) - curliness_by_quarter(stroke)).max() < 0.08
+    assert inf.params.rest_curvature is not None
+
+
+def test_points_are_what_solve_statics_gives():
+    inf = infer_strand(CASES["helix"])
+    r = inf.report
+    res = solve_statics(inf.params, inf.points_m[0][None], r.root_direction[None],
+                        r.curl_normal[None])
+    assert np.array_equal(res.points[0], inf.points_m)
+    assert np.allclose(helix_points(res, per_element=4)[0], inf.dense_points_m)
+
+
+@pytest.mark.parametrize("kind", ["wobble", "white"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_one_millimetre_of_jitter_reads_straight(kind, seed):
+    clean = np.column_stack([0.03 * S, -0.2 * S])
+    if kind == "wobble":
+        stroke = hand_jitter(clean, 1e-3, seed=seed)
+    else:
+        stroke = clean + np.random.default_rng(seed).normal(0, 1e-3, clean.shape)
+        stroke[0] = clean[0]
+    inf = infer_strand(stroke)
+    assert inf.report.straight and inf.params.curvature_per_m == 0.0
+    uv = _side(inf, clean)
+    assert chamfer_over_length(uv, clean, 0.2) < 0.005
+    assert curliness_by_quarter(uv).max() < 0.01
+    # the rest shape is the clean line's (its sag compensation), without kinks
+    ref = infer_strand(clean, elements=len(inf.params.rest_curvature))
+    q0 = np.array(inf.params.rest_curvature)
+    ref_q0 = np.array(ref.params.rest_curvature)  # (the curl side may differ: magnitudes)
+    assert np.abs(np.linalg.norm(q0, axis=1) - np.linalg.norm(ref_q0, axis=1)).max() < 10.0
+
+
+@pytest.mark.parametrize("kappa0,young", [(15.0, 2e9), (40.0, 4e9), (80.0, 1.5e9)])
+def test_parametric_fit_recovers_solver_strands(kappa0, young):
+    p = StrandParams(0.2, curvature_per_m=kappa0, young_modulus_pa=young)
+    root, d, n = np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([0.0, -1.0, 0.0])
+    res = solve_statics(p, root[None], d[None], n[None], elements=40)
+    q = res.curvatures[0]
+    g = generalized_force(p, root, d, q, n)
+    k_fit, e_fit, resid = parametric_fit(p, q, g)
+    assert k_fit == pytest.approx(kappa0, rel=1e-3)
+    assert e_fit == pytest.approx(young, rel=1e-3)
+    assert resid < 1e-3
+
+
+def test_parametric_residual_says_a_planar_wave_is_not_natural():
+    inf = infer_strand(CASES["wave"])
+    assert inf.report.parametric_residual > 0.3
+
+
+def test_report_is_json_with_the_shape_numbers():
+    import json
+    d = json.loads(json.dumps(infer_strand(CASES["hook"]).report.to_dict()))
+    for key in ("shape_error", "stiffness_factor", "stable", "parametric_residual",
+                "parametric_curvature_per_m", "max_rest_change_per_m", "elements"):
+        assert d[key] is not None, key
+    assert d["strand_model"] == "shape"
+
+
+def test_paper_model_is_still_available():
+    inf = infer_strand(CASES["helix"], model="paper")
+    assert inf.params.rest_curvature is None and inf.report.strand_model == "paper"
+    with pytest.raises(Exception, match="model"):
+        infer_strand(CASES["helix"], model="nope")
