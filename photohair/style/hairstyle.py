@@ -28,13 +28,17 @@ from photohair.style.examples import ExampleStrand, locate_root
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
-                                    cutting_segments_from_volume, first_crossing_lengths,
+                                    clip_at_crossings, cutting_segments_from_volume,
+                                    distance_to_segments,
+                                    first_crossing_lengths,
                                     hull_offsets, max_offset_from_volume, stroke_segments)
 
 #: Points per guide and render strand in the output polylines.
 POINTS_PER_STRAND = 32
 #: Solver tolerance for guides: tips within ~0.2 mm of the tight solve, half the iterations.
 GUIDE_TOLERANCE = 1e-5
+#: Rounds of cut-and-re-solve before what still crosses a cut is trimmed geometrically.
+CUT_ROUNDS = 3
 #: Default hair colour (sRGB 0..1): a medium brown.
 DEFAULT_HAIR_COLOUR = (0.36, 0.23, 0.14)
 
@@ -360,28 +364,43 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     timings["solve_s"] = time.perf_counter() - t
 
     # --- cutting: trim the guides crossing a cut, solve them again at the new length ----
+    # a guide re-solved shorter hangs differently and may cross again: cut it again (a few
+    # rounds), then trim what still crosses geometrically, so that the cut holds
     t = time.perf_counter()
     progress("cut", 0.7)
     cut = np.zeros(G, dtype=bool)
-    if len(cut_segments):
-        at = first_crossing_lengths(dense[:G], cut_segments)
-        cut = np.isfinite(at) & (at < lengths[:G] - 1e-4)
-        if np.any(cut):
-            new_len = np.maximum(at[cut], MIN_CUT_LENGTH_M)
-            idx = np.nonzero(cut)[0]
-            cut_params = [guide_params[i].replace(length_m=float(L)) for i, L in zip(idx, new_len)]
-            r2 = solve(cut_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
-                       offsets[idx], seeds[idx])
-            d2 = helix_points(r2, per_element=2)
-            for j, i in enumerate(idx):
-                guide_params[i] = cut_params[j]
-                lengths[i] = cut_params[j].length_m
-                converged[i] = r2.converged[j]
-                stable[i] = r2.stable[j]
-            dense_list = list(dense)
-            for j, i in enumerate(idx):
-                dense_list[i] = d2[j]
-            dense = dense_list
+    dense = np.array(dense)
+    full_len = lengths[:G].copy()
+
+    def resolve(idx, new_len):
+        cut_params = [guide_params[i].replace(length_m=float(L)) for i, L in zip(idx, new_len)]
+        r2 = solve(cut_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
+                   offsets[idx], seeds[idx])
+        dense[idx] = helix_points(r2, per_element=2)
+        for j, i in enumerate(idx):
+            guide_params[i] = cut_params[j]
+        lengths[idx] = new_len
+        converged[idx] = r2.converged
+        stable[idx] = r2.stable
+
+    todo = np.arange(G)
+    for _round in range(CUT_ROUNDS if len(cut_segments) else 0):
+        at = first_crossing_lengths(dense[todo], cut_segments)
+        hit = np.isfinite(at) & (at < lengths[todo] - 1e-4)
+        if not np.any(hit):
+            break
+        idx = todo[hit]
+        resolve(idx, np.maximum(at[hit], MIN_CUT_LENGTH_M))
+        cut[idx] = True
+        todo = idx
+        if _round == 0:
+            # a shorter strand is lighter and springs up, ending short of the line: give
+            # back the gap (tip to the cut line) once, the crossing rounds trim any excess
+            gap = distance_to_segments(dense[idx, -1][:, [2, 1]], cut_segments)
+            longer = np.minimum(lengths[idx] + gap, full_len[idx])
+            more = longer > lengths[idx] + 1e-3
+            if np.any(more):
+                resolve(idx[more], longer[more])
     timings["cut_s"] = time.perf_counter() - t
 
     # --- resample, examples, render strands ----------------------------------------------
@@ -389,6 +408,12 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     progress("render strands", 0.8)
     polylines = [np.asarray(d) for d in dense]
     guides_m = resample_polylines(polylines[:G], lengths[:G], POINTS_PER_STRAND)
+    if len(cut_segments):
+        guides_m, trimmed = clip_at_crossings(guides_m, cut_segments)
+        cut |= trimmed
+        trimmed_len = np.linalg.norm(np.diff(guides_m, axis=1), axis=2).sum(axis=1)
+        for i in np.nonzero(trimmed)[0]:
+            guide_params[i] = guide_params[i].replace(length_m=float(trimmed_len[i]))
     examples = tuple(
         ExampleStrand(stroke_id=st.id, params=ex_params[k], report=ex_reports[k],
                       root_m=ex_roots[k], normal=ex_dirs[k], face_id=ex_faces[k],
@@ -397,6 +422,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
                                   settings.strands, distance_field=dist, seed=settings.seed,
                                   variation=settings.variation, clumping=settings.clumping)
+    if len(cut_segments):  # blended strands can cross where no guide does
+        strands, _ = clip_at_crossings(strands, cut_segments)
     widths = np.full(len(strands), settings.strand_width_m)
     timings["strands_s"] = time.perf_counter() - t
     timings["total_s"] = time.perf_counter() - t_all

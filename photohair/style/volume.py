@@ -10,6 +10,10 @@
   (within 90 deg of +Y) trims every strand whose side-view projection crosses it.
 * Cut strokes: any guide whose side-view projection crosses a cut stroke is cut back to the
   crossing.
+* Cuts that hold: a guide re-solved at its cut length hangs differently (lighter, it springs
+  up or swings), so it can cross the line again; and render strands are blended from several
+  guides, so they can cross where no guide does.  :func:`clip_at_crossings` trims any polyline
+  geometrically at its first crossing, so that after a build no strand reaches past a cut.
 All of it is 2-D geometry in the side view (u, v) = (z, y): the cutting planes are the strokes
 extruded along X, as in the paper.
 """
@@ -108,7 +112,8 @@ def stroke_segments(uv) -> np.ndarray:
     return np.stack([uv[:-1], uv[1:]], axis=1) if len(uv) >= 2 else np.zeros((0, 2, 2))
 
 
-def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
+def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
+                           chunk: int = 512) -> np.ndarray:
     """Arc length (m) at which each strand's side-view projection first crosses any of the
     segments; +inf for strands that cross none.
 
@@ -118,28 +123,102 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np
         Strand polylines, metres, root first.
     segments_uv : (k, 2, 2) array
         Cutting segments in the side view.
+    chunk : int
+        Strands per batch (bounds the (chunk, n, k) work arrays for many render strands).
     """
     P = np.asarray(strands_m, dtype=np.float64)
     S, n, _ = P.shape
     out = np.full(S, np.inf)
     seg = np.asarray(segments_uv, dtype=np.float64).reshape(-1, 2, 2)
-    if len(seg) == 0 or n < 2:
+    if len(seg) == 0 or n < 2 or S == 0:
         return out
+    # only segments whose bounding box meets the strands' can be crossed
+    uv_all = P[:, :, [2, 1]]
+    lo, hi = uv_all.reshape(-1, 2).min(axis=0), uv_all.reshape(-1, 2).max(axis=0)
+    near = np.all((seg.max(axis=1) >= lo) & (seg.min(axis=1) <= hi), axis=1)
+    seg = seg[near]
+    if len(seg) == 0:
+        return out
+    step = max(1, int(chunk * 64 / max(len(seg), 1)))
+    for s0 in range(0, S, step):
+        out[s0:s0 + step] = _first_crossings(P[s0:s0 + step], seg)
+    return out
+
+
+def _cross(x, y):
+    return x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]
+
+
+def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    S = len(P)
     p = P[:, :-1, [2, 1]]  # (S, n-1, 2) side-view start of each strand segment
     r = P[:, 1:, [2, 1]] - p
     q = seg[:, 0]  # (k, 2)
     s = seg[:, 1] - seg[:, 0]
-
-    def cross(x, y):
-        return x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]
-
-    rxs = cross(r[:, :, None, :], s[None, None, :, :])  # (S, n-1, k)
+    rxs = _cross(r[:, :, None, :], s[None, None, :, :])  # (S, n-1, k)
     qp = q[None, None, :, :] - p[:, :, None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
-        tt = cross(qp, s[None, None]) / rxs
-        uu = cross(qp, r[:, :, None, :]) / rxs
+        tt = _cross(qp, s[None, None]) / rxs
+        uu = _cross(qp, r[:, :, None, :]) / rxs
     hit = (np.abs(rxs) > 1e-15) & (tt >= 0) & (tt <= 1) & (uu >= 0) & (uu <= 1)
     seg_len = np.linalg.norm(np.diff(P, axis=1), axis=2)  # (S, n-1) 3-D lengths
     cum = np.concatenate([np.zeros((S, 1)), np.cumsum(seg_len, axis=1)], axis=1)
     at = np.where(hit, cum[:, :-1, None] + tt * seg_len[:, :, None], np.inf)
     return at.min(axis=(1, 2))
+
+
+def distance_to_segments(points_uv: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
+    """(P,) side-view distance (m) from each point (P, 2) to the nearest segment (k, 2, 2)."""
+    x = np.asarray(points_uv, dtype=np.float64)[:, None, :]
+    seg = np.asarray(segments_uv, dtype=np.float64).reshape(-1, 2, 2)
+    if len(seg) == 0:
+        return np.full(len(x), np.inf)
+    a, d = seg[None, :, 0], (seg[:, 1] - seg[:, 0])[None]
+    t = np.clip(np.sum((x - a) * d, axis=2) / np.maximum(np.sum(d * d, axis=2), 1e-300), 0, 1)
+    return np.linalg.norm(x - (a + t[..., None] * d), axis=2).min(axis=1)
+
+
+def clip_at_crossings(strands_m: np.ndarray, segments_uv: np.ndarray,
+                      margin_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Trim each strand at its first side-view crossing of a cut segment.
+
+    A crossing strand keeps its shape up to ``at - margin_m`` of arc length (never less than a
+    tenth of its length) and is resampled there to the same number of points, so its tip lies on
+    the cut line; the others are returned unchanged.
+
+    Parameters
+    ----------
+    strands_m : (S, n, 3) array
+        Polylines, metres, root first.
+    segments_uv : (k, 2, 2) array
+        Cut segments in the side view.
+    margin_m : float
+        How far before the crossing to end (m).
+
+    Returns
+    -------
+    strands : (S, n, 3) ndarray
+    clipped : (S,) bool ndarray
+        Which strands were trimmed.
+    """
+    P = np.array(strands_m, dtype=np.float64)
+    at = first_crossing_lengths(P, segments_uv)
+    clipped = np.isfinite(at)
+    if not np.any(clipped):
+        return P, clipped
+    idx = np.nonzero(clipped)[0]
+    Q = P[idx]
+    seg_len = np.linalg.norm(np.diff(Q, axis=1), axis=2)
+    cum = np.concatenate([np.zeros((len(Q), 1)), np.cumsum(seg_len, axis=1)], axis=1)
+    total = cum[:, -1]
+    new_len = np.clip(at[idx] - margin_m, 0.1 * total, total)
+    m = Q.shape[1]
+    target = np.linspace(0.0, 1.0, m)[None, :] * new_len[:, None]  # (c, m)
+    # segment index of each target arc length, then linear interpolation (vectorised)
+    j = np.clip(np.array([np.searchsorted(c, t, side="right") for c, t in zip(cum, target)]) - 1,
+                0, m - 2)
+    rows = np.arange(len(Q))[:, None]
+    c0, c1 = cum[rows, j], cum[rows, j + 1]
+    f = np.where(c1 > c0, (target - c0) / np.maximum(c1 - c0, 1e-300), 0.0)[..., None]
+    P[idx] = Q[rows, j] * (1.0 - f) + Q[rows, j + 1] * f
+    return P, clipped
