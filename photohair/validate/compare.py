@@ -29,7 +29,8 @@ from photohair.validate.metrics import (BoundaryScore, _median_lab, boundary_f_s
                                         colour_difference_ciede2000, orientation_agreement_deg,
                                         silhouette_iou, ssim_in_bbox)
 
-__all__ = ["Comparison", "compare_to_photo", "render_for_photo", "composite_over", "project_strands_px"]
+__all__ = ["Comparison", "compare_to_photo", "render_for_photo", "coverage_widths_m", "REAL_HEAD_FIBRES",
+           "composite_over", "project_strands_px"]
 
 #: Metric names, definitions and ranges, in the order the report lists them.
 METRIC_DEFINITIONS = {
@@ -180,7 +181,29 @@ def project_strands_px(strands_m, registration, width_px: int, height_px: int) -
     return out
 
 
-def render_for_photo(hairstyle, head, registration, width: int, height: int, *, colour=None, **render_kwargs):
+#: Fibres on a real head of hair (about 100,000 to 150,000): what a comparison render stands for.
+REAL_HEAD_FIBRES = 100_000
+#: Widest ribbon a comparison render draws per strand (m): above it strands read as cards.
+MAX_COVERAGE_WIDTH_M = 0.004
+
+
+def coverage_widths_m(fibre_width_m, n_strands: int, fibres: int = REAL_HEAD_FIBRES) -> np.ndarray:
+    """Ribbon widths that give ``n_strands`` render strands the coverage of ``fibres`` fibres.
+
+    Where strands lie at random, the share of a region they hide is ``1 - exp(-N w / L)`` (N
+    strands of width w over a length L across them), so N render strands cover like F fibres of
+    width w_f when ``N w = F w_f``: each render strand is drawn ``F / N`` fibres wide (never
+    thinner than one fibre, at most ``MAX_COVERAGE_WIDTH_M``).  This makes the comparison
+    independent of the number of render strands.
+    """
+    w = np.asarray(fibre_width_m, dtype=np.float64)
+    if n_strands <= 0:
+        return w
+    return np.clip(w * max(1.0, fibres / n_strands), w, MAX_COVERAGE_WIDTH_M)
+
+
+def render_for_photo(hairstyle, head, registration, width: int, height: int, *, colour=None,
+                     fibres: int | None = REAL_HEAD_FIBRES, **render_kwargs):
     """Render a hairstyle from the registered photo camera at the photo's resolution.
 
     Parameters
@@ -196,6 +219,11 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
         Photo size in pixels.
     colour : photohair.render.HairColour or photohair.photo.HairColour, optional
         Hair colour; a photo ``HairColour`` (shadow/base/highlight) is converted.
+    fibres : int or None
+        The number of fibres the render stands for (a real head: ``REAL_HEAD_FIBRES``): each
+        strand is widened by :func:`coverage_widths_m`, so that the silhouette and the hair's
+        opacity do not depend on how many render strands were built.  None draws the
+        strands at their own width (see-through with a few thousand strands).
     **render_kwargs
         Passed to :func:`photohair.render.render_hair`.
 
@@ -215,8 +243,10 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
         colour = RenderColour(tuple(colour.base), tuple(colour.highlight), tuple(colour.shadow))
     widths = getattr(hairstyle, "strand_widths_m", None)
     kw = dict(render_kwargs)
-    if widths is not None and "widths_m" not in kw:
+    if widths is not None and "widths_m" not in kw and len(np.shape(widths)) and len(widths) == len(strands):
         kw["widths_m"] = widths
+    if fibres:
+        kw["widths_m"] = coverage_widths_m(kw.get("widths_m", 8e-5), len(strands), fibres)
     mesh = getattr(head, "mesh", head)
     return render_hair(strands, cam, head=mesh, colour=colour, **kw)
 
