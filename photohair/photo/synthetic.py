@@ -119,3 +119,44 @@ def textured_hair_image(base_rgb, *, width_px: int = 320, height_px: int = 240, 
     img = np.where(mask[..., None], np.clip(base[None, None] * shade[..., None], 0, 1),
                    np.clip(bgc[None, None] + bgn[..., None], 0, 1))
     return np.round(img * 255).astype(np.uint8), mask
+
+
+def flow_strand_image(angle_fn, width_px: int = 256, height_px: int = 256, *, n_strands: int = 900,
+                      length_px: float = 40.0, seed: int = 0):
+    """Hair-like strands of known direction: short bright curves that follow a direction field.
+
+    Each strand starts at a random pixel and is integrated (0.5 px steps, both ways) along
+    ``angle_fn(x, y) -> radians`` (undirected, pixel coordinates, y down), drawn anti-aliased
+    1-2 px wide with a random brightness over a dark textured background.  Two calls with the
+    same field and different seeds give different strands with the same directions.
+
+    Returns
+    -------
+    image : (H, W) uint8
+    angle_rad : (H, W) float64
+        The field's direction at every pixel, in [0, pi).
+    """
+    rng = np.random.default_rng(seed)
+    bg = cv2.GaussianBlur(rng.normal(0.2, 0.05, (height_px, width_px)).astype(np.float32), (0, 0), 1.0)
+    img = bg.copy()
+    steps = int(length_px / 1.0)
+    for _ in range(n_strands):
+        p = rng.uniform([0, 0], [width_px, height_px])
+        pts = [p.copy()]
+        for sign in (1.0, -1.0):
+            q, prev = p.copy(), None
+            for _k in range(steps // 2):
+                a = float(angle_fn(q[0], q[1]))
+                d = np.array([np.cos(a), np.sin(a)]) * sign
+                if prev is not None and d @ prev < 0:
+                    d = -d
+                q = q + 1.0 * d
+                prev = d
+                pts.append(q.copy()) if sign > 0 else pts.insert(0, q.copy())
+        c = np.round(np.array(pts) * 16).astype(np.int32)
+        cv2.polylines(img, [c], False, float(rng.uniform(0.5, 0.9)), thickness=int(rng.integers(1, 3)),
+                      lineType=cv2.LINE_AA, shift=4)
+    img += rng.normal(0, 0.02, img.shape).astype(np.float32)
+    yy, xx = np.mgrid[0:height_px, 0:width_px]
+    ang = np.mod(np.vectorize(angle_fn)(xx.astype(float), yy.astype(float)), np.pi)
+    return np.clip(img * 255, 0, 255).astype(np.uint8), ang

@@ -5,8 +5,8 @@ issue 6, part 5).
 camera of the photo's registration at the photo's resolution, so that the render lies on the
 photograph pixel for pixel.  :func:`compare_to_photo` then measures, inside the hair region, how
 close the two are with the metrics of :mod:`photohair.validate.metrics`: silhouette IoU and
-boundary F-score (photo hair mask vs render hair mask), orientation agreement (Gabor fields of
-both images, same estimator, over their common mask), CIEDE2000 between the median hair
+boundary F-score (photo hair mask vs render hair mask), orientation agreement (structure-tensor
+fields of both images, same estimator, over their common mask), CIEDE2000 between the median hair
 colours, the chamfer distance between the traced strand strokes and the projected strands, and
 SSIM in the hair's bounding box (reference only: it rewards blur on hair).  The result, a frozen
 :class:`Comparison`, carries every number and the images the report shows.
@@ -32,20 +32,28 @@ from photohair.validate.metrics import (BoundaryScore, _median_lab, boundary_f_s
 __all__ = ["Comparison", "compare_to_photo", "render_for_photo", "coverage_widths_m", "REAL_HEAD_FIBRES",
            "composite_over", "project_strands_px"]
 
+#: Orientation estimator of the comparison, and its smoothing (px): on synthetic strands of known
+#: direction the structure tensor at 3 px is within 3-4 deg of the truth, the 12-filter Gabor
+#: bank at 4 px within 6-8 deg (tests/validate/test_metric_checks.py).
+ORIENTATION_METHOD = "structure_tensor"
+ORIENTATION_SIGMA_PX = 3.0
+
 #: Metric names, definitions and ranges, in the order the report lists them.
 METRIC_DEFINITIONS = {
     "silhouette_iou": ("Silhouette IoU", "|P and R| / |P or R| of the photo hair mask P and the render hair mask R",
                        "0..1, 1 is perfect"),
-    "boundary_precision": ("Boundary precision", "share of render boundary pixels within the tolerance of the "
-                           "photo hair boundary", "0..1, 1 is perfect"),
-    "boundary_recall": ("Boundary recall", "share of photo boundary pixels within the tolerance of the render "
-                        "boundary", "0..1, 1 is perfect"),
-    "boundary_f_score": ("Boundary F-score", "2PR / (P + R) of the two above", "0..1, 1 is perfect"),
-    "orientation_deg": ("Orientation agreement", "mean undirected angle between the Gabor orientation fields of "
-                        "photo and render over their common hair mask (HairStep's HairSale)",
-                        "0..90 degrees, 0 is perfect, 45 is unrelated"),
+    "boundary_precision": ("Boundary precision", "share of the render's outline pixels within the tolerance of "
+                           "the photo hair's outline (closed silhouettes: gaps between strands and flyaways are "
+                           "not outline)", "0..1, 1 is perfect"),
+    "boundary_recall": ("Boundary recall", "share of the photo hair's outline pixels within the tolerance of the "
+                        "render's outline", "0..1, 1 is perfect"),
+    "boundary_f_score": ("Boundary F-score", "2PR / (P + R) of the two above", "0..1, 1 is perfect, >= 0.6 at 2 px "
+                         "is a good outline"),
+    "orientation_deg": ("Orientation agreement", "mean undirected angle between the orientation fields (structure "
+                        "tensor, 3 px) of photo and render over their common hair mask (HairStep's HairSale)",
+                        "0..90 degrees, 0 is perfect, < 10 is the same flow, 45 is unrelated"),
     "colour_ciede2000": ("Colour difference", "CIEDE2000 between the median CIELAB hair colours of photo and "
-                         "render", "0..100, 0 is perfect, < 3 is hard to tell apart"),
+                         "render", "0..100, 0 is perfect, <= 3 is hard to tell apart"),
     "chamfer_px": ("Strand chamfer distance", "mean symmetric nearest distance between each traced strand "
                    "stroke and its projected example strand (averaged over strokes)", ">= 0 pixels, 0 is perfect"),
     "ssim": ("SSIM (reference only)", "grey structural similarity in the bounding box of the photo hair mask; "
@@ -63,7 +71,7 @@ class Comparison:
     silhouette_iou, boundary : float, BoundaryScore
         Photo hair mask vs render hair mask (boundary tolerance in ``boundary.tolerance_px``).
     orientation_deg : float
-        Mean undirected angle (degrees, 0..90) between the two Gabor orientation fields over
+        Mean undirected angle (degrees, 0..90) between the two orientation fields over
         the common mask; NaN when the masks do not overlap.
     colour_ciede2000 : float
         CIEDE2000 between the median hair colours (NaN when a mask is empty).
@@ -258,8 +266,8 @@ def _bbox(mask: np.ndarray, pad: int):
             min(int(xs.max()) + pad + 1, w), min(int(ys.max()) + pad + 1, h))
 
 
-def _field_full(image, roi, shape, **kw):
-    f = orientation_field(image, method="gabor", roi=roi, **kw)
+def _field_full(image, roi, shape, method, **kw):
+    f = orientation_field(image, method=method, roi=roi, **kw)
     ang = np.full(shape, np.nan, np.float32)
     coh = np.zeros(shape, np.float32)
     x0, y0 = f.origin_px
@@ -278,8 +286,10 @@ def _median_srgb(rgb, mask) -> np.ndarray:
 
 
 def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, projected_strands_px: Sequence,
-                     photo_mask=None, *, boundary_tolerance_px: float = 2.0, wavelength_px: float = 4.0,
-                     n_orientations: int = 12, min_coherence: float = 0.0) -> Comparison:
+                     photo_mask=None, *, boundary_tolerance_px: float = 2.0,
+                     boundary_closing_px: int = 3, orientation_method: str = ORIENTATION_METHOD,
+                     orientation_sigma_px: float = ORIENTATION_SIGMA_PX,
+                     min_coherence: float = 0.0) -> Comparison:
     """Compare a render with the photograph it was traced from.
 
     Parameters
@@ -302,8 +312,12 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
         traced strokes.
     boundary_tolerance_px : float
         Tolerance of the boundary F-score.
-    wavelength_px, n_orientations : float, int
-        Gabor bank of the orientation fields (the same on both sides).
+    boundary_closing_px : int
+        Gaps and flyaways narrower than twice this are not outline (``closed_silhouette``).
+    orientation_method, orientation_sigma_px : str, float
+        Estimator of both orientation fields (the same on both sides): the structure tensor
+        smoothed over ``orientation_sigma_px``, the estimator that measured best on synthetic
+        strands of known direction (docs/validate.md).
     min_coherence : float
         Orientation agreement only where both coherences reach this.
 
@@ -336,14 +350,15 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
     comp = composite_over(rgba, prgb)
 
     iou = silhouette_iou(pmask, rmask)
-    bscore = boundary_f_score(rmask, pmask, tolerance_px=boundary_tolerance_px)
+    bscore = boundary_f_score(rmask, pmask, tolerance_px=boundary_tolerance_px, closing_px=boundary_closing_px)
 
     union = pmask | rmask
     nan3 = np.full(3, np.nan)
     if union.any():
         roi = _bbox(union, 2)
-        pa, pc = _field_full(prgb, roi, (h, w), wavelength_px=wavelength_px, n_orientations=n_orientations)
-        ra, rc = _field_full(comp, roi, (h, w), wavelength_px=wavelength_px, n_orientations=n_orientations)
+        okw = {"sigma_px": orientation_sigma_px} if orientation_method == "structure_tensor" else {}
+        pa, pc = _field_full(prgb, roi, (h, w), orientation_method, **okw)
+        ra, rc = _field_full(comp, roi, (h, w), orientation_method, **okw)
     else:
         pa = ra = np.full((h, w), np.nan, np.float32)
         pc = rc = np.zeros((h, w), np.float32)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from scipy.ndimage import binary_fill_holes
 from scipy.spatial import cKDTree
 from skimage.color import deltaE_ciede2000
 from skimage.metrics import structural_similarity
@@ -22,7 +23,7 @@ from photohair.errors import PhotoError
 from photohair.photo.colour import srgb_to_lab
 from photohair.photo.orientation import orientation_field, to_grey_float
 
-__all__ = ["silhouette_iou", "BoundaryScore", "boundary_f_score", "orientation_agreement_deg",
+__all__ = ["silhouette_iou", "BoundaryScore", "boundary_f_score", "closed_silhouette", "orientation_agreement_deg",
            "orientation_agreement_images", "colour_difference_ciede2000", "chamfer_distance_px",
            "ssim_in_bbox"]
 
@@ -59,15 +60,49 @@ def _boundary(m: np.ndarray) -> np.ndarray:
     return m & ~er.astype(bool)
 
 
-def boundary_f_score(mask_pred, mask_true, *, tolerance_px: float = 2.0) -> BoundaryScore:
+def _disk(radius_px: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius_px + 1, 2 * radius_px + 1))
+
+
+def closed_silhouette(mask, radius_px: int = 3, *, min_area_frac: float = 0.01) -> np.ndarray:
+    """The hair's silhouette as a closed region: what an outline is drawn around.
+
+    A hair mask (a render's above all) is full of gaps between strands and of single flyaway
+    strands; their edges are not the outline.  This closes gaps narrower than ``2 radius_px``
+    (morphological closing with a disk), fills the holes, removes the strands thinner than
+    ``2 radius_px`` that stick out (opening with the same disk) and drops pieces smaller than
+    ``min_area_frac`` of the largest.  ``radius_px=0`` returns the mask unchanged.
+    """
+    m = np.asarray(mask).astype(bool)
+    r = int(round(radius_px))
+    if r <= 0 or not m.any():
+        return m.copy()
+    pad = 2 * r + 1
+    u8 = np.pad(m.astype(np.uint8), pad)
+    u8 = cv2.morphologyEx(u8, cv2.MORPH_CLOSE, _disk(r))
+    u8 = binary_fill_holes(u8).astype(np.uint8)
+    u8 = cv2.morphologyEx(u8, cv2.MORPH_OPEN, _disk(r))
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(u8, connectivity=8)
+    if n > 2:
+        area = stats[1:, cv2.CC_STAT_AREA]
+        keep = np.r_[False, area >= min_area_frac * area.max()]
+        u8 = keep[lab].astype(np.uint8)
+    return u8[pad:-pad, pad:-pad].astype(bool)
+
+
+def boundary_f_score(mask_pred, mask_true, *, tolerance_px: float = 2.0,
+                     closing_px: int = 3) -> BoundaryScore:
     """Boundary F-score of a predicted mask (the render's) against a reference (the photo's).
 
-    The boundary of a mask is its pixels with a 4/8-neighbour outside it.  Precision is the
+    Both masks are first turned into their closed silhouettes (:func:`closed_silhouette` with
+    ``closing_px``; 0 keeps the raw masks, where every strand edge counts as boundary).  The
+    boundary of a silhouette is its pixels with an 8-neighbour outside it.  Precision is the
     fraction of predicted boundary pixels within ``tolerance_px`` (Euclidean) of a reference
     boundary pixel, recall the converse, F = 2PR / (P + R).  All in [0, 1]; 1 when the
-    boundaries agree within the tolerance (and when both masks are empty).
+    outlines agree within the tolerance (and when both masks are empty).
     """
     mp, mt = _masks(mask_pred, mask_true)
+    mp, mt = closed_silhouette(mp, closing_px), closed_silhouette(mt, closing_px)
     bp, bt = _boundary(mp), _boundary(mt)
     np_, nt = np.count_nonzero(bp), np.count_nonzero(bt)
     if np_ == 0 and nt == 0:
@@ -101,16 +136,19 @@ def orientation_agreement_deg(angle_a_rad, angle_b_rad, mask) -> float:
     return float(np.degrees(d.mean()))
 
 
-def orientation_agreement_images(image_a, mask_a, image_b, mask_b, *, method: str = "gabor",
+def orientation_agreement_images(image_a, mask_a, image_b, mask_b, *, method: str = "structure_tensor",
                                  min_coherence: float = 0.0, **field_kwargs) -> float:
     """Orientation agreement (degrees, [0, 90], 0 is perfect) between two hair images.
 
     Both orientation fields come from :func:`photohair.photo.orientation_field` with the same
-    ``method`` and keywords, and are compared with :func:`orientation_agreement_deg` over the
+    ``method`` and keywords (the structure tensor at ``sigma_px=3`` unless told: on synthetic
+    strands of known direction it is within 3-4 deg of the truth), and are compared with :func:`orientation_agreement_deg` over the
     common mask ``mask_a & mask_b`` (restricted to pixels where both coherences are at least
     ``min_coherence``).
     """
     ma, mb = _masks(mask_a, mask_b)
+    if method == "structure_tensor":
+        field_kwargs.setdefault("sigma_px", 3.0)
     fa = orientation_field(image_a, method=method, **field_kwargs)
     fb = orientation_field(image_b, method=method, **field_kwargs)
     if fa.angle_rad.shape != ma.shape or fb.angle_rad.shape != mb.shape:

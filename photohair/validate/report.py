@@ -490,7 +490,7 @@ def _html(data: dict, cmp: Comparison, render, colour) -> str:
            f'<span style="background:rgb{RENDER_ONLY_RGB}"></span>render only'
            f'<span style="background:rgb{BOTH_RGB}"></span>both</span>')
     parts.append(_fig(diff_uri, "Mask difference: " + key, "mask difference"))
-    parts.append(_fig(o_p, "Photo orientation (Gabor), hue = strand angle, brightness = confidence, "
+    parts.append(_fig(o_p, "Photo orientation (structure tensor), hue = strand angle, brightness = confidence, "
                       "inside the photo hair mask.", "photo orientation"))
     parts.append(_fig(o_r, "Render orientation (same estimator) inside the render hair mask.", "render orientation"))
     parts.append(_fig(wheel, "Hue key: the colour of each strand direction.", "orientation key"))

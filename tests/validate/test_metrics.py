@@ -86,7 +86,7 @@ def test_orientation_agreement(view):
         d_st = orientation_agreement_images(stripes, full, rot_img, full, method="structure_tensor")
         assert d_st == pytest.approx(ang, abs=1.0)
         # the 12-orientation Gabor bank (15 deg bins, parabolic refinement) is coarser
-        d_g = orientation_agreement_images(stripes, full, rot_img, full, wavelength_px=5.0)
+        d_g = orientation_agreement_images(stripes, full, rot_img, full, method="gabor", wavelength_px=5.0)
         assert d_g == pytest.approx(ang, abs=3.0)
     sh = [orientation_agreement_images(rgb, inner, _shift(rgb, d), inner) for d in (0,) + SHIFTS]
     assert _increasing(sh)
