@@ -347,6 +347,15 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     t = stage("render", 0.7)
     kw = {} if getattr(hairstyle, "strand_widths_m", None) is not None else {"widths_m": project.settings.strand_width_m}
     render = render_for_photo(hairstyle, head, reg, w, h, colour=colour, **kw)
+    calibration = None
+    if render.hair_mask is not None and render.hair_mask.any() and pmask.any():
+        # the render's hair, under this lighting, gets the photo's median hair colour
+        from photohair.validate.calibrate import calibrate_colour
+        from photohair.validate.metrics import _median_lab
+
+        calibration = calibrate_colour(lambda c: render_for_photo(hairstyle, head, reg, w, h, colour=c, **kw),
+                                       _median_lab(photo.rgb, pmask), colour, first_render=render)
+        render = calibration.render
     timings["render"] = time.perf_counter() - t
 
     t = stage("compare", 0.8)
@@ -375,7 +384,8 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
         "chamfer_per_stroke_px": list(cmp.chamfer_per_stroke_px),
         "colour": {"photo": _jsonable(colour.to_dict()) if hasattr(colour, "to_dict") else _jsonable(colour),
                    "photo_median_srgb": _jsonable(cmp.photo_median_srgb),
-                   "render_median_srgb": _jsonable(cmp.render_median_srgb)},
+                   "render_median_srgb": _jsonable(cmp.render_median_srgb),
+                   "calibration": None if calibration is None else _jsonable(calibration.to_dict())},
         "mask_pixels": {"photo": int(cmp.photo_mask.sum()), "render": int(cmp.render_mask.sum()),
                         "both": int((cmp.photo_mask & cmp.render_mask).sum())},
         "examples": _example_params(hairstyle),
@@ -502,7 +512,12 @@ def _html(data: dict, cmp: Comparison, render, colour) -> str:
                     for k in ("shadow", "base", "highlight"))
     parts.append(f"<tr><th>photo ({html.escape(str(pc.get('source', '')))})</th>{cells}"
                  f'<td><span class=sw style="background:{_rgb_css(cmp.photo_median_srgb)}"></span></td></tr>')
-    parts.append('<tr><th>render</th><td colspan=3>rendered with the photo colours above</td>'
+    cal = data["colour"].get("calibration")
+    cal_txt = ("rendered with the photo colours above, calibrated so that the render's median under this "
+               "lighting is the photo's: linear gain " + ", ".join(f"{g:.2f}" for g in cal["gain_linear"])
+               + "; CIEDE2000 " + " &rarr; ".join(f"{d:.2f}" for d in cal["ciede2000_steps"])
+               if cal else "rendered with the photo colours above")
+    parts.append(f'<tr><th>render</th><td colspan=3>{cal_txt}</td>'
                  f'<td><span class=sw style="background:{_rgb_css(cmp.render_median_srgb)}"></span></td></tr></table>')
 
     parts.append("<h2>Metrics</h2><table><tr><th>metric</th><th>value</th><th>definition</th><th>range</th></tr>")

@@ -274,7 +274,11 @@ def test_report_with_the_real_builder(tmp_path):
     res = make_report(SAMPLE, tmp_path, settings={"guides": 30, "strands": 600})
     m = res.data["metrics"]
     assert all(v is not None and np.isfinite(v) for v in m.values()), m
-    assert m["silhouette_iou"] > 0.2 and m["boundary_recall"] > 0.2
+    assert m["silhouette_iou"] > 0.2
+    # the closed silhouettes (what the boundary F compares) overlap too
+    from photohair.validate.metrics import closed_silhouette, silhouette_iou
+    cmp = res.comparison
+    assert silhouette_iou(closed_silhouette(cmp.render_mask), closed_silhouette(cmp.photo_mask)) > 0.2
     assert res.data["hairstyle"] == {"strands": 600, "guides": 30}
     assert len(res.data["examples"]) == len(load_project(SAMPLE).strand_strokes)
     assert all(e["params"]["length_m"] > 0 for e in res.data["examples"])

@@ -1,0 +1,72 @@
+"""The head's side-view silhouette in photo pixels, and the face sphere from the head's landmarks.
+
+A photo project lines the head up with the photo (a ``Registration``); what lies on the head in
+the photo follows from the head mesh: :func:`head_silhouette_px` fills the projection of every
+triangle (orthographic side view, (u, v) = (z, y)) into a mask at the photo's size.  Proposals,
+snapping (a hairline stays on the head) and the photo-pixel error messages use it.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+__all__ = ["head_silhouette_px", "nearest_inside_px", "face_sphere_from_landmarks"]
+
+
+def head_silhouette_px(head, registration, shape) -> np.ndarray:
+    """(H, W) bool: photo pixels whose centre the head covers in the registered side view.
+
+    Parameters
+    ----------
+    head : Head or trimesh.Trimesh
+    registration : Registration
+    shape : (H, W) or (H, W, C)
+    """
+    mesh = getattr(head, "mesh", head)
+    h, w = int(shape[0]), int(shape[1])
+    uv = np.asarray(mesh.vertices, dtype=np.float64)[:, [2, 1]]
+    px = np.asarray(registration.to_pixels(uv), dtype=np.float64)
+    tri = np.round(px[np.asarray(mesh.faces)] * 16).astype(np.int32)  # (F, 3, 2), 4 fraction bits
+    out = np.zeros((h, w), np.uint8)
+    cv2.fillPoly(out, list(tri), 1, lineType=cv2.LINE_8, shift=4)
+    return out.astype(bool)
+
+
+def nearest_inside_px(mask: np.ndarray, points_px) -> np.ndarray:
+    """For each pixel point (n, 2) the nearest pixel centre inside ``mask`` (itself if inside).
+
+    Returns (n, 2) float pixels; raises ValueError on an empty mask.
+    """
+    m = np.asarray(mask, bool)
+    if not m.any():
+        raise ValueError("the mask is empty")
+    p = np.atleast_2d(np.asarray(points_px, dtype=np.float64))
+    ys, xs = np.nonzero(m)
+    from scipy.spatial import cKDTree
+
+    _, idx = cKDTree(np.column_stack([xs, ys])).query(p)
+    return np.column_stack([xs[idx], ys[idx]]).astype(np.float64)
+
+
+def face_sphere_from_landmarks(landmarks) -> tuple:
+    """The push-back sphere in front of the face, from the side-view landmarks.
+
+    Centre height halfway between the forehead (glabella) and the chin, radius 0.59 of that
+    distance, centre 0.45 radii in front of the nose tip: the sphere holds the hair off the
+    forehead, eyes, nose and cheeks and ends about 4 cm behind the nose tip (on the bundled
+    head: centre (0, -0.031, 0.140) m, radius 0.080 m, the sphere the samples were tuned with).
+
+    Returns
+    -------
+    centre_m : (3,) tuple, radius_m : float
+    """
+    nose = np.asarray(landmarks["nose_tip"], dtype=np.float64)
+    chin = np.asarray(landmarks["chin"], dtype=np.float64)
+    brow = np.asarray(landmarks["forehead"], dtype=np.float64)
+    r = 0.59 * float(brow[1] - chin[1])
+    if not r > 0:
+        raise ValueError("the forehead landmark is not above the chin")
+    v = 0.5 * float(brow[1] + chin[1])
+    u = float(nose[0]) + 0.45 * r
+    return (0.0, v, u), r
