@@ -141,6 +141,7 @@ class SketchReport:
     parametric_young_modulus_pa: float | None = None
     parametric_residual: float | None = None  # 0: natural hair holds the drawing; ~1: it cannot
     elements: int | None = None      # super-helix elements of the solved strand
+    target_curvature: np.ndarray | None = None  # (N, 3) q* of the drawn shape (shape model)
 
     def to_dict(self) -> dict:
         """Plain-Python (JSON-serialisable) dictionary of the report."""
@@ -431,6 +432,7 @@ def _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised
         contact_force_n=sf.contact_force_n,
         parametric_curvature_per_m=sf.parametric_curvature_per_m,
         parametric_young_modulus_pa=sf.parametric_young_modulus_pa,
-        parametric_residual=sf.parametric_residual, elements=sf.elements)
+        parametric_residual=sf.parametric_residual, elements=sf.elements,
+        target_curvature=sf.target_curvature)
     return SketchInference(params=sf.params, report=report, points_m=sf.points_m,
                            dense_points_m=sf.dense_points_m)

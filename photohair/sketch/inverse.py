@@ -39,12 +39,12 @@ MAX_TURN_RAD = 0.5
 #: Margin on the minimal stiffness factor when the shape needs stiffer hair.
 STIFFNESS_MARGIN = 1.25
 #: Largest stiffness factor used (beyond it the shape is reported unstable as is).
-MAX_STIFFNESS_FACTOR = 50.0
+MAX_STIFFNESS_FACTOR = 400.0
 #: Side-view error (chamfer / L) of the forward solve above which the strand is stiffened
 #: by REACH_STIFFENING and solved again, at most REACH_ATTEMPTS solves.
 REACH_TOLERANCE = 0.004
 REACH_STIFFENING = 4.0
-REACH_ATTEMPTS = 4
+REACH_ATTEMPTS = 5
 #: Arc length over which the target bends from the clamp direction into the drawn curve
 #: (at most a tenth of the strand), metres.
 CLAMP_TRANSITION_M = 0.015
@@ -62,6 +62,7 @@ class ShapeFit:
     points_m: np.ndarray
     dense_points_m: np.ndarray
     target_m: np.ndarray
+    target_curvature: np.ndarray  # q* (N, 3): the drawn shape in the material frame, 1/m
     elements: int
     converged: bool
     iterations: int
@@ -166,6 +167,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
         scale = min(scale * REACH_STIFFENING, MAX_STIFFNESS_FACTOR)
     err, params, res, dense, inv, scale = best
     return ShapeFit(params=params, points_m=res.points[0], dense_points_m=dense, target_m=curve,
+                    target_curvature=fit.curvatures,
                     elements=n_el, converged=bool(res.converged[0]),
                     iterations=int(res.iterations[0]), stable=bool(res.stable[0]),
                     stiffness_factor=float(scale), min_eigenvalue=float(inv.min_eigenvalue),

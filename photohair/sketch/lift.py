@@ -17,6 +17,8 @@ Also the side-view shape metrics the shape path is judged by.  Units: metres.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 from scipy.signal import savgol_filter
@@ -28,9 +30,11 @@ from photohair.strand.obstacles import SignedDistanceObstacle
 #: Savitzky-Golay window (samples) smoothing the lifted depth (the arccos amplifies noise at
 #: the peaks).
 DEPTH_SMOOTHING_SAMPLES = 9
-#: Farthest a target point is moved out of the hull along the view direction, metres, and
-#: the clearance it is left at (the solver's penalty acts inside the hull only).
+#: Farthest a point inside the head is moved along the view direction, metres.
 PUSH_REACH_M = 0.3
+#: Newton steps of the push onto the hull, and the clearance it leaves (the solver's penalty
+#: acts inside the hull only), metres.
+PUSH_ROUNDS = 8
 HULL_CLEARANCE_M = 2e-4
 #: Polynomial degree of a straight stroke's shape (a sag and a bow).
 STRAIGHT_DEGREE = 3
@@ -78,24 +82,12 @@ def target_curve(m, root_m, *, depth_sign: float = -1.0, denoised_uv=None,
     """World 3-D target (n, 3) of a stroke: ``(x_root + depth, v, u)`` shifted so it starts at
     ``root_m``; ``denoised_uv`` (n, 2) replaces the stroke samples (the straight reading).
 
-    With a head obstacle the depth-free curve is first moved out of the hull along x
-    (:func:`push_out_of_hull`), and the helices ride on it, their inner side on the hull."""
+    With a head obstacle, points inside the hull are moved onto it (:func:`push_out_of_hull`)."""
     uv = m.stroke.points_m if denoised_uv is None else np.asarray(denoised_uv)
     x = lift_depth(m, depth_sign) if denoised_uv is None else np.zeros(len(uv))
-    planar = np.column_stack([np.zeros(len(uv)), uv[:, 1] - uv[0, 1], uv[:, 0] - uv[0, 0]])
-    planar += np.asarray(root_m, dtype=np.float64)
-    pushed, on = push_out_of_hull(planar, obstacles, depth_sign)
-    if not np.any(on):
-        planar[:, 0] += x
-        return planar
-    shift = pushed[:, 0] - planar[:, 0]  # >= 0 toward depth_sign
-    reach = float(np.max(np.abs(x))) or 1.0
-    ride = np.clip(np.abs(shift) / reach, 0.0, 1.0)  # 1 where the curve lies on the head
-    # a helix lying on the head: its axis one radius out, so the inner half turns touch it
-    x_on = x + depth_sign * 0.5 * reach
-    pushed[:, 0] += (1.0 - ride) * x + ride * x_on
-    out, _ = push_out_of_hull(pushed, obstacles, depth_sign)
-    return out
+    curve = np.column_stack([x, uv[:, 1] - uv[0, 1], uv[:, 0] - uv[0, 0]])
+    curve += np.asarray(root_m, dtype=np.float64)
+    return push_out_of_hull(curve, obstacles, depth_sign)[0]
 
 
 def clamp_transition(curve: np.ndarray, direction, length_m: float) -> np.ndarray:
@@ -112,10 +104,13 @@ def clamp_transition(curve: np.ndarray, direction, length_m: float) -> np.ndarra
     return w[:, None] * c + (1.0 - w[:, None]) * line
 
 
-def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float) -> tuple[np.ndarray, np.ndarray]:
-    """Move target points that lie inside the head's hull along the view direction (x, toward
-    ``depth_sign``) onto it: the first crossing of the hull by bisection.  Returns (curve,
-    on_hull (n,) bool).  The side view is unchanged."""
+def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float = -1.0
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Move target points that lie inside the head's hull out onto it: a point in the hair's
+    layer along the distance field's gradient (the hull's normal: up on the crown, where the
+    drawing was inside the hair's volume), a point inside the head along the view direction x,
+    which the side view does not see; the shift is smoothed along the curve.  Returns (curve,
+    on_hull (n,) bool)."""
     out = np.array(curve, dtype=np.float64)
     on = np.zeros(len(out), dtype=bool)
     for ob in obstacles:
@@ -123,20 +118,24 @@ def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float) -> tuple[n
             continue
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(out, axis=0), axis=1))])
         hull = np.minimum(float(np.max(ob.offset_m)), ob.ramp * s) + HULL_CLEARANCE_M
-        inside = _push(ob.values, np.asarray(ob.origin, dtype=np.float64), 1.0 / ob.spacing_m,
-                       out, hull, float(depth_sign), PUSH_REACH_M)
+        args = (ob.values, np.asarray(ob.origin, dtype=np.float64), 1.0 / ob.spacing_m)
+        base = out.copy()
+        inside = _push(*args, out, hull, float(depth_sign))
         on |= inside
-    if np.any(on) and len(out) > DEPTH_SMOOTHING_SAMPLES:
-        dx = savgol_filter(out[:, 0] - curve[:, 0], DEPTH_SMOOTHING_SAMPLES, 2, mode="interp")
-        dx = np.minimum(dx, 0.0) if depth_sign < 0 else np.maximum(dx, 0.0)
-        out[1:, 0] = curve[1:, 0] + np.where(np.abs(dx[1:]) > np.abs(out[1:, 0] - curve[1:, 0]),
-                                             dx[1:], out[1:, 0] - curve[1:, 0])
+        if np.any(inside) and len(out) > DEPTH_SMOOTHING_SAMPLES:
+            shift = savgol_filter(out - base, 2 * DEPTH_SMOOTHING_SAMPLES + 1, 2, axis=0,
+                                  mode="interp")
+            shift[0] = 0.0
+            out = base + shift
+            on |= _push(*args, out, hull, float(depth_sign))  # left inside by the smoothing
     return out, on
 
 
 @njit(cache=True)
-def _push(values, origin, inv_h, pts, hull, sign, reach):
-    """In place: x of each point inside its hull moved (toward ``sign``) to the hull surface."""
+def _push(values, origin, inv_h, pts, hull, sign):
+    """In place: each point inside its hull moved onto the hull: along the gradient when it is
+    only in the hair's layer, along the view direction x (toward ``sign``, by bisection) when
+    it is inside the head itself (the gradient there may point to the far side)."""
     n = pts.shape[0]
     inside = np.zeros(n, dtype=np.bool_)
     for j in range(1, n):
@@ -145,24 +144,36 @@ def _push(values, origin, inv_h, pts, hull, sign, reach):
         if not (phi < hull[j]):
             continue
         inside[j] = True
-        lo = 0.0  # offsets along x: lo inside, hi outside
-        hi = 0.005
-        while hi < reach:
-            ph = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0] + sign * hi, pts[j, 1],
-                                     pts[j, 2], hull[j] + 1.0)[0]
-            if ph >= hull[j]:
+        if phi < 0.0:
+            lo = 0.0
+            hi = 0.005
+            while hi < PUSH_REACH_M:
+                ph = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0] + sign * hi,
+                                         pts[j, 1], pts[j, 2], hull[j] + 1.0)[0]
+                if ph >= hull[j]:
+                    break
+                lo = hi
+                hi *= 2.0
+            for _ in range(20):
+                mid = 0.5 * (lo + hi)
+                ph = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0] + sign * mid,
+                                         pts[j, 1], pts[j, 2], hull[j] + 1.0)[0]
+                if ph >= hull[j]:
+                    hi = mid
+                else:
+                    lo = mid
+            pts[j, 0] += sign * hi
+            continue
+        for _ in range(PUSH_ROUNDS):
+            phi, g0, g1, g2 = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0], pts[j, 1],
+                                                  pts[j, 2], hull[j] + 1.0)
+            pen = hull[j] - phi
+            gn2 = g0 * g0 + g1 * g1 + g2 * g2
+            if not (pen > 1e-6) or gn2 < 1e-18:
                 break
-            lo = hi
-            hi *= 2.0
-        for _ in range(20):
-            mid = 0.5 * (lo + hi)
-            ph = _kernel._sdf_lookup(values, origin, inv_h, pts[j, 0] + sign * mid, pts[j, 1],
-                                     pts[j, 2], hull[j] + 1.0)[0]
-            if ph >= hull[j]:
-                hi = mid
-            else:
-                lo = mid
-        pts[j, 0] += sign * hi
+            pts[j, 0] += pen * g0 / gn2
+            pts[j, 1] += pen * g1 / gn2
+            pts[j, 2] += pen * g2 / gn2
     return inside
 
 

@@ -211,6 +211,19 @@ class StrandParams:
             return self.curvature_per_m
         return float(np.max(np.linalg.norm(np.array(self.rest_curvature), axis=1)))
 
+    def truncated(self, length_m: float) -> "StrandParams":
+        """The same strand cut to ``length_m`` (<= its length): a rest-curvature profile keeps
+        the part that remains (its first length_m / L, at the same row count) instead of being
+        stretched over the shorter strand."""
+        if self.rest_curvature is None or length_m >= self.length_m:
+            return self.replace(length_m=length_m)
+        prof = np.array(self.rest_curvature)
+        m = len(prof)
+        frac = length_m / self.length_m
+        u = frac * (np.arange(m) + 0.5) / m
+        return self.replace(length_m=length_m,
+                            rest_curvature=prof[np.minimum((u * m).astype(int), m - 1)])
+
     def replace(self, **changes) -> "StrandParams":
         """A copy with some fields changed (validated again)."""
         from dataclasses import replace

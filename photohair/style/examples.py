@@ -116,12 +116,19 @@ def apply_overrides(params: StrandParams, overrides: dict | None) -> StrandParam
         return params
     changes = dict(overrides)
     if params.rest_curvature is not None and "curvature_per_m" in changes:
-        new = float(changes["curvature_per_m"])
-        old = params.curvature_per_m
-        prof = np.array(params.rest_curvature)
-        prof = prof * (new / old) if old > 0 else prof + np.array([0.0, new, 0.0])
-        changes["rest_curvature"] = clip_profile(prof)
+        changes["rest_curvature"] = clip_profile(
+            scale_curl(params.rest_curvature, params.curvature_per_m,
+                       float(changes["curvature_per_m"])))
     return params.replace(**changes)
+
+
+def scale_curl(profile, kappa_old: float, kappa_new: float) -> np.ndarray:
+    """A curvature profile (N, 3) with its deviation from straight scaled by the curl slider:
+    times kappa_new / kappa_old, or plus (0, kappa_new, 0) when it was read straight."""
+    prof = np.array(profile, dtype=np.float64)
+    if kappa_old > 0:
+        return prof * (kappa_new / kappa_old)
+    return prof + np.array([0.0, kappa_new, 0.0])
 
 
 def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:

@@ -23,8 +23,9 @@ from photohair.head import Head, load_head, scalp_from_hairline, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
+from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, clip_profile, resample_profile
 from photohair.strand.statics import default_normals
-from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
+from photohair.style.examples import ExampleStrand, apply_overrides, locate_root, scale_curl
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
@@ -33,6 +34,13 @@ from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     first_crossing_lengths,
                                     hull_offsets, max_offset_from_volume, stroke_segments)
 
+#: The shape model clamps each root at least this far from the normal toward the drawn flow
+#: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
+#: asks the first centimetre for a hairpin the forward solve does not follow.
+SHAPE_MIN_TILT_DEG = 70.0
+#: Largest stiffness (times natural hair's) a guide of the shape model takes from its examples:
+#: a shape held by a stiffer strand at one root sticks out rigidly from another.
+GUIDE_MAX_STIFFNESS = 1.0
 #: Points per guide and render strand in the output polylines.
 POINTS_PER_STRAND = 32
 #: Solver tolerance for guides: tips within ~0.2 mm of the tight solve, half the iterations.
@@ -139,6 +147,58 @@ def _shape_feedback(report) -> dict:
         v = getattr(report, k, None)
         out[k] = None if v is None else (bool(v) if isinstance(v, bool) else float(v))
     return out
+
+
+def _hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, roots_m,
+                         dirs, curls):
+    """The shape model's guides: the examples' drawn shapes (their q*, in the material frame
+    over normalised arc length, the curl slider applied) blended with the interpolation
+    weights, each made the equilibrium of its guide, at its own root, clamp and weight, by
+    inverse statics.  (Blending the examples' rest curvatures instead would carry each
+    example's compensation of its own weight and orientation to roots where it is wrong.)"""
+    from photohair.strand.inverse import inverse_rest_curvature
+
+    m = len(guide_params[0].rest_curvature)
+    targets = []
+    for p, rep, inferred in zip(ex_params, ex_reports, ex_inferred):
+        q = getattr(rep, "target_curvature", None)
+        q = p.rest_profile(m) if q is None else resample_profile(np.asarray(q), m)
+        if p.curvature_per_m != inferred.curvature_per_m:  # the curl slider
+            q = scale_curl(q, inferred.curvature_per_m, p.curvature_per_m)
+        targets.append(q)
+    blended = np.einsum("ge,emc->gmc", np.asarray(weights), np.stack(targets))
+    out = []
+    for g, p in enumerate(guide_params):
+        p = p.replace(young_modulus_pa=min(p.young_modulus_pa,
+                                           GUIDE_MAX_STIFFNESS * NATURAL_YOUNG_MODULUS_PA))
+        inv = inverse_rest_curvature(p, roots_m[g], dirs[g], blended[g], curls[g],
+                                     check_stability=False)
+        out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature)))
+    return out
+
+
+def _example_points(batch, inferred, shape: bool, overridden: bool):
+    """An example's strand: in the shape model the one its inference solved (same parameters,
+    clamp and hull, solved at the inference's tolerance and seed, so what the user saw while
+    drawing), unless sliders changed it; else the batch's."""
+    return inferred if shape and not overridden and inferred is not None else batch
+
+
+def _cut_params(params, length_m, curvatures, root, direction, curl, shape):
+    """A guide cut to ``length_m``.  The paper model: the same parameters, shorter.  The shape
+    model: the part of the solved (uncut) guide that remains is made the equilibrium of the
+    shorter, lighter strand by inverse statics, so a cut does not make the hair spring up."""
+    cut = params.truncated(length_m)
+    if not shape or params.rest_curvature is None or length_m >= params.length_m:
+        return cut
+    from photohair.strand.inverse import inverse_rest_curvature
+
+    q = np.asarray(curvatures)
+    n = len(q)
+    u = (length_m / params.length_m) * (np.arange(n) + 0.5) / n
+    q_cut = q[np.minimum((u * n).astype(int), n - 1)]
+    inv = inverse_rest_curvature(cut, root, direction, q_cut, curl, check_stability=False)
+    return cut.replace(rest_curvature=clip_profile(inv.rest_curvature))
 
 
 def _noop(stage: str, fraction: float) -> None:
@@ -291,6 +351,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     layer_range = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     offsets = hull_offsets(roots.positions_m[:, 1], max_offset, layer_range)
     tilt = np.deg2rad(settings.root_tilt_deg)
+    if settings.strand_model == "shape":  # the drawn root angle is part of the drawn shape
+        tilt = max(tilt, np.deg2rad(SHAPE_MIN_TILT_DEG))
     hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
     obstacles_extra = []
     sphere = project.face_sphere
@@ -312,7 +374,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     shape = settings.strand_model == "shape"
 
     ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
-    ex_flows, ex_curls, ex_obstacles = [], [], []
+    ex_flows, ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], [], []
     for i, st in enumerate(strokes):
         label = f"strand stroke {i + 1} (id {st.id})"
         root, normal, face = locate_root(head, scalp, st.points, label)
@@ -333,6 +395,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         ex_obstacles.append(obstacles)
         ex_faces.append(face)
         params = inference.params
+        ex_inferred.append(params)
         if overrides and overrides.get(st.id):
             try:
                 params = apply_overrides(params, overrides[st.id])
@@ -341,6 +404,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         ex_params.append(params)
         ex_curls.append(inference.report.curl_normal)
         ex_reports.append(inference.report)
+        ex_dense.append(inference.dense_points_m)
         ex_offsets.append(offset)
     if shape:  # one resolution for every profile: examples solved at another are redone
         n_shape = max(len(p.rest_curvature) for p in ex_params if p.rest_curvature is not None)
@@ -351,10 +415,12 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                                          root_m=ex_roots[k], obstacles=ex_obstacles[k],
                                          model="shape", elements=n_shape)
                 params = inference.params
+                ex_inferred[k] = params
                 if overrides and overrides.get(st.id):
                     params = apply_overrides(params, overrides[st.id])
                 ex_params[k] = params
                 ex_reports[k] = inference.report
+                ex_dense[k] = inference.dense_points_m
     ex_roots = np.array(ex_roots)
     ex_dirs = np.array(ex_dirs)
     ex_offsets = np.array(ex_offsets)
@@ -370,6 +436,10 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     if tilt > 0:  # the drawn flow is interpolated like the parameters
         guide_dirs = tilted_directions(roots.normals, weights @ np.array(ex_flows), tilt)
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
+    if shape:
+        guide_params = _hold_blended_shapes(guide_params, weights, ex_params, ex_reports,
+                                            ex_inferred, roots.positions_m, guide_dirs,
+                                            guide_curls)
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------
@@ -408,9 +478,12 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     cut = np.zeros(G, dtype=bool)
     dense = np.array(dense)
     full_len = lengths[:G].copy()
+    full_params = list(guide_params)  # a cut keeps the part of the rest profile that remains
 
     def resolve(idx, new_len):
-        cut_params = [guide_params[i].replace(length_m=float(L)) for i, L in zip(idx, new_len)]
+        cut_params = [_cut_params(full_params[i], float(L), res.curvatures[i],
+                                  roots.positions_m[i], guide_dirs[i], guide_curls[i], shape)
+                      for i, L in zip(idx, new_len)]
         r2 = solve(cut_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
                    offsets[idx], seeds[idx])
         dense[idx] = helix_points(r2, per_element=2)
@@ -450,11 +523,12 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         cut |= trimmed
         trimmed_len = np.linalg.norm(np.diff(guides_m, axis=1), axis=2).sum(axis=1)
         for i in np.nonzero(trimmed)[0]:
-            guide_params[i] = guide_params[i].replace(length_m=float(trimmed_len[i]))
+            guide_params[i] = full_params[i].truncated(float(trimmed_len[i]))
     examples = tuple(
         ExampleStrand(stroke_id=st.id, params=ex_params[k], report=ex_reports[k],
                       root_m=ex_roots[k], normal=ex_dirs[k], face_id=ex_faces[k],
-                      points_m=polylines[G + k])
+                      points_m=_example_points(polylines[G + k], ex_dense[k], shape,
+                                               bool(overrides and overrides.get(st.id))))
         for k, st in enumerate(strokes))
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
                                   settings.strands, distance_field=dist, seed=settings.seed,

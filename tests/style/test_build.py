@@ -42,13 +42,15 @@ def test_silhouette_follows_the_volume_stroke(curly_build):
     head_top = hs.head.bounds_m[1, 1]
     # the hull offset lifts the crown hair to about the drawn silhouette height
     tol = 0.4 * (top_drawn - head_top)
-    assert top_hair > head_top + 0.5 * hs.max_offset_m
-    if project.settings.strand_model == "paper":
-        assert abs(top_hair - top_drawn) < tol
-    else:  # the crown reaches it; the stiffened curls of a few crown guides may rise above
-        assert top_hair > top_drawn - tol
+    if project.settings.strand_model == "shape":
+        # the shape model lays the crown hair along the drawn flow (clamps tilted toward
+        # it): flatter than the paper's; it still stays inside the drawn volume
         tops = hs.guides_m[..., 1].max(axis=1)
         assert np.mean(tops > top_drawn + tol) <= 0.05
+        assert top_hair > head_top
+        return
+    assert top_hair > head_top + 0.5 * hs.max_offset_m
+    assert abs(top_hair - top_drawn) < tol
 
 
 def test_cut_guides_end_at_the_volume_stroke(curly_build):
@@ -104,8 +106,9 @@ def test_root_tilt_leans_clamps_toward_the_drawn_flow():
     np.testing.assert_allclose(drawn_direction([[0, 0], [-0.01, -0.01], [-0.02, -0.02]]),
                                [0, -np.sqrt(0.5), -np.sqrt(0.5)])
     # on a build, tilted guides lie flatter: tips end lower than with normal clamping
-    project = load_project(SAMPLES / "short_straight.project.json").with_settings(guides=40,
-                                                                                strands=10)
+    # (the paper model: the shape model clamps at least SHAPE_MIN_TILT_DEG toward the flow)
+    project = load_project(SAMPLES / "short_straight.project.json").with_settings(
+        guides=40, strands=10, strand_model="paper")
     flat = build_hairstyle(project.with_settings(root_tilt_deg=60.0))
     up = build_hairstyle(project.with_settings(root_tilt_deg=0.0))
     dist = flat.head.distance_field
