@@ -403,7 +403,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
         for i in range(n):
             if abs(mg[i]) > res:
                 res = abs(mg[i])
-        if res < gtol:
+        if res < gtol and it > 0:  # small gradient after at least one accepted step
             converged = True
             break
         # two-loop recursion with H0 = gamma M^-1
@@ -481,6 +481,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
             step *= 0.5
         it += 1
         if not ok:
+            it -= 1  # iterations count accepted steps only
             # no decrease possible at double precision: accept if already nearly converged
             if res < 100.0 * gtol:
                 converged = True
@@ -612,10 +613,10 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
             for a in range(3):
                 pdiag[k, a] = l * kdiag[s, a] + grav
         pflat = pdiag.reshape(n_el * 3)
-        # tolerance in curvature units (1/m), relative to the curvature scale: the natural
-        # curvature, 1/L, or the curvature the strand's own weight causes at the root
-        ei_min = min(kdiag[s, 0], kdiag[s, 1])
-        kscale = max(abs(om0[s, 1]), 1.0 / total_len, 0.5 * tension[0] * total_len / ei_min)
+        # tolerance in curvature units (1/m), relative to a scale that does not grow with the
+        # load: the natural curvature or 1/L (a weight-induced scale let limp strands pass
+        # with the start shape after 0 iterations, issue 14)
+        kscale = max(abs(om0[s, 1]), 1.0 / total_len)
         its = 0
         conv = False
         energy = 0.0
@@ -659,7 +660,7 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
         out_R[s] = R
         out_energy[s] = energy
         out_iters[s] = its
-        out_conv[s] = conv
+        out_conv[s] = conv and its > 0  # never converged without an accepted step
         out_mincurv[s] = mincurv
         out_om[s] = om
 

@@ -35,6 +35,15 @@ NATURAL_RADIUS_M = 40e-6
 NATURAL_POISSON_RATIO = 0.4
 #: Largest ellipticity accepted (real hair: 0 .. ~0.2; the sketch maps to 0 .. 0.3).
 MAX_ELLIPTICITY = 0.6
+#: Accepted range of each dimensional parameter (inclusive), far wider than hair but narrow
+#: enough that the solver's arithmetic stays finite (issue 14: 1e300 or 1e-300 overflowed).
+LIMITS = {
+    "length_m": (1e-4, 10.0),
+    "curvature_per_m": (0.0, 1e5),
+    "young_modulus_pa": (1e2, 1e13),
+    "density_kg_m3": (1e-3, 1e5),
+    "radius_m": (1e-7, 1e-2),
+}
 
 
 @dataclass(frozen=True)
@@ -87,6 +96,10 @@ class StrandParams:
         if self.curvature_per_m < 0.0:
             raise ParameterError(
                 f"StrandParams.curvature_per_m must be >= 0, got {self.curvature_per_m!r}")
+        for name, (low, high) in LIMITS.items():
+            if not low <= getattr(self, name) <= high:
+                raise ParameterError(f"StrandParams.{name} must be in [{low:g}, {high:g}], "
+                                     f"got {getattr(self, name)!r}")
         if not 0.0 <= self.ellipticity < MAX_ELLIPTICITY:
             raise ParameterError(
                 f"StrandParams.ellipticity must be in [0, {MAX_ELLIPTICITY}), "

@@ -42,6 +42,8 @@ STABILITY_TOL = 1e-6
 MAX_ELEMENTS = 60
 #: Largest natural turning angle (rad) of one element when the element count is automatic.
 MAX_TURN_PER_ELEMENT = 0.6
+#: Largest gravity magnitude accepted, m/s^2 (100 g).
+MAX_GRAVITY_M_S2 = 1e3
 
 
 @dataclass(frozen=True)
@@ -89,6 +91,44 @@ class StaticsResult:
     def tips(self) -> np.ndarray:
         """(S, 3) tip positions."""
         return self.points[:, -1]
+
+
+def _is_int(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _check_options(max_iterations, perturbation, tolerance, check_stability):
+    """Validated (max_iterations, perturbation, tolerance) of :func:`solve_statics`."""
+    if not _is_int(max_iterations) or not 1 <= max_iterations <= 1_000_000:
+        raise ParameterError(f"max_iterations must be an integer in [1, 1000000], got "
+                             f"{max_iterations!r}")
+    if not isinstance(check_stability, (bool, np.bool_)):
+        raise ParameterError(f"check_stability must be True or False, got {check_stability!r}")
+    try:
+        perturbation = float(perturbation)
+    except (TypeError, ValueError):
+        perturbation = float("nan")
+    if not 0.0 <= perturbation <= 0.1:  # also refuses NaN
+        raise ParameterError(f"perturbation must be a number in [0, 0.1], got {perturbation!r}")
+    if tolerance is not None:
+        try:
+            tolerance = float(tolerance)
+        except (TypeError, ValueError):
+            tolerance = float("nan")
+        if not 1e-14 <= tolerance <= 0.1:
+            raise ParameterError(f"tolerance must be a number in [1e-14, 0.1], got "
+                                 f"{tolerance!r}")
+    return int(max_iterations), perturbation, tolerance
+
+
+def _check_seeds(seed, count: int) -> np.ndarray:
+    """(count,) int64 seeds from one int or ``count`` ints, each in [0, 2**63)."""
+    values = seed if isinstance(seed, (list, tuple, np.ndarray)) else [seed]
+    arr = np.asarray(values, dtype=object).reshape(-1)
+    if arr.size not in (1, count) or not all(_is_int(v) and 0 <= v < 2 ** 63 for v in arr):
+        raise ParameterError(f"seed must be an integer in [0, 2**63) or {count} of them, got "
+                             f"{seed!r}"[:300])
+    return np.broadcast_to(np.array([int(v) for v in arr], dtype=np.int64), (count,))
 
 
 def _as_params(params) -> tuple[StrandParams, ...]:
@@ -188,9 +228,15 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -
     S = len(plist)
     roots = _as_vectors("roots", roots, S, unit=False)
     directions = _as_vectors("directions", directions, S, unit=True)
-    gvec = np.asarray(gravity, dtype=np.float64).reshape(-1)
+    try:
+        gvec = np.asarray(gravity, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise ParameterError(f"gravity must be 3 finite numbers, got {gravity!r}") from None
     if gvec.shape != (3,) or not np.all(np.isfinite(gvec)):
         raise ParameterError(f"gravity must be 3 finite numbers, got {gravity!r}")
+    if np.max(np.abs(gvec)) > MAX_GRAVITY_M_S2 or np.linalg.norm(gvec) > MAX_GRAVITY_M_S2:
+        raise ParameterError(f"gravity must have a magnitude <= {MAX_GRAVITY_M_S2:g} m/s^2, "
+                             f"got {float(np.linalg.norm(gvec)):.3g}")
     if normals is None:
         normals = default_normals(directions, gvec)
     else:
@@ -202,6 +248,9 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -
                 f"normals[{int(np.argmin(norm))}] is parallel to its direction; it must be "
                 f"perpendicular to the clamped tangent")
         normals /= norm[:, None]
+    if elements is not None and (isinstance(elements, bool)
+                                 or not isinstance(elements, (int, np.integer))):
+        raise ParameterError(f"elements must be an integer in [2, 1000], got {elements!r}")
     n_el = auto_elements(plist) if elements is None else int(elements)
     if n_el < 2 or n_el > 1000:
         raise ParameterError(f"elements must be in [2, 1000], got {elements!r}")
@@ -292,8 +341,10 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
         strand the same perturbation (so the same parameters give the same shape, alone or in
         a batch); per-strand seeds give, e.g., curls of random handedness over a head.
     tolerance : float, optional
-        Convergence tolerance: the estimated distance to the minimum, relative to the
-        strand's curvature scale (default GRADIENT_TOL).  1e-5 moves tips by about 0.2 mm on
+        Convergence tolerance: the estimated distance to the minimum (the preconditioned
+        gradient), relative to the strand's load-independent curvature scale
+        max(kappa0, 1/L) (default GRADIENT_TOL); a strand counts as converged only below it
+        and after at least one accepted step.  1e-5 moves tips by about 0.2 mm on
         a full head and halves the iterations.
     perturbation : float
         Relative size of that perturbation of the natural curvatures (0: none, which keeps
@@ -305,12 +356,14 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
         A strand whose solve did not converge has ``converged[s] == False``; its shape is the
         last iterate and must not be used as a rest shape.
     """
+    max_iterations, perturbation, tolerance = _check_options(
+        max_iterations, perturbation, tolerance, check_stability)
     pb = _prepare(params, roots, directions, normals, gravity, elements, obstacles)
     S, n_el, om0, total_len = pb.S, pb.n_el, pb.om0, pb.total_len
     # start: natural shape plus a tiny smooth perturbation (breaks symmetric saddles); a
     # function of arc length s / L and of the strand's seed only, so a strand gets the same
     # shape alone or in a batch and at any element count
-    seeds = np.broadcast_to(np.asarray(seed, dtype=np.int64), (S,))
+    seeds = _check_seeds(seed, S)
     phases = np.array([np.random.default_rng(int(sd)).uniform(0, 2 * np.pi, 3) for sd in seeds])
     u = (np.arange(n_el) + 0.5) / n_el
     freq = np.array([2.0, 3.0, 5.0]) * np.pi
@@ -330,9 +383,9 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     solver = _kernel.solve_batch_parallel if S >= PARALLEL_MIN_STRANDS else _kernel.solve_batch_serial
     solver(om_init, om0, pb.kdiag, pb.lengths, pb.R0, pb.roots, pb.mass, pb.gvec, pb.sdf,
            pb.sdf_origin, pb.sdf_inv_h, pb.hull, pb.kpen, pb.spheres, ramp,
-           GRADIENT_TOL if tolerance is None else float(tolerance),
-                        int(max_iterations), bool(check_stability), 24, seeds, out_X, out_R,
-                        out_e, out_it, out_conv, out_min, out_om)
+           GRADIENT_TOL if tolerance is None else tolerance, max_iterations,
+           bool(check_stability), 24, seeds, out_X, out_R, out_e, out_it, out_conv, out_min,
+           out_om)
     return StaticsResult(points=out_X, frames=out_R, converged=out_conv, energy=out_e,
                          iterations=out_it, min_curvature=out_min, curvatures=out_om,
                          element_length_m=pb.lengths)
