@@ -357,12 +357,12 @@ def _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, l, tens
 
 @njit(cache=True)
 def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull, kpen,
-           spheres, tension, gtol, max_iter, max_step, X, R, DH, AM):
+           spheres, tension, gtol, max_iter, max_step, X, R, DH, AM, min_steps=0):
     """Minimise one strand's energy from ``om`` (modified in place) by L-BFGS whose initial
     inverse Hessian is the chain preconditioner (``precond_factor``) and a backtracking
     Armijo line search.  Converged when the preconditioned step M^-1 g, an estimate of the
-    distance to the minimum in curvature units (1/m), is below ``gtol`` everywhere.
-    Returns (energy, iterations, converged)."""
+    distance to the minimum in curvature units (1/m), is below ``gtol`` everywhere after at
+    least ``min_steps`` accepted steps.  Returns (energy, accepted steps, converged)."""
     n_el = om.shape[0]
     n = n_el * 3
     mem = 24
@@ -404,7 +404,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
         for i in range(n):
             if abs(mg[i]) > res:
                 res = abs(mg[i])
-        if res < gtol and it > 0:  # small gradient after at least one accepted step
+        if res < gtol and it >= min_steps:
             converged = True
             break
         # two-loop recursion with H0 = gamma M^-1
@@ -623,6 +623,10 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
             k0max = max(k0max, math.sqrt(om0[s, k, 0] ** 2 + om0[s, k, 1] ** 2
                                          + om0[s, k, 2] ** 2))
         kscale = max(k0max, 1.0 / total_len)
+        # the intermediate stages of the gravity ramp only lead the way: they may stop at the
+        # looser tolerance of the weight's own curvature scale
+        ei_min = min(kdiag[s, 0], kdiag[s, 1])
+        kscale_ramp = max(kscale, 0.5 * tension[0] * total_len / ei_min)
         its = 0
         conv = False
         energy = 0.0
@@ -630,11 +634,13 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
         for r in range(n_ramp):
             g_r = ramp[r] * gvec
             last = r == n_ramp - 1
-            tol = gtol * kscale if last else 1e3 * gtol * kscale
+            tol = gtol * kscale if last else 1e3 * gtol * kscale_ramp
+            # converged means: at least one accepted step overall (never the start shape)
+            min_steps = 1 if last and its == 0 else 0
             energy, it_r, conv_r = _lbfgs(om, om0[s], kdiag[s], l, R0[s], x0[s], mass[s], g_r,
                                           sdf, sdf_origin, sdf_inv_h, hull[s], kpen[s],
                                           spheres, ramp[r] * tension, tol, max_iter, 0.5, X, R,
-                                          DH, AM)
+                                          DH, AM, min_steps)
             its += it_r
             if last:
                 conv = conv_r
@@ -660,7 +666,7 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
                 energy, it_r, conv = _lbfgs(om, om0[s], kdiag[s], l, R0[s], x0[s], mass[s],
                                             gvec, sdf, sdf_origin, sdf_inv_h, hull[s], kpen[s],
                                             spheres, tension, gtol * kscale, max_iter, 0.5, X,
-                                            R, DH, AM)
+                                            R, DH, AM, 1)
                 its += it_r
         out_X[s] = X
         out_R[s] = R
