@@ -43,10 +43,10 @@ import numpy as np
 from photohair.app.state import (MAX_UNDO, MODE_KEYS, OVERRIDABLE_PARAMS, AppState, ErrorEntry,
                                  ExampleView, Mode, Snapshot)
 from photohair.errors import (ExportError, ParameterError, PhotohairError, ProjectFileError,
-                              RegistrationError, ReportError, StrokeError)
+                              RegistrationError, ReportError, SaveConflictError, StrokeError)
 from photohair.io import (FaceSphere, Project, Stroke, discard_autosave, export_hair,
-                          find_recovery, load_project, project_from_dict, project_to_dict,
-                          save_project, write_autosave)
+                          file_fingerprint, find_recovery, load_project, project_from_dict,
+                          project_to_dict, save_project, write_autosave)
 
 __all__ = ["Controller", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "AUTOSAVE_DELAY_S",
            "DEFAULT_HEAD_MESH", "config_dir", "overrides_path", "load_recent", "add_recent",
@@ -128,6 +128,17 @@ def overrides_path(project_path: str | os.PathLike) -> Path:
     return p.with_name(p.name + ".overrides.json")
 
 
+def _finite_or_none(value) -> float | None:
+    """A JSON number as a finite float, or None (booleans, huge integers, text, inf)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        v = float(value)
+    except OverflowError:
+        return None
+    return v if math.isfinite(v) else None
+
+
 def _read_overrides(project_path) -> dict:
     p = overrides_path(project_path)
     try:
@@ -138,9 +149,9 @@ def _read_overrides(project_path) -> dict:
     if isinstance(data, dict):
         for sid, values in data.items():
             if isinstance(values, dict):
-                ok = {k: float(v) for k, v in values.items()
-                      if k in OVERRIDABLE_PARAMS and isinstance(v, (int, float))
-                      and math.isfinite(v)}
+                ok = {k: _finite_or_none(v) for k, v in values.items()
+                      if k in OVERRIDABLE_PARAMS}
+                ok = {k: v for k, v in ok.items() if v is not None}
                 if ok:
                     out[str(sid)] = ok
     return out
@@ -1062,8 +1073,10 @@ class Controller:
     def open(self, path: str | os.PathLike) -> bool:
         """Open a project file; a newer autosave beside it is offered (``state.recovery_path``)."""
         path = os.path.abspath(os.fspath(path))
+        seen = file_fingerprint(path)  # before reading: a change after it is a conflict
         project = load_project(path)
         self._reset(project, path, overrides=_read_overrides(path))
+        self.state.file_fingerprint = seen
         rec = find_recovery(path)
         self.state.recovery_path = os.fspath(rec) if rec is not None else None
         add_recent(path, self.config_folder)
@@ -1100,15 +1113,41 @@ class Controller:
         """Keep the project as saved; the autosave stays until the next autosave replaces it."""
         self.state.recovery_path = None
 
+    def _changed_on_disk(self, target: str) -> bool:
+        """True when the project file was changed by someone else since it was opened/saved:
+        its mtime or size moved and its content hash differs from the one recorded."""
+        st = self.state
+        if st.project_path is None or os.path.abspath(st.project_path) != target:
+            return False  # Save As to another file: the file dialog asked about overwriting
+        seen = st.file_fingerprint
+        now = file_fingerprint(target)
+        if seen is None or now is None:
+            return False  # not there when opened, or deleted since: nothing to lose
+        if now[:2] == seen[:2]:
+            return False
+        return now[2] != seen[2]  # touched but the same bytes: no conflict
+
     @_guarded("save")
-    def save(self, path: str | os.PathLike | None = None) -> bool:
-        """Save (atomically) to ``path`` or the current file; clears the dirty flag and autosave."""
+    def save(self, path: str | os.PathLike | None = None, *, overwrite: bool = False) -> bool:
+        """Save (atomically) to ``path`` or the current file; clears the dirty flag and autosave.
+
+        When the file changed on disk since it was opened (another program or another photohair
+        saved it), nothing is written: ``state.save_conflict`` is set, the UI asks, and
+        ``save(overwrite=True)`` (or :meth:`resolve_save_conflict`) overwrites it.
+        """
         st = self.state
         target = os.fspath(path) if path is not None else st.project_path
         if target is None:
             raise ProjectFileError("the project has no file yet: use File > Save As")
         target = os.path.abspath(target)
+        if not overwrite and self._changed_on_disk(target):
+            st.save_conflict = target
+            raise SaveConflictError(
+                f"{os.path.basename(target)} was changed on disk since it was opened; "
+                f"overwrite it, or save your version under another name (Save As)")
         save_project(st.project, target)
+        st.save_conflict = None
+        st.file_fingerprint = file_fingerprint(target)
         ov = overrides_path(target)
         if st.overrides:
             _atomic_write_json(ov, st.overrides)
@@ -1216,6 +1255,17 @@ class Controller:
             return True
         self.state.close_requested = True
         return False
+
+    def resolve_save_conflict(self, choice: str) -> bool:
+        """Answer the changed-on-disk prompt: ``"overwrite"`` or ``"cancel"`` (the UI offers
+        Save As itself); True when the project was saved."""
+        st = self.state
+        target, st.save_conflict = st.save_conflict, None
+        if choice == "cancel" or target is None:
+            return False
+        if choice == "overwrite":
+            return bool(self.save(target, overwrite=True))
+        raise ParameterError(f"save conflict choice must be overwrite or cancel, got {choice!r}")
 
     def resolve_close(self, choice: str) -> bool:
         """Answer the close prompt: ``"save"``, ``"discard"`` or ``"cancel"``; True to close.

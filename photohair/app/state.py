@@ -145,6 +145,11 @@ class AppState:
         An autosave newer than the project file, offered to the user on start.
     close_requested : bool
         The user asked to quit with unsaved changes: the UI shows the save/discard prompt.
+    file_fingerprint : tuple or None
+        ``(mtime_ns, size, sha256)`` of the project file when it was opened or last saved.
+    save_conflict : str or None
+        A save found the file changed on disk since then: the UI asks (overwrite, Save As,
+        cancel) before anything is written.
     """
 
     project: Any
@@ -170,6 +175,8 @@ class AppState:
     autosaved_revision: int = -1
     recovery_path: str | None = None
     close_requested: bool = False
+    file_fingerprint: tuple | None = None
+    save_conflict: str | None = None
 
     @property
     def registration(self):

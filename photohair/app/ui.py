@@ -374,6 +374,7 @@ class AppUI:
                           f"An autosave newer than the project was found:\n{st.recovery_path}\n"
                           f"Recover it (your unsaved work from last time)?")
         dpg.configure_item(self.ids["close_prompt"], show=st.close_requested)
+        dpg.configure_item(self.ids["conflict_prompt"], show=st.save_conflict is not None)
         key = (st.selected_id, st.selected_id in st.examples and id(st.examples[st.selected_id]),
                json.dumps(st.overrides.get(st.selected_id or "", {})))
         if key != self.panel_key:
@@ -420,7 +421,8 @@ class AppUI:
         import dearpygui.dearpygui as dpg
         down = [dpg.is_mouse_button_down(b) for b in (0, 1, 2)]
         p = self._mouse_in(self.ids["canvas"])
-        modal = self.c.state.close_requested or self.c.state.recovery_path is not None
+        modal = (self.c.state.close_requested or self.c.state.recovery_path is not None
+                 or self.c.state.save_conflict is not None)
         if self.drag is None:
             hovered = dpg.is_item_hovered(self.ids["canvas"])
             if p is not None and not modal and hovered:
@@ -866,6 +868,23 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
             dpg.add_button(label="Save", callback=lambda *_: close_choice("save"))
             dpg.add_button(label="Discard", callback=lambda *_: close_choice("discard"))
             dpg.add_button(label="Cancel", callback=lambda *_: close_choice("cancel"))
+
+    def conflict_choice(choice):
+        if choice == "save_as":
+            c.state.save_conflict = None
+            dpg.configure_item(ids["dlg_save"], show=True)
+            return
+        c.resolve_save_conflict(choice)
+
+    with dpg.window(label="The file changed on disk", show=False, modal=True, no_close=True,
+                    width=520, height=130, pos=(480, 300)) as ids["conflict_prompt"]:
+        dpg.add_text("The project file was changed by another program since you opened it. "
+                     "Overwrite those changes with yours, or save yours under another name?",
+                     wrap=500)
+        with dpg.group(horizontal=True):
+            dpg.add_button(label="Overwrite", callback=lambda *_: conflict_choice("overwrite"))
+            dpg.add_button(label="Save As...", callback=lambda *_: conflict_choice("save_as"))
+            dpg.add_button(label="Cancel", callback=lambda *_: conflict_choice("cancel"))
 
     with dpg.handler_registry():
         dpg.add_mouse_wheel_handler(callback=lambda s, a: ui.on_wheel(a))

@@ -1,7 +1,9 @@
 """photohair.io: project files (versioned JSON) and hair exports (USD, .hair, PLY, OBJ).
 
-``project`` holds the :class:`Project` type (what the user drew and chose, issue 4 part 7) and its
-atomic, validated JSON file; ``exports`` writes solved strands for other tools (issue 4 part 9).
+``project`` holds the :class:`Project` type (what the user drew and chose, issue 4 part 7),
+``project_file`` its atomic, validated JSON file, ``schema`` the format's JSON Schema (the one
+source of its limits), ``atomic`` whole-or-absent output folders; ``exports`` writes solved strands
+for other tools (issue 4 part 9).
 See docs/io.md for the file format and the units and axes of each export.
 """
 
@@ -14,18 +16,14 @@ from photohair.io.exports import (
     write_ply,
     write_usd,
 )
-from photohair.io.project import (
-    FaceSphere,
-    PhotoBlock,
-    Project,
-    Settings,
-    Stroke,
+from photohair.io.project import FaceSphere, PhotoBlock, Project, Settings, Stroke, new_stroke_id
+from photohair.io.project_file import (
     autosave_path,
     discard_autosave,
+    file_fingerprint,
     find_recovery,
     load_project,
     missing_files,
-    new_stroke_id,
     project_from_dict,
     project_to_dict,
     save_project,
@@ -36,6 +34,7 @@ __all__ = [
     "Project", "Stroke", "FaceSphere", "Settings", "PhotoBlock",
     "load_project", "save_project", "project_to_dict", "project_from_dict", "missing_files",
     "new_stroke_id", "autosave_path", "write_autosave", "find_recovery", "discard_autosave",
+    "file_fingerprint",
     "export_hair", "read_hair_file", "HairFileData", "write_usd", "write_hair_file",
     "write_ply", "write_obj",
 ]

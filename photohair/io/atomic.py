@@ -123,7 +123,7 @@ def project_digest(project) -> str:
     if isinstance(project, Mapping):
         data = project
     else:
-        from photohair.io.project import project_to_dict
+        from photohair.io.project_file import project_to_dict
 
         data = project_to_dict(project)
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False, default=str)

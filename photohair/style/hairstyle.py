@@ -344,7 +344,9 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     all_dirs = np.r_[guide_dirs, ex_dirs]
     all_curls = np.r_[guide_curls, curl_normals(ex_dirs, np.array(ex_curls))]
     all_offsets = np.r_[offsets, ex_offsets]
-    seeds = settings.seed * 100003 + np.arange(len(all_params))
+    # per-strand seeds: Python ints reduced mod 2**63 (int64 overflowed for seeds > ~9.2e13)
+    seeds = np.array([(settings.seed * 100003 + k) % 2 ** 63 for k in range(len(all_params))],
+                     dtype=np.int64)
 
     def solve(params, roots_m, dirs, curls, offs, sds):
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]

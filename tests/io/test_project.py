@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings as hsettings, strategies as st
 
-import photohair.io.project as project_mod
+import photohair.io.project_file as project_mod
 from photohair.errors import ParameterError, ProjectFileError, StrokeError
 from photohair.io import (
     FaceSphere, PhotoBlock, Project, Settings, Stroke, load_project, project_from_dict,
     project_to_dict, save_project,
 )
-from photohair.io.project import (
+from photohair.io.project_file import (
     autosave_path, discard_autosave, find_recovery, missing_files, write_autosave,
 )
 
@@ -117,7 +117,7 @@ finite = st.floats(-10.0, 10.0, allow_nan=False)
 
 @hsettings(max_examples=30, deadline=None)
 @given(pts=st.lists(st.tuples(finite, finite), min_size=2, max_size=30),
-       seed=st.integers(0, 2**31), guides=st.integers(1, 5000))
+       seed=st.integers(0, 2**31), guides=st.integers(3, 5000))
 def test_round_trip_is_exact_for_any_floats(pts, seed, guides):
     p = Project("h.obj", (Stroke("strand", pts, raw_points=pts[::-1], id="s"),),
                 settings=Settings(seed=seed, guides=guides))
@@ -232,8 +232,8 @@ def test_every_problem_is_reported_at_once_with_json_paths(tmp_path):
     assert "second \"volume\"" in probs["$.strokes[7].kind"]
     assert "duplicate stroke id \"s1\"" in probs["$.strokes[8].id"]
     assert "missing key(s) \"kind\"" in probs["$.strokes[9]"]
-    assert probs["$.settings.guides"].startswith("must be an integer >= 1")
-    assert probs["$.settings.strands"].startswith("must be an integer >= 0")
+    assert probs["$.settings.guides"].startswith("must be an integer >= 3")
+    assert probs["$.settings.strands"].startswith("must be an integer >= 1")
     assert "<= 1" in probs["$.settings.clumping"]
     assert "\"curliness\"" in probs["$.settings"] and "\"wigs\"" in probs["$.settings"]
     assert "[x, y, z]" in probs["$.face_sphere.center_m"]
@@ -279,7 +279,7 @@ def test_overflowing_number_is_refused_with_path(tmp_path):
     (lambda d: d["strokes"][0].update(points=[[True, 1], [0, 1]]), "$.strokes[0].points[0]",
      "[u, v]"),
     (lambda d: d.update(settings={"seed": -1}), "$.settings.seed", ">= 0"),
-    (lambda d: d.update(settings={"guides": True}), "$.settings.guides", "integer >= 1"),
+    (lambda d: d.update(settings={"guides": True}), "$.settings.guides", "integer >= 3"),
     (lambda d: d.update(settings={"strand_width_m": 0}), "$.settings.strand_width_m", "> 0"),
     (lambda d: d.update(settings={"hair_colour": [1, 2, 0]}), "$.settings.hair_colour", "0..1"),
     (lambda d: d.update(settings=[]), "$.settings", "object"),
