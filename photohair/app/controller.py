@@ -286,11 +286,13 @@ class Controller:
         from photohair.app import jobs
         ctx = multiprocessing.get_context("spawn")
         self._progress_q = ctx.Queue()
+        me = os.getpid()  # the workers end themselves when this process dies (even kill -9)
         self._qp = concurrent.futures.ProcessPoolExecutor(
-            1, mp_context=ctx, initializer=jobs.init_worker, initargs=(None, jobs.NICE_QUICK))
+            1, mp_context=ctx, initializer=jobs.init_worker,
+            initargs=(None, jobs.NICE_QUICK, me))
         self._fp = concurrent.futures.ProcessPoolExecutor(
             1, mp_context=ctx, initializer=jobs.init_worker,
-            initargs=(self._progress_q, jobs.NICE_FULL))
+            initargs=(self._progress_q, jobs.NICE_FULL, me))
         head_path = self.state.project.head_mesh
         self._qp.submit(jobs.warm_up, head_path)
         self._fp.submit(jobs.warm_up, head_path)

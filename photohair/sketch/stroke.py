@@ -105,9 +105,7 @@ def validate_points(points) -> np.ndarray:
         raise StrokeError(f"stroke has {bad} point(s) with NaN or inf coordinates; remove them")
     if len(pts) == 0:
         raise StrokeError("stroke is empty: draw at least 3 distinct points")
-    step = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    keep = np.concatenate(([True], step > DUPLICATE_TOLERANCE_M))
-    pts = pts[keep]
+    pts = pts[_distinct(pts, DUPLICATE_TOLERANCE_M)]
     if len(pts) < 3:
         raise StrokeError(
             f"stroke has only {len(pts)} distinct point(s); at least 3 are needed to read a hair")
@@ -117,6 +115,25 @@ def validate_points(points) -> np.ndarray:
             f"stroke is too short: {length * 1e3:.2f} mm drawn, at least "
             f"{MIN_STROKE_LENGTH_M * 1e3:.0f} mm needed")
     return pts
+
+
+def _distinct(pts: np.ndarray, tol_m: float) -> np.ndarray:
+    """Indices of the points kept when each must lie more than ``tol_m`` of arc length past the
+    last kept one (not merely past its raw neighbour: a stroke sampled every 0.3 um is a
+    stroke, not one point), the first always kept."""
+    step = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    if len(step) == 0 or np.all(step > tol_m):
+        return np.arange(len(pts))
+    arc = np.concatenate(([0.0], np.cumsum(step)))
+    keep = [0]
+    i = 0
+    while True:
+        j = int(np.searchsorted(arc, arc[i] + tol_m, side="right"))
+        if j >= len(arc):
+            break
+        keep.append(j)
+        i = j
+    return np.asarray(keep)
 
 
 def _check_axis(pts: np.ndarray, length: float) -> None:

@@ -13,7 +13,9 @@ def hand_jitter(points: np.ndarray, rms_m: float, seed: int = 0,
     pts = np.asarray(points, dtype=np.float64)
     seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     s = np.concatenate(([0.0], np.cumsum(seg)))
-    n = max(int(s[-1] / 2.5e-4), 8)
+    # - 1e-6: a stroke of a round length (0.6 m) gets the same sample count, hence the same
+    # jitter, whichever side of the multiple its arc length's round-off falls
+    n = max(int(s[-1] / 2.5e-4 - 1e-6), 8)
     s_u = np.linspace(0.0, s[-1], n)
     pts_u = np.column_stack([np.interp(s_u, s, pts[:, 0]), np.interp(s_u, s, pts[:, 1])])
     rng = np.random.default_rng(seed)
