@@ -54,6 +54,16 @@ def _with_overrides(project, args):
     return project.with_settings(**changes) if changes else project
 
 
+def _fraction(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not 0.0 <= v <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in 0..1, got {text!r}")
+    return v
+
+
 def _add_overrides(p) -> None:
     p.add_argument("--guides", type=int, default=None, help="override the number of guides")
     p.add_argument("--strands", type=int, default=None,
@@ -110,17 +120,54 @@ def cmd_build(args) -> int:
             written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
                                   widths_m=hs.strand_widths_m)
             files += [str(out.final(Path(p).name)) for p in written]
+        if any(f.startswith("usd") for f in formats):
+            from photohair.io.status import annotate_usd_guides
+            for fmt in formats:
+                if fmt.startswith("usd"):
+                    annotate_usd_guides(out.file(f"hair.{fmt}"), hs.guide_converged,
+                                        hs.guide_stable)
         summary = hs.summary()
         summary["timings_s"]["export_s"] = time.perf_counter() - t
         summary["project"] = str(Path(args.project).resolve())
         summary["files"] = files
+        ok, problem = convergence_verdict(summary, args.min_converged)
+        summary["ok"] = ok
+        out.meta["ok"] = ok
         out.file("summary.json").write_text(json.dumps(summary, indent=1))
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")
     for f in files + [str(out.final("summary.json"))]:
         _say(args, f"  wrote {f}")
-    return 0
+    if problem:  # loud even with --quiet: the outputs are not what was asked for
+        sys.stderr.write(f"photohair build: {'warning' if ok else 'error'}: {problem}\n")
+    return 0 if ok else EXIT_NOT_CONVERGED
+
+
+#: Exit status of a build whose guides mostly did not converge (outputs written, ok = false).
+EXIT_NOT_CONVERGED = 3
+
+
+def convergence_verdict(summary: dict, min_fraction: float) -> tuple[bool, str]:
+    """``(ok, message)`` of a build's guide convergence (the policy, docs/io.md).
+
+    Every guide's status is in the summary (``guide_converged``, ``guide_stable``) and in the
+    USD guides (``primvars:photohair:converged`` / ``:stable``).  Any unconverged guide gives a
+    warning; fewer than ``min_fraction`` converged makes the build fail (exit status 3), its
+    outputs still written for inspection but marked ``"ok": false``.
+    """
+    n = summary["guides"]
+    conv = summary["guides_converged"]
+    if conv == n:
+        return True, ""
+    bad = [i for i, c in enumerate(summary["guide_converged"]) if not c]
+    which = ", ".join(map(str, bad[:8])) + (" ..." if len(bad) > 8 else "")
+    text = (f"{n - conv} of {n} guides did not converge (guides {which}); their shapes are the "
+            f"solver's last iterate, not a rest shape; check the face sphere, volume and cut "
+            f"strokes and the example strokes")
+    if conv < min_fraction * n:
+        return False, text + f" (fewer than {min_fraction:.0%} converged: the build failed)"
+    return True, text
 
 
 def _render_views(hs, out: Path, size: int, prefix: str = "render") -> list[Path]:
@@ -208,6 +255,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
                    help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)})")
     p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    p.add_argument("--min-converged", type=_fraction, default=0.5, metavar="FRACTION",
+                   help="fail (exit 3) when fewer guides than this fraction converge "
+                        "(default 0.5; any unconverged guide is a warning)")
     _add_overrides(p)
     p.set_defaults(func=cmd_build)
 

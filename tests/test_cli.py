@@ -122,3 +122,57 @@ def test_gui_without_a_display_exits_1_with_a_message(display):
     assert "cannot open the window" in err and "display" in err.lower()
     assert "Traceback" not in err
     assert kids_seen == set()  # no worker process was started
+
+
+@pytest.fixture
+def unconverged_build(monkeypatch):
+    """The real build with the first ``n`` guides marked unconverged (a solver that gave up)."""
+    import dataclasses
+
+    import numpy as np
+    real = photohair.style.build_hairstyle
+
+    def make(n):
+        def build(project, **kw):
+            hs = real(project, **kw)
+            conv = np.array(hs.guide_converged)
+            conv[:n] = False
+            return dataclasses.replace(hs, guide_converged=conv,
+                                       guide_stable=np.array(hs.guide_stable) & conv)
+        monkeypatch.setattr(photohair.style, "build_hairstyle", build)
+    return make
+
+
+def test_build_with_no_converged_guide_fails_loudly_and_records_it(tmp_path, capsys,
+                                                                    unconverged_build):
+    unconverged_build(12)
+    out = tmp_path / "o"
+    rc = main(["build", str(SAMPLE), "-o", str(out), "--formats", "usdc,hair",
+               "--guides", "12", "--strands", "20", "--quiet"])
+    assert rc == 3
+    err = capsys.readouterr().err
+    assert "error: 12 of 12 guides did not converge" in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ok"] is False and summary["guide_converged"] == [False] * 12
+    assert read_marker(out)["ok"] is False
+    assert not is_complete(out, kind="build") or read_marker(out)["ok"] is False
+    from pxr import Usd
+    stage = Usd.Stage.Open(str(out / "hair.usdc"))
+    prim = stage.GetPrimAtPath("/hair/guides")
+    assert list(prim.GetAttribute("primvars:photohair:converged").Get()) == [False] * 12
+
+
+def test_build_with_a_few_unconverged_guides_warns(tmp_path, capsys, unconverged_build):
+    unconverged_build(2)
+    out = tmp_path / "o"
+    rc = main(["build", str(SAMPLE), "-o", str(out), "--formats", "usda",
+               "--guides", "12", "--strands", "20", "--quiet"])
+    assert rc == 0
+    assert "warning: 2 of 12 guides did not converge (guides 0, 1)" in capsys.readouterr().err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ok"] is True and summary["guide_converged"][:3] == [False, False, True]
+    from pxr import Usd
+    stage = Usd.Stage.Open(str(out / "hair.usda"))
+    prim = stage.GetPrimAtPath("/hair/guides")
+    assert list(prim.GetAttribute("primvars:photohair:converged").Get())[:3] == [False, False,
+                                                                                  True]

@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -49,6 +50,8 @@ DEFAULT_HEAD_PATH = (
 MIN_EXTENT_M = 0.05
 #: Largest accepted bounding-box extent (largest side), metres.
 MAX_EXTENT_M = 5.0
+#: Mesh files larger than this are refused unread (bytes): a head needs far less.
+MAX_MESH_BYTES = 512 * 2**20
 #: Symmetry error above which the report warns, metres.
 SYMMETRY_WARN_M = 0.005
 
@@ -150,8 +153,13 @@ def _read_mesh(path: Path) -> trimesh.Trimesh:
     """Read a file into one Trimesh (scenes concatenated) or raise MeshError."""
     if not path.is_file():
         raise MeshError(f"head mesh file not found: '{path}'")
-    if path.stat().st_size == 0:
+    size = path.stat().st_size
+    if size == 0:
         raise MeshError(f"head mesh file '{path}' is empty (0 bytes)")
+    if size > MAX_MESH_BYTES:
+        raise MeshError(f"head mesh file '{path}' is {size / 2**20:.0f} MB, more than the "
+                        f"{MAX_MESH_BYTES / 2**20:.0f} MB a head mesh may be; decimate it "
+                        f"(a head needs well under a million triangles)")
     try:
         loaded = trimesh.load(str(path), force="mesh", process=True)
     except Exception as exc:  # trimesh raises many types for corrupt files
@@ -324,16 +332,43 @@ def load_head(
     landmarks = None
     if landmarks_path is None and (path.parent / "landmarks.json").is_file() and centre:
         candidate = path.parent / "landmarks.json"
-        data = json.loads(candidate.read_text())
-        if data.get("mesh") == path.name:
+        data = _read_landmarks_json(candidate)
+        if isinstance(data, dict) and data.get("mesh") == path.name:
             landmarks_path = candidate
     if landmarks_path is not None:
-        try:
-            data = json.loads(Path(landmarks_path).read_text())
-            landmarks = {k: tuple(v) for k, v in data["landmarks"].items()}
-        except (OSError, ValueError, KeyError, TypeError) as exc:
-            raise MeshError(f"cannot read landmarks '{landmarks_path}': {exc}") from exc
+        landmarks = _landmarks_of(_read_landmarks_json(Path(landmarks_path)), landmarks_path)
     return head_from_mesh(mesh, name=name or path.stem, centre=centre, landmarks=landmarks)
+
+
+def _read_landmarks_json(path: Path):
+    """A landmarks file parsed, or MeshError naming it (too big, not UTF-8, not JSON)."""
+    try:
+        if path.stat().st_size > 1 << 20:
+            raise MeshError(f"landmarks file '{path}' is larger than 1 MB; it holds a few points")
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as exc:
+        raise MeshError(f"cannot read landmarks '{path}': {type(exc).__name__}: {exc}") from None
+
+
+def _landmarks_of(data, path) -> dict:
+    """``{"landmarks": {name: [u, v]}}`` -> {name: (u, v)}, or MeshError saying what is wrong."""
+    marks = data.get("landmarks") if isinstance(data, dict) else None
+    if not isinstance(marks, dict):
+        raise MeshError(f"landmarks '{path}': expected an object {{\"landmarks\": {{name: "
+                        f"[u, v]}}}}")
+    out = {}
+    for k, v in marks.items():
+        ok = isinstance(v, list) and len(v) == 2 and all(
+            isinstance(c, (int, float)) and not isinstance(c, bool) for c in v)
+        try:
+            ok = ok and all(math.isfinite(float(c)) and abs(float(c)) < 100 for c in v)
+        except OverflowError:
+            ok = False
+        if not ok:
+            raise MeshError(f"landmarks '{path}': $.landmarks.{k}: expected [u, v] finite "
+                            f"numbers (metres), got {str(v)[:60]}")
+        out[str(k)] = (float(v[0]), float(v[1]))
+    return out
 
 
 @functools.lru_cache(maxsize=1)

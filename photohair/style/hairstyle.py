@@ -105,6 +105,10 @@ class Hairstyle:
             "guides_converged": int(self.guide_converged.sum()),
             "guides_stable": int(self.guide_stable.sum()),
             "guides_cut": int(self.cut.sum()),
+            # per guide, in root order: honest flags (converged = the solver's gradient test
+            # after at least one step; stable = converged and no negative Hessian curvature)
+            "guide_converged": [bool(c) for c in self.guide_converged],
+            "guide_stable": [bool(c) for c in self.guide_stable],
             "strands": int(len(self.strands_m)),
             "points_per_strand": int(self.guides_m.shape[1]),
             "scalp_area_m2": float(self.scalp.interior_area_m2),

@@ -32,7 +32,8 @@ from photohair.errors import PhotohairError, ReportError
 from photohair.validate.compare import (METRIC_DEFINITIONS, Comparison, compare_to_photo, project_strands_px,
                                         render_for_photo)
 
-__all__ = ["ReportResult", "make_report", "mask_difference_image", "orientation_image", "build_hairstyle"]
+__all__ = ["ReportResult", "make_report", "mask_difference_image", "orientation_image", "build_hairstyle",
+           "working_photo", "scaled_registration", "MAX_WORKING_SIDE_PX"]
 
 #: Colours of the mask-difference picture (sRGB 0..255): photo only, render only, both.
 PHOTO_ONLY_RGB = (235, 110, 20)
@@ -220,6 +221,37 @@ def _flatten(prefix: str, d) -> list:
 # the pipeline
 
 
+#: The report works on a copy of the photo at most this many pixels on a side (the largest the
+#: registered camera renders); a 24 MP camera photo is downscaled, its registration with it.
+MAX_WORKING_SIDE_PX = 4096
+
+
+def working_photo(photo, max_side_px: int = MAX_WORKING_SIDE_PX):
+    """``(photo, scale)``: the photo itself (scale 1) or a copy downscaled (INTER_AREA) so
+    that its longer side is ``max_side_px``; ``scale`` = new pixels per file pixel."""
+    from photohair.photo.load import Photo
+
+    h, w = photo.rgb.shape[:2]
+    if max(h, w) <= max_side_px:
+        return photo, 1.0
+    f = max_side_px / max(h, w)
+    nw, nh = max(1, round(w * f)), max(1, round(h * f))
+    rgb = cv2.resize(photo.rgb, (nw, nh), interpolation=cv2.INTER_AREA)
+    alpha = None if photo.alpha is None else cv2.resize(photo.alpha, (nw, nh),
+                                                         interpolation=cv2.INTER_AREA)
+    return Photo(rgb, alpha, photo.path, photo.bit_depth), nw / w
+
+
+def scaled_registration(reg, f: float):
+    """The registration onto the photo resized by ``f`` (pixel centres: x' = f x + (f - 1) / 2)."""
+    from photohair.photo import Registration
+
+    tx, ty = reg.translation_px
+    c = 0.5 * (f - 1.0)
+    return Registration(reg.scale_px_per_m * f, reg.rotation_rad, (tx * f + c, ty * f + c),
+                        reg.mirror)
+
+
 def _registration(project, head, photo_hw):
     from photohair.photo import Registration, register_landmarks
 
@@ -318,12 +350,17 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     if not project.strand_strokes:
         raise ReportError(f"{project_path}: the project has no strand stroke to build hair from and compare with")
     photo = load_photo(project.photo.image)
+    orig_h, orig_w = photo.rgb.shape[:2]
+    photo, px_scale = working_photo(photo)
     head = load_head(project.head_mesh)
     h, w = photo.rgb.shape[:2]
     timings["load"] = time.perf_counter() - t
 
     t = stage("registration", 0.1)
-    reg, reg_info = _registration(project, head, (h, w))
+    reg, reg_info = _registration(project, head, (orig_h, orig_w))
+    if px_scale != 1.0:  # the registration is in the file's pixels; the work is on the copy
+        reg = scaled_registration(reg, px_scale)
+        reg_info["working_scale"] = px_scale
     timings["registration"] = time.perf_counter() - t
 
     t = stage("mask_colour", 0.15)
@@ -347,6 +384,13 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     t = stage("render", 0.7)
     kw = {} if getattr(hairstyle, "strand_widths_m", None) is not None else {"widths_m": project.settings.strand_width_m}
     render = render_for_photo(hairstyle, head, reg, w, h, colour=colour, **kw)
+    if render.hair_mask is not None and not render.hair_mask.any():
+        raise ReportError(
+            f"the hair rendered from the photo's camera covers no pixel of the {w} x {h} photo "
+            f"(registration {reg.scale_px_per_m:.4g} px/m, translation "
+            f"({reg.translation_px[0]:.0f}, {reg.translation_px[1]:.0f}) px): the head is outside "
+            f"the photo or too small in it; fix the registration (drag/scale it or click "
+            f"landmarks)")
     calibration = None
     if render.hair_mask is not None and render.hair_mask.any() and pmask.any():
         # the render's hair, under this lighting, gets the photo's median hair colour
@@ -375,7 +419,8 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
         "version": 1,
         "project": str(project_path),
         "project_sha256": project_digest(project),
-        "photo": {"image": str(project.photo.image), "width_px": w, "height_px": h},
+        "photo": {"image": str(project.photo.image), "width_px": w, "height_px": h,
+                  "file_width_px": orig_w, "file_height_px": orig_h, "working_scale": px_scale},
         "registration": {**reg.to_dict(), **_jsonable(reg_info)},
         "metrics": cmp.metrics(),
         "metric_definitions": {k: {"name": n, "definition": d, "range": r}
@@ -459,7 +504,7 @@ def _fig(uri, caption, alt, extra=""):
 
 
 def _rgb_css(c) -> str:
-    c = np.clip(np.asarray(c, np.float64), 0, 1)
+    c = np.clip(np.nan_to_num(np.asarray(c, np.float64), nan=0.0), 0, 1)
     return "rgb({},{},{})".format(*[int(round(v * 255)) for v in c])
 
 

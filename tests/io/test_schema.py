@@ -63,6 +63,7 @@ def _sample_dict():
     (("settings", "elements"), 1, "$.settings.elements"),
     (("settings", "guides"), 2.0, "$.settings.guides"),
     (("face_sphere",), {"center_m": [0, 1.6, 0.1], "radius_m": 1e300}, "$.face_sphere.radius_m"),
+    (("face_sphere",), {"center_m": [0, 1.6, 0.1], "radius_m": 1e6}, "$.face_sphere.radius_m"),
     (("face_sphere",), {"center_m": [0, 1e300, 0.1], "radius_m": 0.1}, "$.face_sphere.center_m"),
 ])
 def test_values_the_build_cannot_do_are_refused_by_the_validator(tmp_path, where, value, path):

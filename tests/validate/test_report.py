@@ -282,3 +282,44 @@ def test_report_with_the_real_builder(tmp_path):
     assert res.data["hairstyle"] == {"strands": 600, "guides": 30}
     assert len(res.data["examples"]) == len(load_project(SAMPLE).strand_strokes)
     assert all(e["params"]["length_m"] > 0 for e in res.data["examples"])
+
+
+# ---------------------------------------------------------------- issue 14: big and empty
+@pytest.mark.slow
+def test_camera_sized_photo_is_reported_on_a_capped_copy(tmp_path, report):
+    """A 24 MP photo (6000 px wide) works: the report runs on a 4096 px copy (issue 14 item 7)."""
+    import cv2
+
+    from photohair.validate.report import MAX_WORKING_SIDE_PX
+    p = load_project(SAMPLE)
+    small = cv2.imread(p.photo.image, cv2.IMREAD_UNCHANGED)
+    h, w = small.shape[:2]
+    k = 6000 / w
+    big = cv2.resize(small, (6000, round(h * k)), interpolation=cv2.INTER_CUBIC)
+    cv2.imwrite(str(tmp_path / "big.png"), big)
+    reg = dict(p.photo.registration)
+    c = 0.5 * (k - 1)
+    reg["scale_px_per_m"] *= k
+    reg["translation_px"] = [reg["translation_px"][0] * k + c, reg["translation_px"][1] * k + c]
+    save_project(p.with_photo(image=str(tmp_path / "big.png"), registration=reg),
+                 tmp_path / "big.project.json")
+    res = make_report(tmp_path / "big.project.json", tmp_path / "out", build=fake_build)
+    ph = res.data["photo"]
+    assert ph["file_width_px"] == 6000 and max(ph["width_px"], ph["height_px"]) == MAX_WORKING_SIDE_PX
+    ref = report[0].data["metrics"]
+    m = res.data["metrics"]
+    assert m["silhouette_iou"] == pytest.approx(ref["silhouette_iou"], abs=0.03)
+    # chamfer is in working pixels: the same in photo-relative terms
+    scale = ph["width_px"] / report[0].data["photo"]["width_px"]
+    assert m["chamfer_px"] / scale == pytest.approx(ref["chamfer_px"], abs=1.0)
+
+
+def test_empty_render_is_a_clear_report_error(tmp_path):
+    """Registration 0.001 px/m: no hair pixel; a ReportError naming it, no NaN crash (item 8)."""
+    p = load_project(SAMPLE)
+    reg = dict(p.photo.registration, scale_px_per_m=0.001)
+    save_project(p.with_photo(registration=reg), tmp_path / "tiny.project.json")
+    with pytest.raises(ReportError, match="registration") as e:
+        make_report(tmp_path / "tiny.project.json", tmp_path / "out", build=fake_build)
+    assert "covers no pixel" in str(e.value)
+    assert not (tmp_path / "out").exists()  # nothing half-written
