@@ -1,7 +1,8 @@
 """Command line: every step in batch, a thin layer over the library (``photohair --help``).
 
 Commands: ``build`` (project -> guides, render strands, exports, summary), ``render``
-(offscreen pictures of a built project), ``report`` (the photo validation report), ``gui`` (the
+(offscreen pictures of a built project), ``report`` (the photo validation report), ``propose``
+(strokes proposed from the photo), ``fit`` (a project fitted to its photo), ``gui`` (the
 desktop app) and ``demo`` (the README's main job: the full pipeline on the bundled photo sample).
 Errors of the package's own types are printed as one clear line and exit with status 2.
 """
@@ -177,6 +178,67 @@ def cmd_report(args) -> int:
     return 0
 
 
+def _mask_arg(path):
+    if path is None:
+        return None
+    import cv2
+
+    from photohair.errors import PhotoError
+
+    m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if m is None:
+        raise PhotoError(f"--mask {path}: not a readable image")
+    return m > 127
+
+
+def _beside(project_path: str, suffix: str) -> Path:
+    p = Path(project_path)
+    stem = p.name[: -len(".project.json")] if p.name.endswith(".project.json") else p.stem
+    return p.with_name(stem + suffix)
+
+
+def cmd_propose(args) -> int:
+    from photohair.errors import OutputError
+    from photohair.io import save_project
+    from photohair.validate.photo_project import propose_project
+
+    out = Path(args.output) if args.output else _beside(args.project, ".proposed.project.json")
+    if out.resolve() == Path(args.project).resolve():
+        raise OutputError(f"-o {out}: propose writes a new project; give another file name")
+    new, proposal = propose_project(args.project, mask=_mask_arg(args.mask))
+    save_project(new, out)
+    for note in proposal.notes:
+        _say(args, f"  {note}")
+    _say(args, f"wrote {out}")
+    return 0
+
+
+def cmd_fit(args) -> int:
+    from photohair.errors import OutputError
+    from photohair.io import load_project
+    from photohair.validate.fit import fit_project, write_fit
+
+    out = Path(args.output)
+    if out.resolve() == Path(args.project).resolve():
+        raise OutputError(f"-o {out}: the fit never overwrites the project it fits; give another file name")
+    if not out.parent.is_dir():
+        raise OutputError(f"-o {out}: folder {out.parent} does not exist")
+    if not args.budget > 0:
+        raise OutputError(f"--budget must be a positive number of seconds, got {args.budget}")
+    project = load_project(args.project, require_files=True)
+    bar = _Progress(args.quiet)
+    res = fit_project(project, mask=_mask_arg(args.mask), budget_s=args.budget,
+                      progress=lambda f, msg: bar(msg[:16], f))
+    paths = write_fit(res, args.project, out, source_path=args.project)
+    b, a = res.before, res.after
+    _say(args, f"fit ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s): IoU "
+               f"{b['silhouette_iou']:.3f} -> {a['silhouette_iou']:.3f}, orientation "
+               f"{b['orientation_deg']:.1f} -> {a['orientation_deg']:.1f} deg")
+    for p in paths.values():
+        _say(args, f"  wrote {p}")
+    return 0
+
+
 def cmd_gui(args) -> int:
     from photohair.app import main as app_main
 
@@ -229,6 +291,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("propose", help="photo project -> volume, cut and hairline strokes proposed from the photo",
+                       description="Propose strokes from the registered photo's hair mask: the volume "
+                                   "stroke along its outline, cut strokes where the hair ends, a hairline "
+                                   "where the photo shows one, the face sphere from the head's landmarks. "
+                                   "Writes a new project (NAME.proposed.project.json by default).")
+    p.add_argument("project")
+    p.add_argument("-o", "--output", default=None, help="the new project file")
+    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_propose)
+
+    p = sub.add_parser("fit", help="photo project -> a project fitted to the photo",
+                       description="Refine the volume, cut lines, example lengths and face sphere toward "
+                                   "the photo (silhouette IoU + orientation, the strokes as the prior) "
+                                   "within a time budget; writes FITTED.project.json, FITTED.fit.json and "
+                                   "FITTED.fit.png (before | after).  The project given is not changed.")
+    p.add_argument("project")
+    p.add_argument("-o", "--output", required=True, help="the fitted project file")
+    p.add_argument("--budget", type=float, default=60.0, help="time budget in seconds (default 60)")
+    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_fit)
 
     p = sub.add_parser("gui", help="open the desktop app", description="Open the Dear PyGui app.")
     p.add_argument("project", nargs="?", default=None)

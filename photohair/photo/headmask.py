@@ -29,7 +29,11 @@ def head_silhouette_px(head, registration, shape) -> np.ndarray:
     px = np.asarray(registration.to_pixels(uv), dtype=np.float64)
     tri = np.round(px[np.asarray(mesh.faces)] * 16).astype(np.int32)  # (F, 3, 2), 4 fraction bits
     out = np.zeros((h, w), np.uint8)
-    cv2.fillPoly(out, list(tri), 1, lineType=cv2.LINE_8, shift=4)
+    # one triangle at a time: a single fillPoly of overlapping polygons fills by parity
+    lo, hi = tri.min(axis=1), tri.max(axis=1)
+    on = (hi[:, 0] >= 0) & (hi[:, 1] >= 0) & (lo[:, 0] < w * 16) & (lo[:, 1] < h * 16)
+    for t in tri[on]:
+        cv2.fillConvexPoly(out, t, 1, lineType=cv2.LINE_8, shift=4)
     return out.astype(bool)
 
 

@@ -5,9 +5,9 @@ From a registered photo's hair mask and the head's silhouette in the photo,
 :func:`propose_strokes` proposes ordinary strokes the user keeps, edits or deletes:
 
 * the **volume stroke**: the hair mask's outer contour where it meets the background (not the
-  skin), above the lowest point of the scalp, front to back;
-* **cut strokes**: where strands flowing down leave the hair: the mask's lower boundary below
-  the scalp (the contour whose outward normal points down) and its boundary against the face
+  skin) above the cuts, front to back (its points above the scalp set the hull offsets);
+* **cut strokes**: where strands flowing down leave the hair: the mask's outline below the ear
+  (except where its outward normal points up: there the hair does not end) and its boundary against the face
   below the brow (where the face shows, the hair ends), each run one stroke, drawn a few pixels
   longer at both ends so that strands beside it are cut too;
 * a **hairline** where the photo shows one (the hair/skin boundary on the head), only when the
@@ -191,11 +191,13 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     # (outward normal down), and the hair/skin boundary on the face below the brow (the hair
     # ends there, the face shows)
     brow_v = float(head.landmarks["forehead"][1]) if "forehead" in head.landmarks else scalp_low_v
-    cut_flag = ~on_border & ((~above & (uv_out[:, 1] < -0.5))
+    ear_v = float(head.landmarks["ear"][1]) if "ear" in head.landmarks else scalp_low_v
+    low = uv[:, 1] < min(ear_v, brow_v)
+    cut_flag = ~on_border & ((low & (uv_out[:, 1] < 0.5))
                              | (on_skin & (uv[:, 1] < brow_v) & ((uv_out[:, 1] < -0.2) | (uv_out[:, 0] > 0.5))))
     # volume: background side, above the scalp
     volume = None
-    runs = _runs(above & ~on_skin & ~on_border & ~cut_flag)
+    runs = _runs(~on_skin & ~on_border & ~cut_flag)
     if runs and _length(c[runs[0]]) >= MIN_RUN_PX:
         vol_px = _resample_px(c[runs[0]], STEP_PX)
         volume = np.asarray(registration.to_side_view(vol_px), dtype=np.float64)

@@ -217,7 +217,8 @@ def hair_colour(project) -> tuple:
 
 
 def build_hairstyle(project, *, head: Head | None = None, progress: Progress | None = None,
-                    scalp: Scalp | None = None, overrides: dict | None = None) -> Hairstyle:
+                    scalp: Scalp | None = None, overrides: dict | None = None,
+                    infer: Callable | None = None) -> Hairstyle:
     """Build the full head of hair of a project (paper Section 3).
 
     Parameters
@@ -233,6 +234,9 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     overrides : dict, optional
         ``{stroke_id: {StrandParams field: value}}``: parameters the user set after the
         inference (the app's sliders, "dry/wet, smooth/curly"), applied to those examples.
+    infer : callable, optional
+        Replaces :func:`photohair.sketch.infer_strand` (same signature), e.g. a memo of it
+        when only settings change between builds (``photohair.validate.fit``).
 
     Raises
     ------
@@ -293,6 +297,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         raise StrokeError("the project has no strand stroke: draw at least one example strand "
                           "starting on the scalp")
     from photohair.sketch import infer_strand
+
+    infer_strand = infer or infer_strand
 
     ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
     ex_flows, ex_curls = [], []

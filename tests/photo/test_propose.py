@@ -1,0 +1,74 @@
+"""Lines proposed from the photo (issue 12, item 1): on the synthetic bob with its exact hair mask,
+the proposed volume stroke follows the hair's outline above the scalp, the proposed cut strokes
+follow its lower boundary, the user's strokes stay, and the hair built with the proposals
+matches the photo better."""
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from photohair.io import load_project
+from photohair.validate.compare import render_for_photo
+from photohair.validate.metrics import silhouette_iou
+from photohair.validate.photo_project import load_photo_context, propose_project
+
+SAMPLES = Path(__file__).resolve().parents[2] / "samples"
+
+
+def _dist_to_outline(mask):
+    u8 = mask.astype(np.uint8)
+    edge = u8 - cv2.erode(u8, np.ones((3, 3), np.uint8))
+    return cv2.distanceTransform((edge == 0).astype(np.uint8), cv2.DIST_L2, 5)
+
+
+@pytest.fixture(scope="module")
+def bob():
+    project = load_project(SAMPLES / "photo_bob_synthetic.project.json").with_settings(guides=50, strands=1500)
+    truth = cv2.imread(str(SAMPLES / "photos" / "synthetic_bob01_side_hairmask.png"), 0) > 127
+    ctx = load_photo_context(project, mask=truth)
+    new, proposal = propose_project(project, context=ctx)
+    return project, truth, ctx, new, proposal
+
+
+def test_proposed_strokes_follow_the_photo_outline(bob):
+    project, truth, ctx, new, proposal = bob
+    d = _dist_to_outline(truth)
+    reg = ctx.registration
+    vol = reg.to_pixels(proposal.volume_uv)
+    ix = np.clip(np.round(vol).astype(int), 0, 511)
+    assert np.median(d[ix[:, 1], ix[:, 0]]) < 2.5
+    # the volume stroke is outside the head (the builder accepts it) and runs front to back
+    assert proposal.volume_uv[0, 0] > proposal.volume_uv[-1, 0]
+    assert proposal.cuts_uv, "the bob's lower edge gives a cut stroke"
+    for c in proposal.cuts_uv:
+        px = reg.to_pixels(c)[2:-2]  # the extended ends leave the outline on purpose
+        ix = np.clip(np.round(px).astype(int), 0, 511)
+        assert np.median(d[ix[:, 1], ix[:, 0]]) < 3.0
+    # ordinary strokes with ids the user can tell apart; the user's strokes are all still there
+    ids = {s.id for s in new.strokes}
+    assert {s.id for s in project.strokes if s.kind != "volume"} <= ids
+    assert all(s.id.startswith("proposed-") for s in new.cut_strokes)
+    assert new.face_sphere is not None  # from the landmarks: the project had none
+
+
+def test_proposals_bring_the_render_closer_to_the_photo(bob):
+    from photohair.style import build_hairstyle
+
+    project, truth, ctx, new, _ = bob
+    ious = []
+    for p in (project, new):
+        hs = build_hairstyle(p, head=ctx.head)
+        r = render_for_photo(hs, ctx.head, ctx.registration, 512, 512)
+        ious.append(silhouette_iou(r.hair_mask, truth))
+    assert ious[1] > ious[0] + 0.1, ious
+
+
+def test_reproposing_replaces_the_earlier_proposals(bob):
+    project, truth, ctx, new, proposal = bob
+    from photohair.photo.propose import apply_proposal
+
+    again = apply_proposal(new, proposal)
+    assert len(again.cut_strokes) == len(new.cut_strokes)
+    assert sum(s.kind == "volume" for s in again.strokes) == 1
