@@ -1,7 +1,8 @@
 """Command line: every step in batch, a thin layer over the library (``photohair --help``).
 
 Commands: ``build`` (project -> guides, render strands, exports, summary), ``render``
-(offscreen pictures of a built project), ``report`` (the photo validation report), ``gui`` (the
+(offscreen pictures of a built project), ``report`` (the photo validation report), ``propose``
+(strokes proposed from the photo), ``fit`` (a project fitted to its photo), ``gui`` (the
 desktop app) and ``demo`` (the README's main job: the full pipeline on the bundled photo sample).
 Errors of the package's own types are printed as one clear line and exit with status 2.
 """
@@ -52,6 +53,16 @@ def _with_overrides(project, args):
     changes = {k: getattr(args, k) for k in ("guides", "strands", "seed")
                if getattr(args, k, None) is not None}
     return project.with_settings(**changes) if changes else project
+
+
+def _fraction(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not 0.0 <= v <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number in 0..1, got {text!r}")
+    return v
 
 
 def _add_overrides(p) -> None:
@@ -110,17 +121,54 @@ def cmd_build(args) -> int:
             written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
                                   widths_m=hs.strand_widths_m)
             files += [str(out.final(Path(p).name)) for p in written]
+        if any(f.startswith("usd") for f in formats):
+            from photohair.io.status import annotate_usd_guides
+            for fmt in formats:
+                if fmt.startswith("usd"):
+                    annotate_usd_guides(out.file(f"hair.{fmt}"), hs.guide_converged,
+                                        hs.guide_stable)
         summary = hs.summary()
         summary["timings_s"]["export_s"] = time.perf_counter() - t
         summary["project"] = str(Path(args.project).resolve())
         summary["files"] = files
+        ok, problem = convergence_verdict(summary, args.min_converged)
+        summary["ok"] = ok
+        out.meta["ok"] = ok
         out.file("summary.json").write_text(json.dumps(summary, indent=1))
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")
     for f in files + [str(out.final("summary.json"))]:
         _say(args, f"  wrote {f}")
-    return 0
+    if problem:  # loud even with --quiet: the outputs are not what was asked for
+        sys.stderr.write(f"photohair build: {'warning' if ok else 'error'}: {problem}\n")
+    return 0 if ok else EXIT_NOT_CONVERGED
+
+
+#: Exit status of a build whose guides mostly did not converge (outputs written, ok = false).
+EXIT_NOT_CONVERGED = 3
+
+
+def convergence_verdict(summary: dict, min_fraction: float) -> tuple[bool, str]:
+    """``(ok, message)`` of a build's guide convergence (the policy, docs/io.md).
+
+    Every guide's status is in the summary (``guide_converged``, ``guide_stable``) and in the
+    USD guides (``primvars:photohair:converged`` / ``:stable``).  Any unconverged guide gives a
+    warning; fewer than ``min_fraction`` converged makes the build fail (exit status 3), its
+    outputs still written for inspection but marked ``"ok": false``.
+    """
+    n = summary["guides"]
+    conv = summary["guides_converged"]
+    if conv == n:
+        return True, ""
+    bad = [i for i, c in enumerate(summary["guide_converged"]) if not c]
+    which = ", ".join(map(str, bad[:8])) + (" ..." if len(bad) > 8 else "")
+    text = (f"{n - conv} of {n} guides did not converge (guides {which}); their shapes are the "
+            f"solver's last iterate, not a rest shape; check the face sphere, volume and cut "
+            f"strokes and the example strokes")
+    if conv < min_fraction * n:
+        return False, text + f" (fewer than {min_fraction:.0%} converged: the build failed)"
+    return True, text
 
 
 def _render_views(hs, out: Path, size: int, prefix: str = "render") -> list[Path]:
@@ -177,6 +225,67 @@ def cmd_report(args) -> int:
     return 0
 
 
+def _mask_arg(path):
+    if path is None:
+        return None
+    import cv2
+
+    from photohair.errors import PhotoError
+
+    m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if m is None:
+        raise PhotoError(f"--mask {path}: not a readable image")
+    return m > 127
+
+
+def _beside(project_path: str, suffix: str) -> Path:
+    p = Path(project_path)
+    stem = p.name[: -len(".project.json")] if p.name.endswith(".project.json") else p.stem
+    return p.with_name(stem + suffix)
+
+
+def cmd_propose(args) -> int:
+    from photohair.errors import OutputError
+    from photohair.io import save_project
+    from photohair.validate.photo_project import propose_project
+
+    out = Path(args.output) if args.output else _beside(args.project, ".proposed.project.json")
+    if out.resolve() == Path(args.project).resolve():
+        raise OutputError(f"-o {out}: propose writes a new project; give another file name")
+    new, proposal = propose_project(args.project, mask=_mask_arg(args.mask))
+    save_project(new, out)
+    for note in proposal.notes:
+        _say(args, f"  {note}")
+    _say(args, f"wrote {out}")
+    return 0
+
+
+def cmd_fit(args) -> int:
+    from photohair.errors import OutputError
+    from photohair.io import load_project
+    from photohair.validate.fit import fit_project, write_fit
+
+    out = Path(args.output)
+    if out.resolve() == Path(args.project).resolve():
+        raise OutputError(f"-o {out}: the fit never overwrites the project it fits; give another file name")
+    if not out.parent.is_dir():
+        raise OutputError(f"-o {out}: folder {out.parent} does not exist")
+    if not args.budget > 0:
+        raise OutputError(f"--budget must be a positive number of seconds, got {args.budget}")
+    project = load_project(args.project, require_files=True)
+    bar = _Progress(args.quiet)
+    res = fit_project(project, mask=_mask_arg(args.mask), budget_s=args.budget,
+                      progress=lambda f, msg: bar(msg[:16], f))
+    paths = write_fit(res, args.project, out, source_path=args.project)
+    b, a = res.before, res.after
+    _say(args, f"fit ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s): IoU "
+               f"{b['silhouette_iou']:.3f} -> {a['silhouette_iou']:.3f}, orientation "
+               f"{b['orientation_deg']:.1f} -> {a['orientation_deg']:.1f} deg")
+    for p in paths.values():
+        _say(args, f"  wrote {p}")
+    return 0
+
+
 def cmd_gui(args) -> int:
     from photohair.app import main as app_main
 
@@ -208,6 +317,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
                    help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)})")
     p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    p.add_argument("--min-converged", type=_fraction, default=0.5, metavar="FRACTION",
+                   help="fail (exit 3) when fewer guides than this fraction converge "
+                        "(default 0.5; any unconverged guide is a warning)")
     _add_overrides(p)
     p.set_defaults(func=cmd_build)
 
@@ -229,6 +341,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser("propose", help="photo project -> volume, cut and hairline strokes proposed from the photo",
+                       description="Propose strokes from the registered photo's hair mask: the volume "
+                                   "stroke along its outline, cut strokes where the hair ends, a hairline "
+                                   "where the photo shows one, the face sphere from the head's landmarks. "
+                                   "Writes a new project (NAME.proposed.project.json by default).")
+    p.add_argument("project")
+    p.add_argument("-o", "--output", default=None, help="the new project file")
+    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_propose)
+
+    p = sub.add_parser("fit", help="photo project -> a project fitted to the photo",
+                       description="Refine the volume, cut lines, example lengths and face sphere toward "
+                                   "the photo (silhouette IoU + orientation, the strokes as the prior) "
+                                   "within a time budget; writes FITTED.project.json, FITTED.fit.json and "
+                                   "FITTED.fit.png (before | after).  The project given is not changed.")
+    p.add_argument("project")
+    p.add_argument("-o", "--output", required=True, help="the fitted project file")
+    p.add_argument("--budget", type=float, default=60.0, help="time budget in seconds (default 60)")
+    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_fit)
 
     p = sub.add_parser("gui", help="open the desktop app", description="Open the Dear PyGui app.")
     p.add_argument("project", nargs="?", default=None)
