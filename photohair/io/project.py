@@ -244,9 +244,10 @@ class Settings:
         their parameters.  This is the paper's future-work remedy for short hair that would
         otherwise stand up.
     strand_model : str
-        ``"shape"`` (default): each example strand holds its drawn shape (inverse statics,
-        rest-curvature profiles blended over the guides); ``"paper"``: the paper's strand with
-        constant natural curvature and the stiffness fitted to the drawn span.
+        ``"paper"`` (default): the paper's strand with constant natural curvature and the
+        stiffness fitted to the drawn span.  ``"shape"``: each example strand holds its drawn
+        shape (inverse statics) and each guide holds the blended drawn shapes at its own root
+        (docs/sketch.md; on the head still rougher than the paper's, see there).
 
     Raises
     ------
@@ -270,7 +271,7 @@ class Settings:
     variation: float = 0.05
     elements: int = 40
     root_tilt_deg: float = 0.0
-    strand_model: str = "shape"
+    strand_model: str = "paper"
 
     def __post_init__(self) -> None:
         problems: _Problems = []

@@ -138,7 +138,7 @@ def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:
 
 def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int | None = None,
                   overrides: dict | None = None, offset_m: float = 0.005,
-                  extra_obstacles=(), model: str = "shape") -> ExampleStrand:
+                  extra_obstacles=(), model: str = "paper") -> ExampleStrand:
     """One strand stroke -> its inferred parameters and solved 3-D strand on the head.
 
     Parameters
@@ -159,7 +159,8 @@ def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int 
     extra_obstacles : sequence
         More obstacles, e.g. the face sphere.
     model : str
-        ``Settings.strand_model``: "shape" or "paper" (photohair.sketch.infer_strand).
+        ``Settings.strand_model``: "paper" (its default) or "shape"
+        (photohair.sketch.infer_strand).
     """
     root, normal, face = locate_root(head, scalp, points_uv)
     obstacles = (head_obstacle(head, offset_m), *extra_obstacles)

@@ -43,6 +43,8 @@ SHAPE_MIN_TILT_DEG = 70.0
 GUIDE_MAX_STIFFNESS = 1.0
 #: Points per guide and render strand in the output polylines.
 POINTS_PER_STRAND = 32
+#: The shape model keeps the drawn waves and curls, which 32 points cut corners on.
+SHAPE_POINTS_PER_STRAND = 64
 #: Solver tolerance for guides: tips within ~0.2 mm of the tight solve, half the iterations.
 GUIDE_TOLERANCE = 1e-5
 #: Rounds of cut-and-re-solve before what still crosses a cut is trimmed geometrically.
@@ -66,7 +68,8 @@ class Hairstyle:
     guide_params : tuple of StrandParams
         Parameters of each guide (after cutting: the cut length).
     guides_m : (G, m, 3) ndarray
-        Guide polylines, metres, root first, m = POINTS_PER_STRAND.
+        Guide polylines, metres, root first, m = POINTS_PER_STRAND (SHAPE_POINTS_PER_STRAND
+        in the shape model).
     guide_converged : (G,) bool ndarray
     guide_stable : (G,) bool ndarray
         Converged and confirmed a minimum by the solver's Hessian check.
@@ -528,7 +531,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     t = time.perf_counter()
     progress("render strands", 0.8)
     polylines = [np.asarray(d) for d in dense]
-    guides_m = resample_polylines(polylines[:G], lengths[:G], POINTS_PER_STRAND)
+    guides_m = resample_polylines(polylines[:G], lengths[:G],
+                                  SHAPE_POINTS_PER_STRAND if shape else POINTS_PER_STRAND)
     if len(cut_segments):
         guides_m, trimmed = clip_at_crossings(guides_m, cut_segments)
         cut |= trimmed

@@ -540,3 +540,15 @@ def test_pickle_keeps_strokes_read_only():
     q = pickle.loads(pickle.dumps(p))
     assert q == p and not q.strokes[0].points.flags.writeable
     assert not q.strokes[0].raw_points.flags.writeable
+
+
+def test_strand_model_setting_is_checked_and_saved(tmp_path):
+    from photohair.errors import ParameterError
+    from photohair.io import Project, Settings, load_project, save_project
+    assert Settings().strand_model == "paper"
+    with pytest.raises(ParameterError, match="strand_model"):
+        Settings(strand_model="wavy")
+    p = Project("head.obj").with_settings(strand_model="shape")
+    path = tmp_path / "p.project.json"
+    save_project(p, path)
+    assert load_project(path).settings.strand_model == "shape"

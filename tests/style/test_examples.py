@@ -75,3 +75,28 @@ def test_full_build_hangs_each_example_as_it_was_fitted(name):
     for ex in hs.examples:
         assert _span_side_view(ex.points_m) == pytest.approx(ex.report.span_simulated_m,
                                                              rel=0.01), ex.stroke_id
+
+
+def test_shape_model_on_the_head_keeps_the_drawn_waves():
+    # long_wavy in the shape model: the wavy examples look like their strokes (side view) and
+    # the guides carry waves (curliness of their side views), where the paper's strands hang
+    # almost straight
+    from photohair.sketch.lift import chamfer_over_length, curliness_by_quarter
+    from photohair.style import build_hairstyle
+    project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
+        guides=40, strands=100, strand_model="shape")
+    hs = build_hairstyle(project)
+    errs = []
+    for st, ex in zip(project.strand_strokes, hs.examples):
+        uv = ex.points_m[:, [2, 1]]
+        errs.append(chamfer_over_length(uv, st.points, ex.report.drawn_length_m))
+        assert ex.params.rest_curvature is not None
+    # (on the head the strokes are moved onto the hair volume's hull: above the 0.01 of a free
+    # strand, docs/sketch.md)
+    assert np.median(errs) < 0.03, errs
+    curl = lambda g: np.mean([curliness_by_quarter(x[:, [2, 1]]).mean() for x in g])  # noqa
+    paper = build_hairstyle(project.with_settings(strand_model="paper"))
+    assert curl(hs.guides_m) > 2 * curl(paper.guides_m)
+    assert hs.guide_converged.mean() > 0.9
+    dist = hs.head.distance_field
+    assert dist.sample(hs.guides_m[:, 2:].reshape(-1, 3)).min() > -0.003
