@@ -99,14 +99,15 @@ class _InferCache:
         self._infer = infer_strand
         self._memo = {}
 
-    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(), elements=None):
+    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(), elements=None,
+                 model="paper"):
         key = (np.asarray(points, np.float64).tobytes(), np.round(np.asarray(root_m, float), 6).tobytes(),
-               np.round(np.asarray(root_direction, float), 6).tobytes(), elements,
+               np.round(np.asarray(root_direction, float), 6).tobytes(), elements, model,
                tuple((type(o).__name__, round(float(np.mean(getattr(o, "offset_m", 0.0))) * 2000))
                      for o in obstacles))
         if key not in self._memo:
             self._memo[key] = self._infer(points, root_direction=root_direction, root_m=root_m,
-                                          obstacles=obstacles, elements=elements)
+                                          obstacles=obstacles, elements=elements, model=model)
         return self._memo[key]
 
 
