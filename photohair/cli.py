@@ -92,6 +92,16 @@ def _overrides_of(args) -> dict:
             if getattr(args, k, None) is not None}
 
 
+def _in_photo_pixels(project, exc):
+    """A build error of a photo project, its places also given in photo pixels."""
+    if getattr(exc, "point_uv", None) is None or project.photo is None or project.photo.registration is None:
+        return exc
+    from photohair.photo import Registration
+    from photohair.validate.photo_project import photo_px_error
+
+    return type(exc)(photo_px_error(exc, Registration.from_dict(project.photo.registration)))
+
+
 def cmd_build(args) -> int:
     from photohair.io import export_hair, load_project
     from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
@@ -104,7 +114,10 @@ def cmd_build(args) -> int:
     with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
                            params=params) as out:
         progress = _Progress(args.quiet)
-        hs = build_hairstyle(project, progress=progress)
+        try:
+            hs = build_hairstyle(project, progress=progress)
+        except PhotohairError as exc:
+            raise _in_photo_pixels(project, exc) from exc
         t = time.perf_counter()
         files = []
         for fmt in formats:

@@ -192,7 +192,7 @@ def _guarded(action: str):
             try:
                 return fn(self, *args, **kwargs)
             except PhotohairError as exc:
-                self.report_error(action, str(exc))
+                self.report_error(action, self._message(exc))
             except (OSError, ValueError, TypeError, KeyError, RuntimeError) as exc:
                 self.report_error(action, f"{type(exc).__name__}: {exc}")
                 traceback.print_exc()
@@ -448,7 +448,11 @@ class Controller:
         from photohair.photo import snap_stroke
         reg = self.state.registration
         px = reg.to_pixels(points)
-        snapped = snap_stroke(self.state.photo, px, kind)
+        allowed = None
+        if kind == "hairline":  # never off the head's outline nor onto the ear
+            from photohair.photo.headmask import hairline_allowed_px
+            allowed = hairline_allowed_px(self.head(), reg, self.state.photo.rgb.shape)
+        snapped = snap_stroke(self.state.photo, px, kind, allowed_mask=allowed)
         return reg.to_side_view(snapped)
 
     def _can_snap(self, kind: str) -> bool:
@@ -1000,9 +1004,14 @@ class Controller:
                 cb()
         return changed
 
+    def _message(self, exc: PhotohairError) -> str:
+        """An error's message; over a photo, its places also in photo pixels."""
+        from photohair.validate.photo_project import photo_px_error
+        return photo_px_error(exc, self.state.registration)
+
     def _job_error(self, what: str, exc: BaseException) -> None:
         if isinstance(exc, PhotohairError):
-            self.report_error(what, str(exc))
+            self.report_error(what, self._message(exc))
         else:
             self.report_error(what, f"{type(exc).__name__}: {exc}")
             traceback.print_exception(exc)

@@ -206,6 +206,25 @@ def _resample(stroke: np.ndarray, spacing: float) -> np.ndarray:
     return np.stack([np.interp(t, s, stroke[:, 0]), np.interp(t, s, stroke[:, 1])], axis=1)
 
 
+def _placed(exc, point_uv, nearest_uv):
+    """Attach the bad side-view point and the nearest valid one (the app and the photo tools
+    show them in photo pixels)."""
+    exc.point_uv = tuple(float(c) for c in point_uv)
+    exc.nearest_uv = None if nearest_uv is None else tuple(float(c) for c in nearest_uv)
+    return exc
+
+
+def _nearest_on_head_uv(mesh, point_uv):
+    """The side-view point of the head nearest ``point_uv`` (a vertex, 2 mm inside its outline
+    toward the head centre so that it is over the head)."""
+    uv = np.asarray(mesh.vertices)[:, [2, 1]]
+    p = uv[int(np.argmin(np.linalg.norm(uv - np.asarray(point_uv, float), axis=1)))]
+    c = uv.mean(axis=0)
+    d = c - p
+    n = np.linalg.norm(d)
+    return p + 0.002 * d / n if n > 0 else p
+
+
 def _check_stroke(stroke) -> np.ndarray:
     stroke = np.asarray(stroke, dtype=np.float64)
     if stroke.ndim != 2 or stroke.shape[1] != 2:
@@ -281,16 +300,17 @@ def scalp_from_hairline(
     # 1. projection along the view direction, trimming overshooting ends
     pts, fids, hit = project_to_mesh(mesh, uv, side=-1)
     if not hit.any():
-        raise ScalpError("the hairline misses the head: no point of it lies over the head in the side view")
+        raise _placed(ScalpError("the hairline misses the head: no point of it lies over the head in the "
+                                 "side view"), uv[0], _nearest_on_head_uv(mesh, uv[0]))
     first, last = np.flatnonzero(hit)[[0, -1]]
     inner = hit[first : last + 1]
     if not inner.all():
         gap = np.flatnonzero(~inner) + first
-        raise ScalpError(
+        raise _placed(ScalpError(
             f"the hairline leaves the head between its ends ({len(gap)} of {len(uv)} resampled points "
             f"miss it, first at u = {uv[gap[0], 0]:.3f} m, v = {uv[gap[0], 1]:.3f} m): "
             "draw it over the head"
-        )
+        ), uv[gap[0]], _nearest_on_head_uv(mesh, uv[gap[0]]))
     left, left_f = pts[first : last + 1], fids[first : last + 1]
     if len(left) < 2 or np.linalg.norm(np.diff(left, axis=0), axis=1).sum() < MIN_HAIRLINE_LENGTH_M:
         raise ScalpError("the part of the hairline over the head is too short (under 3 cm)")

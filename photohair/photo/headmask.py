@@ -11,7 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["head_silhouette_px", "nearest_inside_px", "face_sphere_from_landmarks"]
+__all__ = ["head_silhouette_px", "hairline_allowed_px", "nearest_inside_px", "face_sphere_from_landmarks"]
 
 
 def head_silhouette_px(head, registration, shape) -> np.ndarray:
@@ -35,6 +35,31 @@ def head_silhouette_px(head, registration, shape) -> np.ndarray:
     for t in tri[on]:
         cv2.fillConvexPoly(out, t, 1, lineType=cv2.LINE_8, shift=4)
     return out.astype(bool)
+
+
+def hairline_allowed_px(head, registration, shape, *, ear_fraction: float = 0.9) -> np.ndarray:
+    """(H, W) bool: where a hairline may be snapped to: on the head's silhouette, not on the ear.
+
+    Seen from the side the ear covers part of the skull; a hairline point moved onto it would
+    project onto the ear (far out in x) and break the scalp.  The ear is the vertices whose |x|
+    is at least ``ear_fraction`` of the head's half-width (as the ear landmark is found); the
+    triangles among them are removed from the silhouette, grown by 2 px.
+    """
+    mesh = getattr(head, "mesh", head)
+    sil = head_silhouette_px(mesh, registration, shape)
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    half = 0.5 * float(np.ptp(v[:, 0]))
+    ear_v = np.abs(v[:, 0]) >= ear_fraction * half
+    faces = np.asarray(mesh.faces)
+    ear_f = ear_v[faces].all(axis=1)
+    if not ear_f.any():
+        return sil
+    import trimesh
+
+    ear = trimesh.Trimesh(v, faces[ear_f], process=False)
+    ear_px = head_silhouette_px(ear, registration, shape)
+    ear_px = cv2.dilate(ear_px.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    return sil & ~ear_px
 
 
 def nearest_inside_px(mask: np.ndarray, points_px) -> np.ndarray:

@@ -79,7 +79,8 @@ def _viterbi(unary: np.ndarray, pair: np.ndarray) -> np.ndarray:
 def snap_stroke(image, points_px, kind: str, *, corridor_px: float = 6.0, mode: str = "interactive",
                 step_px: float = 1.5, offset_step_px: float = 0.5, w_orient: float = 1.0,
                 w_evidence: float = 1.5, w_prior: float = 0.15, w_smooth: float = 1.0,
-                ridge_sigma_px: float = 1.5, dark_ridges: bool = False) -> np.ndarray:
+                ridge_sigma_px: float = 1.5, dark_ridges: bool = False,
+                allowed_mask=None) -> np.ndarray:
     """Snap a traced stroke to the hair flow / ridges (strands) or the strongest edge (hairline, volume).
 
     Parameters
@@ -102,6 +103,10 @@ def snap_stroke(image, points_px, kind: str, *, corridor_px: float = 6.0, mode: 
         Scale of the ridge (about the strand half-width) or of the edge gradient.
     dark_ridges : bool
         Snap strands to dark lines instead of bright ones.
+    allowed_mask : (H, W) bool, optional
+        Where the stroke may be moved to (e.g. a hairline: the head's silhouette without the
+        ear, :func:`photohair.photo.headmask.hairline_allowed_px`); a point is never moved
+        onto a pixel outside it (it keeps its drawn place instead).
 
     Returns
     -------
@@ -176,6 +181,15 @@ def snap_stroke(image, points_px, kind: str, *, corridor_px: float = 6.0, mode: 
         evidence = np.clip(gn / top, 0, 1) if top > 1e-12 else np.zeros_like(gn)
     unary = (w_orient * c_orient + w_evidence * (1 - evidence)
              + w_prior * (offsets[None, :] / corridor_px) ** 2)
+    allowed = None
+    if allowed_mask is not None:
+        allowed = np.asarray(allowed_mask, bool)
+        if allowed.shape != (h, w):
+            raise PhotoError(f"allowed_mask is {allowed.shape} but the image is {(h, w)}")
+        ix = np.clip(np.round(cand).astype(int), 0, [w - 1, h - 1])
+        ok = allowed[ix[..., 1], ix[..., 0]]
+        ok[:, np.argmin(np.abs(offsets))] = True  # staying put is always allowed
+        unary = np.where(ok, unary, unary + 1e6)
     ds = s_samp[1] - s_samp[0]
     pair = w_smooth * ((offsets[:, None] - offsets[None, :]) / ds) ** 2
     lab = _viterbi(unary.astype(np.float64), pair)
@@ -185,4 +199,9 @@ def snap_stroke(image, points_px, kind: str, *, corridor_px: float = 6.0, mode: 
     nx = np.interp(s_in, s_samp, normal[:, 0])
     ny = np.interp(s_in, s_samp, normal[:, 1])
     nn = np.hypot(nx, ny) + 1e-12
-    return pts + off_in[:, None] * np.column_stack([nx / nn, ny / nn])
+    out = pts + off_in[:, None] * np.column_stack([nx / nn, ny / nn])
+    if allowed is not None:  # points between samples: never onto a pixel outside the mask
+        ix = np.clip(np.round(out).astype(int), 0, [w - 1, h - 1])
+        bad = ~allowed[ix[:, 1], ix[:, 0]]
+        out[bad] = pts[bad]
+    return out

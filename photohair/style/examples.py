@@ -68,6 +68,28 @@ def _face_normal_at(mesh, face_id: int, point: np.ndarray) -> np.ndarray:
     return n / norm if norm > 0 else np.asarray(mesh.face_normals[face_id])
 
 
+def _placed(exc, point_uv, nearest_uv):
+    """An error that says where (side-view metres): the app and the photo tools show these
+    places in photo pixels (``point_uv``: the bad point, ``nearest_uv``: the nearest valid one)."""
+    exc.point_uv = tuple(float(c) for c in point_uv)
+    exc.nearest_uv = None if nearest_uv is None else tuple(float(c) for c in nearest_uv)
+    return exc
+
+
+def nearest_scalp_uv(mesh, scalp, point_uv) -> np.ndarray | None:
+    """The side-view point nearest ``point_uv`` where a stroke may start: a scalp triangle seen
+    from the side-view camera (on the camera's side, x <= 0)."""
+    ids = np.asarray(scalp.face_ids)
+    c = mesh.triangles_center[ids]
+    seen = c[:, 0] <= 0.0
+    if seen.any():
+        c = c[seen]
+    if len(c) == 0:
+        return None
+    uv = c[:, [2, 1]]
+    return uv[int(np.argmin(np.linalg.norm(uv - np.asarray(point_uv, float), axis=1)))]
+
+
 def locate_root(head, scalp, points_uv: np.ndarray, label: str = "strand stroke"):
     """Root of a stroke on the scalp: (root (3,), normal (3,), face id).
 
@@ -81,22 +103,22 @@ def locate_root(head, scalp, points_uv: np.ndarray, label: str = "strand stroke"
         raise StrokeError(f"{label}: expected (n, 2) finite side-view points, got shape "
                           f"{uv.shape}")
     pts, faces, hit = project_to_mesh(head, uv[:1], side=-1)
-    if not hit[0]:
-        raise StrokeError(
-            f"{label} starts at (u, v) = ({uv[0, 0]:.3f}, {uv[0, 1]:.3f}) m, which is not over "
-            f"the head: start the stroke on the scalp")
-    root, face = pts[0], int(faces[0])
     mesh = head.mesh
+    if not hit[0]:
+        raise _placed(StrokeError(
+            f"{label} starts at (u, v) = ({uv[0, 0]:.3f}, {uv[0, 1]:.3f}) m, which is not over "
+            f"the head: start the stroke on the scalp"), uv[0], nearest_scalp_uv(mesh, scalp, uv[0]))
+    root, face = pts[0], int(faces[0])
     if not scalp.face_mask[face]:
         # accept a root just outside (on the hairline) and move it onto the nearest scalp face
         centres = mesh.triangles_center[scalp.face_ids]
         d = np.linalg.norm(centres - root, axis=1)
         j = int(np.argmin(d))
         if d[j] > ROOT_SCALP_TOLERANCE_M + 0.5 * np.sqrt(mesh.area_faces[scalp.face_ids[j]]):
-            raise StrokeError(
+            raise _placed(StrokeError(
                 f"{label} starts outside the scalp (at (u, v) = ({uv[0, 0]:.3f}, "
                 f"{uv[0, 1]:.3f}) m, {100 * d[j]:.1f} cm from it): start strands inside the "
-                f"hairline")
+                f"hairline"), uv[0], nearest_scalp_uv(mesh, scalp, uv[0]))
         face = int(scalp.face_ids[j])
         import trimesh
 

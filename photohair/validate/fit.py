@@ -296,7 +296,13 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     ctx = context or load_photo_context(project, mask=mask)
     prob = _Problem(ctx, w_orient, w_prior, guides, strands)
     progress(0.0, "first build (example strands inferred once)")
-    _, hs0 = prob.build(np.zeros(len(prob.names)))
+    try:
+        _, hs0 = prob.build(np.zeros(len(prob.names)))
+    except PhotohairError as exc:
+        if getattr(exc, "point_uv", None) is None:
+            raise
+        from photohair.validate.photo_project import photo_px_error
+        raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
     prob.lengths0 = {e.stroke_id: float(e.params.length_m) for e in hs0.examples}
     iou0, or0, r0 = prob.measure(hs0)
     f0 = (1.0 - iou0) + w_orient * or0 / 90.0

@@ -340,6 +340,11 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     builder = build or build_hairstyle
     try:
         hairstyle = builder(project, head=head, progress=progress)
+    except PhotohairError as exc:
+        if getattr(exc, "point_uv", None) is None:
+            raise
+        from photohair.validate.photo_project import photo_px_error
+        raise type(exc)(photo_px_error(exc, reg)) from exc
     except ImportError as exc:
         raise ReportError(f"cannot build the hair: photohair.style is not available ({exc})") from exc
     timings["build"] = time.perf_counter() - t
