@@ -449,9 +449,11 @@ class Controller:
         reg = self.state.registration
         px = reg.to_pixels(points)
         allowed = None
-        if kind == "hairline":  # never off the head's outline nor onto the ear
+        mesh = self.head().mesh
+        if kind == "hairline" and getattr(mesh, "faces", None) is not None:
+            # never off the head's outline nor onto the ear
             from photohair.photo.headmask import hairline_allowed_px
-            allowed = hairline_allowed_px(self.head(), reg, self.state.photo.rgb.shape)
+            allowed = hairline_allowed_px(mesh, reg, self.state.photo.rgb.shape)
         snapped = snap_stroke(self.state.photo, px, kind, allowed_mask=allowed)
         return reg.to_side_view(snapped)
 
@@ -563,13 +565,27 @@ class Controller:
         self._commit(self.state.project.with_face_sphere(sphere), label="face sphere")
         return True
 
+    def _landmark_sphere(self):
+        """The push-back sphere placed from the head's landmarks (None without them)."""
+        from photohair.photo.headmask import face_sphere_from_landmarks
+        try:
+            centre, radius = face_sphere_from_landmarks(self.head().landmarks)
+        except (KeyError, ValueError):
+            return None
+        return FaceSphere(tuple(centre), float(radius), True)
+
     @_guarded("face sphere")
     def toggle_face_sphere(self) -> bool:
         """Enable or disable the push-back sphere."""
         fs = self.state.project.face_sphere
-        if fs is None:
-            raise ParameterError("there is no face sphere yet: drag one in mode F (press at its "
-                                 "centre, release at its radius)")
+        if fs is None:  # placed from the head's landmarks by default (drag one in mode F to change it)
+            sphere = self._landmark_sphere()
+            if sphere is None:
+                raise ParameterError("there is no face sphere yet and the head has no nose/chin/forehead "
+                                     "landmarks: drag one in mode F (press at its centre, release at "
+                                     "its radius)")
+            self._commit(self.state.project.with_face_sphere(sphere), label="face sphere from landmarks")
+            return True
         sphere = dataclasses.replace(fs, enabled=not fs.enabled)
         self._commit(self.state.project.with_face_sphere(sphere), label="face sphere on/off")
         return True
@@ -621,6 +637,9 @@ class Controller:
             project = self.state.project.with_photo(image=os.path.abspath(os.fspath(path)),
                                                     registration=reg.to_dict(),
                                                     landmarks_px={}, landmark_weights={})
+        if project.face_sphere is None:  # a photo of long hair needs it; placed from the landmarks
+            sphere = self._landmark_sphere()
+            project = project.with_face_sphere(sphere) if sphere is not None else project
         self.state.photo = photo
         self.end_gesture()
         self._commit(project, label="opened photo")
@@ -714,12 +733,19 @@ class Controller:
         landmarks[name] = (float(px[0]), float(px[1]))
         changes: dict = {"landmarks_px": landmarks}
         model = self.head().landmarks
+        fit = None
         if len(set(landmarks) & set(model)) >= 2:
             fit = register_landmarks(model, landmarks, block.landmark_weights or None)
             changes["registration"] = fit.registration.to_dict()
         self.end_gesture()
         self._commit(self.state.project.with_photo(**changes), label=f"landmark {name}")
         self.next_landmark()
+        if fit is not None and len(landmarks) >= 3 and self.state.photo is not None:
+            from photohair.photo.profile import check_profile_view
+            check = check_profile_view(self.state.photo, landmark_rms_px=fit.rms_px,
+                                       registration=fit.registration, head=self.head())
+            if check.far_from_profile:
+                self.report_error("photo view", check.message)
         return True
 
     # --- colour -------------------------------------------------------------------------

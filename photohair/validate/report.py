@@ -325,6 +325,14 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     t = stage("registration", 0.1)
     reg, reg_info = _registration(project, head, (h, w))
     timings["registration"] = time.perf_counter() - t
+    from photohair.photo.profile import check_profile_view
+
+    rms = reg_info.get("rms_px")
+    if rms is None and len(project.photo.landmarks_px) >= 3:  # how well the clicks fit a side view at all
+        from photohair.photo import register_landmarks
+
+        rms = register_landmarks(head.landmarks, project.photo.landmarks_px).rms_px
+    profile = check_profile_view(photo, landmark_rms_px=rms, registration=reg, head=head)
 
     t = stage("mask_colour", 0.15)
     strand_uv = [np.asarray(s.points, np.float64) for s in project.strand_strokes]
@@ -383,6 +391,8 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
         "photo": {"image": str(project.photo.image), "width_px": w, "height_px": h},
         "registration": {**reg.to_dict(), **_jsonable(reg_info)},
         "metrics": cmp.metrics(),
+        "warnings": [profile.message] if profile.far_from_profile else [],
+        "profile_view": profile.to_dict(),
         "metric_definitions": {k: {"name": n, "definition": d, "range": r}
                                for k, (n, d, r) in METRIC_DEFINITIONS.items()},
         "boundary_tolerance_px": cmp.boundary.tolerance_px,
@@ -445,6 +455,7 @@ td.num{text-align:right;font-variant-numeric:tabular-nums;font-weight:600}
 .sw{display:inline-block;width:56px;height:40px;border:1px solid #888;margin-right:4px}
 .key span{display:inline-block;width:12px;height:12px;border:1px solid #666;margin:0 4px 0 12px;vertical-align:middle}
 .note{font-size:13px;color:#555;max-width:900px}
+.warn{margin:10px 0;padding:8px 12px;background:#fff4d6;border:1px solid #e0a800;max-width:900px;font-size:14px}
 """
 
 _JS = """
@@ -490,6 +501,8 @@ def _html(data: dict, cmp: Comparison, render, colour) -> str:
              f'<b data-metric="orientation_deg">{_fmt(m["orientation_deg"])}</b> deg, colour &Delta;E '
              f'<b data-metric="colour_ciede2000">{_fmt(m["colour_ciede2000"])}</b></div>']
 
+    for w in data.get("warnings", []):
+        parts.append(f'<div class=warn data-warning="profile">&#9888; {html.escape(w)}</div>')
     parts.append("<h2>Photo, render, overlay</h2><div class=row>")
     parts.append(_fig(photo_uri, "Photo with the traced strand strokes (red).", "photo"))
     parts.append(_fig(render_uri, "Render from the registered camera (head in skin colour, projected example "

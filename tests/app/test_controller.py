@@ -383,3 +383,16 @@ def test_real_head_and_scalp(fakes, config, clock):
         assert "nose_tip" in c.landmark_names()
     finally:
         c.shutdown()
+
+
+def test_face_sphere_is_placed_from_the_landmarks_by_default(make_controller):
+    from photohair.photo.headmask import face_sphere_from_landmarks
+    c = make_controller()
+    assert c.state.project.face_sphere is None
+    assert c.toggle_face_sphere()  # no sphere yet: placed from the landmarks, not an error
+    centre, radius = face_sphere_from_landmarks(c.head().landmarks)
+    fs = c.state.project.face_sphere
+    assert fs.enabled and fs.center_m == pytest.approx(centre) and fs.radius_m == pytest.approx(radius)
+    c2 = make_controller()
+    assert c2.open_photo("samples/photos/synthetic_bob01_side.png")
+    assert c2.state.project.face_sphere.radius_m == pytest.approx(radius)

@@ -116,3 +116,33 @@ def test_face_sphere_from_landmarks_keeps_hair_off_the_face():
         assert np.linalg.norm(np.asarray(lm[k]) - c) < 1.2 * r
     for k in ("top", "back", "ear"):
         assert np.linalg.norm(np.asarray(lm[k]) - c) > r
+
+
+def test_three_quarter_photo_is_flagged_and_the_profile_is_not():
+    from photohair.head import default_head
+    from photohair.photo import load_photo, register_landmarks
+    from photohair.photo.profile import check_profile_view
+
+    head = default_head()
+    # the bundled 3/4 sample with its clicked landmarks
+    three_q = load_photo(SAMPLES / "photos" / "flickr_acani_08.jpg")
+    fit = register_landmarks(head.landmarks, {"nose_tip": (388, 290), "chin": (342, 396),
+                                              "forehead": (365, 212), "top": (292, 40)})
+    check = check_profile_view(three_q, landmark_rms_px=fit.rms_px, registration=fit.registration, head=head)
+    assert check.far_from_profile and "profile view" in check.message
+    # the synthetic profile, with landmarks placed exactly from its camera
+    bob = load_project(BOB)
+    reg = Registration.from_dict(bob.photo.registration)
+    clicked = {k: tuple(reg.to_pixels(np.asarray(v))) for k, v in head.landmarks.items()}
+    fit2 = register_landmarks(head.landmarks, clicked)
+    ok = check_profile_view(load_photo(SAMPLES / "photos" / "synthetic_bob01_side.png"),
+                            landmark_rms_px=fit2.rms_px, registration=fit2.registration, head=head)
+    assert not ok.far_from_profile, ok.message
+
+
+def test_report_warns_about_a_three_quarter_photo(tmp_path):
+    project = load_project(SAMPLES / "photo_long_wavy.project.json").with_settings(guides=20, strands=300)
+    path = _copy(tmp_path, project)
+    res = make_report(path, tmp_path / "out")
+    assert res.data["warnings"] and "profile view" in res.data["warnings"][0]
+    assert 'data-warning="profile"' in res.html_path.read_text()

@@ -1,0 +1,85 @@
+"""Is the photo a profile view?  (issue 12, item 6)
+
+photohair compares a side view of the head with the photo; a three-quarter or frontal photo can
+be registered only approximately and its metrics compare unlike views.  Two independent signs:
+
+* the landmark fit: the similarity from the side-view landmarks to the clicked ones leaves an rms
+  residual; above ``MAX_LANDMARK_RMS_FRACTION`` of the head's height in pixels (top to chin) the
+  landmarks do not lie as a profile's do (the bundled 3/4 sample: 12.6 px, 3.8 %);
+* OpenCV's Haar cascades: a frontal face found where no profile face is (either way round).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+__all__ = ["ProfileCheck", "check_profile_view", "MAX_LANDMARK_RMS_FRACTION"]
+
+#: Largest landmark rms, as a fraction of the head's height in the photo, of a profile view.
+MAX_LANDMARK_RMS_FRACTION = 0.025
+
+
+@dataclass(frozen=True)
+class ProfileCheck:
+    """The verdict: ``far_from_profile`` and, when so, a message saying why."""
+
+    far_from_profile: bool
+    message: str
+    landmark_rms_fraction: float | None
+    frontal_faces: int
+    profile_faces: int
+
+    def to_dict(self) -> dict:
+        return {"far_from_profile": self.far_from_profile, "message": self.message,
+                "landmark_rms_fraction": self.landmark_rms_fraction,
+                "frontal_faces": self.frontal_faces, "profile_faces": self.profile_faces}
+
+
+def _faces(grey, name, min_px):
+    cc = cv2.CascadeClassifier(cv2.data.haarcascades + name)
+    if cc.empty():  # pragma: no cover - the contrib wheel ships them
+        return np.zeros((0, 4), int)
+    found = cc.detectMultiScale(grey, 1.1, 5, minSize=(min_px, min_px))
+    return np.asarray(found, int).reshape(-1, 4)
+
+
+def check_profile_view(photo, *, landmark_rms_px: float | None = None, registration=None,
+                       head=None) -> ProfileCheck:
+    """Check whether a photo is far from a profile view.
+
+    Parameters
+    ----------
+    photo : Photo or (H, W, 3) uint8
+    landmark_rms_px : float, optional
+        The rms residual of the landmark registration (``LandmarkFit.rms_px``).
+    registration, head : Registration, Head, optional
+        Give the head's height in pixels for the landmark test (top to chin landmarks).
+    """
+    rgb = photo.rgb if hasattr(photo, "rgb") else np.asarray(photo)
+    reasons = []
+    frac = None
+    if landmark_rms_px is not None and registration is not None and head is not None:
+        lm = head.landmarks
+        if "top" in lm and "chin" in lm:
+            height_px = abs(lm["top"][1] - lm["chin"][1]) * float(registration.scale_px_per_m)
+            if height_px > 0:
+                frac = float(landmark_rms_px) / height_px
+                if frac > MAX_LANDMARK_RMS_FRACTION:
+                    reasons.append(f"the landmarks fit a side view with {landmark_rms_px:.1f} px rms "
+                                   f"({100 * frac:.1f} % of the head's height; a profile fits within "
+                                   f"{100 * MAX_LANDMARK_RMS_FRACTION:.1f} %)")
+    grey = cv2.cvtColor(np.ascontiguousarray(rgb[..., :3]), cv2.COLOR_RGB2GRAY)
+    min_px = max(24, min(grey.shape) // 12)
+    frontal = _faces(grey, "haarcascade_frontalface_default.xml", min_px)
+    profile = len(_faces(grey, "haarcascade_profileface.xml", min_px)) + \
+        len(_faces(cv2.flip(grey, 1), "haarcascade_profileface.xml", min_px))
+    if len(frontal) and not profile:
+        reasons.append("a frontal face detector finds a face and the profile detector none")
+    far = bool(reasons)
+    msg = ("the photo looks far from a profile view: " + "; ".join(reasons)
+           + ". photohair compares a side view of the head, so the registration and the metrics are "
+             "approximate; a photo taken from the side works best") if far else ""
+    return ProfileCheck(far, msg, frac, int(len(frontal)), int(profile))
