@@ -128,6 +128,9 @@ class AppUI:
 
     def __init__(self, controller: Controller, *, use_renderer: bool = True):
         self.c = controller
+        from photohair.app.photo_tools import PhotoTools
+        self.tools = PhotoTools(controller)  # propose / fit to photo
+        self._fit_shown = False
         self.use_renderer = use_renderer
         self.ids: dict = {}
         self.head_window = ((-0.2, -0.26), (0.2, 0.14))   # side-view box of the head texture
@@ -562,6 +565,13 @@ class AppUI:
         if p is not None:
             self.c.click(self.transform.screen_to_uv(p), double=True)
 
+    def toggle_fit(self) -> None:
+        """The "Fit to photo" button: start a fit, or cancel the running one."""
+        if self.tools.fitting:
+            self.tools.cancel()
+        else:
+            self.tools.start_fit()
+
     def toggle_help(self) -> None:
         import dearpygui.dearpygui as dpg
         self.help_shown = not self.help_shown
@@ -576,6 +586,11 @@ class AppUI:
         self.last_frame_s = now
         before = set(self.c.state.examples)
         self.c.tick()
+        if self.tools.poll() or self.tools.fitting != self._fit_shown:
+            self._fit_shown = self.tools.fitting
+            import dearpygui.dearpygui as dpg
+            if "fit" in self.ids:
+                dpg.set_item_label(self.ids["fit"], "Cancel fit" if self._fit_shown else "Fit to photo")
         for sid in set(self.c.state.examples) - before:
             if sid in self.stroke_release_s:
                 self.latencies_s.append(now - self.stroke_release_s.pop(sid))
@@ -784,6 +799,8 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
                                                       width=140)
                 dpg.add_button(label="Mirror photo (M)", callback=lambda *_: c.photo_mirror())
                 dpg.add_button(label="Next landmark (N)", callback=lambda *_: c.next_landmark())
+                dpg.add_button(label="Propose from photo", callback=lambda *_: ui.tools.propose())
+                ids["fit"] = dpg.add_button(label="Fit to photo", callback=lambda *_: ui.toggle_fit())
             dpg.add_button(label="Face sphere on/off",
                            callback=lambda *_: c.toggle_face_sphere())
         with dpg.group(horizontal=True):

@@ -1,0 +1,52 @@
+"""The app's "Propose from photo" and "Fit to photo" (issue 12): one undo step each, through the
+same library calls as the CLI, the fit on a thread that can be cancelled."""
+
+import time
+
+import pytest
+
+from photohair.app.controller import Controller
+from photohair.app.photo_tools import PhotoTools
+
+
+@pytest.fixture
+def bob_controller():
+    c = Controller(processes=False)
+    assert c.open("samples/photo_bob_synthetic.project.json")
+    assert c.state.project.photo is not None and c.state.photo is not None
+    return c
+
+
+def test_propose_adds_ordinary_strokes_in_one_undo_step(bob_controller):
+    c = bob_controller
+    tools = PhotoTools(c)
+    n_before = len(c.state.project.strokes)
+    undo = len(c.state.undo_stack)
+    assert tools.propose()
+    p = c.state.project
+    assert p.cut_strokes and all(s.id.startswith("proposed-") for s in p.cut_strokes)
+    assert p.volume.id == "proposed-volume"
+    assert len(c.state.undo_stack) == undo + 1
+    c.undo()
+    assert len(c.state.project.strokes) == n_before
+
+
+def test_fit_runs_on_a_thread_shows_progress_and_can_be_cancelled(bob_controller):
+    c = bob_controller
+    tools = PhotoTools(c)
+    assert tools.propose()
+    volume_before = c.state.project.volume.points.copy()
+    assert tools.start_fit(budget_s=300)
+    assert tools.fitting and not tools.start_fit()  # one at a time
+    t0 = time.time()
+    while "evaluation" not in str(c.state.progress) and time.time() - t0 < 120:
+        tools.poll()
+        time.sleep(0.2)
+    assert "fit" in c.state.progress[0]
+    tools.cancel()
+    tools.wait(120)
+    assert tools.poll()
+    assert "cancelled" in c.state.status
+    assert c.state.project.volume is not None
+    c.undo()  # the fit is one undo step
+    assert (c.state.project.volume.points == volume_before).all()
