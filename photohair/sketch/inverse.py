@@ -24,13 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import nnls
-from threadpoolctl import threadpool_limits
 
 from photohair.sketch.lift import chamfer_over_length, clamp_transition, side_view, target_curve
 from photohair.strand import helix_points, solve_statics
 from photohair.strand.inverse import inverse_rest_curvature
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, StrandParams, clip_profile
-from photohair.strand.shape import fit_curve
+from photohair.strand.shape import fit_curve, single_blas
 
 #: Element count of the shape path: about MAX_TURN_RAD of turning per element, in these bounds.
 MIN_SHAPE_ELEMENTS = 30
@@ -113,7 +112,7 @@ def parametric_fit(base: StrandParams, q: np.ndarray, gforce: np.ndarray):
     for u in (e2, own):
         # K (q - kappa0 u) + G = E khat q - (E kappa0) khat u + G = 0
         col_b = -(khat * u * w).ravel()
-        with threadpool_limits(1, "blas"):
+        with single_blas():
             (e_fit, b_fit), res = nnls(np.column_stack([col_e, col_b]), rhs)
         if e_fit > 0 and res / gnorm < best[2]:
             best = (float(b_fit / e_fit), float(e_fit), float(res / gnorm))
@@ -142,6 +141,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
     inv = inverse_rest_curvature(params, root, direction, fit.curvatures, normal,
                                  gravity=gravity, obstacles=obstacles)
     k_fit, e_fit, resid = parametric_fit(params, fit.curvatures, inv.gravity_force)
+    min_eig = inv.min_eigenvalue
     scale = 1.0
     if inv.stiffness_factor > 1.0:  # natural hair cannot hold it: the least stiffer hair
         scale = min(STIFFNESS_MARGIN * inv.stiffness_factor, MAX_STIFFNESS_FACTOR)
@@ -151,7 +151,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
         trial = params.replace(young_modulus_pa=e_nat * scale)
         inv = inverse_rest_curvature(trial, root, direction, fit.curvatures, normal,
                                      gravity=gravity, obstacles=obstacles,
-                                     check_stability=attempt == 0 and scale == 1.0)
+                                     check_stability=False)
         trial = trial.replace(rest_curvature=clip_profile(inv.rest_curvature, MAX_REST_FRACTION))
         res = solve_statics(trial, root[None], np.asarray(direction)[None],
                             np.asarray(normal)[None], elements=n_el, obstacles=obstacles,
@@ -170,7 +170,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                     target_curvature=fit.curvatures,
                     elements=n_el, converged=bool(res.converged[0]),
                     iterations=int(res.iterations[0]), stable=bool(res.stable[0]),
-                    stiffness_factor=float(scale), min_eigenvalue=float(inv.min_eigenvalue),
+                    stiffness_factor=float(scale), min_eigenvalue=float(min_eig),
                     max_rest_change_per_m=inv.max_rest_change_per_m,
                     contact_nodes=int(np.count_nonzero(inv.contact_forces_n > 0)),
                     contact_force_n=float(inv.contact_forces_n.sum()),

@@ -30,6 +30,8 @@ from photohair.strand.obstacles import SignedDistanceObstacle
 #: Savitzky-Golay window (samples) smoothing the lifted depth (the arccos amplifies noise at
 #: the peaks).
 DEPTH_SMOOTHING_SAMPLES = 9
+#: Sample spacing of the chamfer metric, metres (its bias is below a tenth of it).
+CHAMFER_STEP_M = 5e-4
 #: Farthest a point inside the head is moved along the view direction, metres.
 PUSH_REACH_M = 0.3
 #: Newton steps of the push onto the hull, and the clearance it leaves (the solver's penalty
@@ -225,10 +227,10 @@ def _dense(p: np.ndarray, step: float) -> np.ndarray:
 
 
 def chamfer_over_length(uv_a: np.ndarray, uv_b: np.ndarray, length_m: float) -> float:
-    """Symmetric mean closest distance between two 2-D polylines (densified to 0.25 mm),
+    """Symmetric mean closest distance between two 2-D polylines (densified to CHAMFER_STEP_M),
     divided by ``length_m``."""
-    a = _dense(np.asarray(uv_a, dtype=np.float64), 2.5e-4)
-    b = _dense(np.asarray(uv_b, dtype=np.float64), 2.5e-4)
+    a = _dense(np.asarray(uv_a, dtype=np.float64), CHAMFER_STEP_M)
+    b = _dense(np.asarray(uv_b, dtype=np.float64), CHAMFER_STEP_M)
     da = cKDTree(b).query(a)[0].mean()
     db = cKDTree(a).query(b)[0].mean()
     return float(0.5 * (da + db) / length_m)

@@ -30,12 +30,12 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 from scipy.optimize import nnls
-from threadpoolctl import threadpool_limits
 
 from photohair.errors import ParameterError
 from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
 from photohair.strand.params import StrandParams
+from photohair.strand.shape import single_blas
 from photohair.strand.statics import _prepare
 
 #: A node closer than this (m) to an obstacle's surface (its hull) may be pushed by it.
@@ -251,7 +251,7 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
             # a unit push n at node j: its potential's gradient is -J_j^T n
             cols[:, c] = -_force_and_points(q, pb, gvec=nv, mass=unit, obstacles=False)[0].ravel()
         isq = 1.0 / np.sqrt(kflat)
-        with threadpool_limits(1, "blas"):
+        with single_blas():
             lam, _ = nnls(cols * isq[:, None], gflat * isq)
     total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
     q0 = q + (total / kflat).reshape(n_el, 3)
@@ -259,7 +259,7 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
     if check_stability:
         hg = gravity_hessian(params, root, direction, q, normal, gravity=gravity)
         active = cols[:, lam > 1e-12 * max(1.0, float(np.abs(lam).max(initial=0.0)))].T
-        with threadpool_limits(1, "blas"):  # a 3N x 3N problem: threads only cost
+        with single_blas():  # a 3N x 3N problem: threads only cost
             min_eig, factor = _stiffness_factor(hg, kflat, active)
     return InverseResult(rest_curvature=q0, curvatures=q.copy(), gravity_force=g,
                          contact_nodes=nodes, contact_forces_n=lam, contact_normals=normals,

@@ -13,11 +13,12 @@ Units: SI (metres, 1/m).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from photohair.errors import ParameterError
 from photohair.strand import _kernel
@@ -80,17 +81,22 @@ def _resample(points: np.ndarray, s_new: np.ndarray) -> np.ndarray:
     return np.stack([np.interp(s_new, s, points[:, a]) for a in range(3)], axis=1)
 
 
+def _cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _transport(d1: np.ndarray, t_old: np.ndarray, t_new: np.ndarray) -> np.ndarray:
     """Parallel transport of the unit vector d1 (normal to t_old) to be normal to t_new."""
-    c = np.cross(t_old, t_new)
-    s = np.linalg.norm(c)
+    c = _cross(t_old, t_new)
+    s = math.sqrt(float(c @ c))
     cos = float(np.clip(t_old @ t_new, -1.0, 1.0))
     if s < 1e-12:
         out = d1 - (d1 @ t_new) * t_new
     else:
         k = c / s
-        out = d1 * cos + np.cross(k, d1) * s + k * (k @ d1) * (1.0 - cos)
-    return out / np.linalg.norm(out)
+        out = d1 * cos + _cross(k, d1) * s + k * (k @ d1) * (1.0 - cos)
+    return out / math.sqrt(float(out @ out))
 
 
 def chain(q: np.ndarray, l: float, R0: np.ndarray, x0: np.ndarray):
@@ -110,6 +116,16 @@ def chain(q: np.ndarray, l: float, R0: np.ndarray, x0: np.ndarray):
 
 _NO_SDF = np.zeros((1, 1, 1))
 _NO_SDF.flags.writeable = False
+_BLAS = None
+
+
+def single_blas():
+    """Context with one BLAS thread (the small dense solves here lose to threading on a busy
+    machine); the library scan is done once."""
+    global _BLAS
+    if _BLAS is None:
+        _BLAS = ThreadpoolController()
+    return _BLAS.limit(limits=1, user_api="blas")
 
 
 @njit(cache=True)
@@ -183,14 +199,14 @@ def fit_curve(points_m, direction, normal, elements: int) -> CurveFit:
         t = t_nodes[k]
         cur_d1 = _transport(cur_d1, cur_t, t)
         cur_t = t
-        frames[k] = np.stack([cur_d1, np.cross(t, cur_d1), t], axis=1)
+        frames[k] = np.stack([cur_d1, _cross(t, cur_d1), t], axis=1)
     rel = np.einsum("kba,kbc->kac", frames[:-1], frames[1:])  # R_k^T R_{k+1}
     q_init = _so3_log(rel) / l
     q = q_init.copy()
     R0 = np.ascontiguousarray(frames[0])
     x0 = np.ascontiguousarray(pts[0])
     mu = PRIOR_WEIGHT * l * l
-    with threadpool_limits(1, "blas"):  # small dense solves: threads only cost
+    with single_blas():  # small dense solves: threads only cost
         q = _gauss_newton(q, q_init, l, R0, x0, target, mu)
     X = chain(q, l, R0, x0)[0]
     err = np.linalg.norm(X - target, axis=1)
