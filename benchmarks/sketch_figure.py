@@ -1,5 +1,6 @@
-"""Figure (issue 3, in the spirit of the paper's Figure 4): strokes, their half-helical boxes and
-inflection points, and the inferred 3D strand (side view and a 3/4 view).
+"""Figure (issues 3 and 11, in the spirit of the paper's Figure 4): strokes, their half-helical
+boxes and inflection points, and the strand the shape model solved (side view, over the stroke in
+light grey, and a 3/4 view that shows the helices' hidden depth).
 
 Writes docs/img/sketch_to_strand.png.  Run: ``PYTHONPATH=. python benchmarks/sketch_figure.py``.
 """
@@ -18,7 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.sketch.conftest import hand_jitter  # noqa: E402  (the tests' hand-jitter model)
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "img" / "sketch_to_strand.png"
-PANEL_W, PANEL_H, MARGIN = 330, 560, 24
+PANEL_W, PANEL_H, MARGIN = 330, 610, 24
 
 
 def strokes() -> list[tuple[str, np.ndarray]]:
@@ -81,6 +82,9 @@ def panel(name: str, pts: np.ndarray) -> np.ndarray:
     for x, y in q:
         cv2.circle(img, (int(round(x)), int(round(y))), 3, (40, 40, 220), -1, cv2.LINE_AA)
     # inferred strand: side view and 3/4 view
+    q, _ = _to_px(pts, box, cols[1], top, cw, h)  # the stroke under the side view
+    cv2.polylines(img, [np.round(q * 16).astype(np.int32)], False, (200, 200, 200), 3,
+                  cv2.LINE_AA, shift=4)
     for col, curve, colour in ((1, side, (200, 90, 30)), (2, three_q, (150, 110, 60))):
         q, _ = _to_px(curve, box, cols[col], top, cw, h)
         cv2.polylines(img, [np.round(q * 16).astype(np.int32)], False, colour, 2, cv2.LINE_AA,
@@ -91,9 +95,10 @@ def panel(name: str, pts: np.ndarray) -> np.ndarray:
         cv2.putText(img, label, (int(cols[i]), top + h + 18), font, 0.4, (90, 90, 90), 1,
                     cv2.LINE_AA)
     lines = [f"L {par.length_m * 100:.1f} cm   k0 {par.curvature_per_m:.0f} /m   e {par.ellipticity:.2f}",
-             f"E {par.young_modulus_pa / 1e9:.1f} GPa   rho {par.density_kg_m3:.0f} kg/m3",
-             f"fit: {rep.fit_method}   {'straight' if rep.straight else rep.curvature_source}",
-             f"span drawn {rep.span_drawn_m * 100:.1f}  sim {rep.span_simulated_m * 100:.1f} cm"]
+             f"E {par.young_modulus_pa / 1e9:.1f} GPa (x{rep.stiffness_factor:.1f})",
+             f"{'straight' if rep.straight else rep.curvature_source}   N {rep.elements}",
+             f"side error {rep.shape_error * 100:.2f} % of L",
+             f"const-k0 residual {rep.parametric_residual:.2f}"]
     for i, text in enumerate(lines):
         cv2.putText(img, text, (MARGIN // 2, top + h + 42 + 18 * i), font, 0.4, (0, 0, 0), 1,
                     cv2.LINE_AA)

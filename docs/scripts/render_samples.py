@@ -2,6 +2,7 @@
 
 Writes docs/img/render_<sample>_<view>.png (hair and head over a light background) and a
 4-view contact sheet docs/img/sample_<sample>.png.  Run: python docs/scripts/render_samples.py
+[NAMES...] [--model shape|paper] (with a model: ..._<sample>_<model>.png).
 """
 
 from __future__ import annotations
@@ -22,9 +23,16 @@ IMG = ROOT / "docs" / "img"
 BACKGROUND = (236, 234, 230)
 
 
-def main(names=("short_straight", "long_wavy", "curly"), size=1024) -> None:
+def main(names=("short_straight", "long_wavy", "curly"), size=1024, model=None) -> None:
+    """``model``: a Settings.strand_model to render with instead of the project's; the
+    pictures are then named ``..._<model>.png``."""
     for name in names:
-        hs = build_hairstyle(load_project(ROOT / "samples" / f"{name}.project.json"))
+        project = load_project(ROOT / "samples" / f"{name}.project.json")
+        tag = name
+        if model is not None:
+            project = project.with_settings(strand_model=model)
+            tag = f"{name}_{model}"
+        hs = build_hairstyle(project)
         with tempfile.TemporaryDirectory() as tmp:
             paths = _render_views(hs, Path(tmp), size)
             tiles = []
@@ -33,12 +41,18 @@ def main(names=("short_straight", "long_wavy", "curly"), size=1024) -> None:
                 bg = Image.new("RGBA", rgba.size, BACKGROUND + (255,))
                 img = Image.alpha_composite(bg, rgba).convert("RGB")
                 view = p.stem.split("_", 1)[1]
-                img.save(IMG / f"render_{name}_{view}.png", optimize=True)
+                img.save(IMG / f"render_{tag}_{view}.png", optimize=True)
                 tiles.append(np.asarray(img.resize((size // 2, size // 2), Image.LANCZOS)))
-        Image.fromarray(np.concatenate(tiles, axis=1)).save(IMG / f"sample_{name}.png",
+        Image.fromarray(np.concatenate(tiles, axis=1)).save(IMG / f"sample_{tag}.png",
                                                             optimize=True)
         print("rendered", name, {k: round(v, 2) for k, v in hs.timings.items()})
 
 
 if __name__ == "__main__":
-    main(*(sys.argv[1:2] and [tuple(sys.argv[1:])]))
+    args = sys.argv[1:]
+    chosen = None
+    if "--model" in args:
+        i = args.index("--model")
+        chosen = args[i + 1]
+        del args[i:i + 2]
+    main(tuple(args) or ("short_straight", "long_wavy", "curly"), model=chosen)
