@@ -825,7 +825,7 @@ class Controller:
     def _example_key(self, stroke: Stroke) -> tuple:
         ov = self.state.overrides.get(stroke.id, {})
         return (stroke.id, _points_key(stroke.points), self.state.scalp_key,
-                tuple(sorted(ov.items())))
+                tuple(sorted(ov.items())), self.state.project.settings.strand_model)
 
     def _submit(self, pool, kind: str, key, fn, *args, **kwargs) -> None:
         if self.synchronous:
@@ -894,7 +894,9 @@ class Controller:
         t0 = time.perf_counter()
         head = self.head()
         solve = self._style("solve_example")
-        base_key = key[:3]
+        base_key = key[:3] + key[4:]  # the strand model too
+        if len(key) > 4 and _accepts(solve, "model"):  # the project's strand model
+            solve = functools.partial(solve, model=key[4])
         if overrides and _accepts(solve, "overrides"):
             ex = solve(head, scalp, points, overrides=overrides)
             params, pts = ex.params, np.asarray(ex.points_m, dtype=np.float64)

@@ -101,15 +101,16 @@ def example_job(key: tuple, head_path: str, scalp, points: np.ndarray,
     from photohair.style import solve_example
     t0 = time.perf_counter()
     head = head_for(head_path)
-    base = key[:3]
+    base = key[:3] + key[4:]  # the strand model too
+    model = key[4] if len(key) > 4 else "paper"
     if overrides and base in _INFERRED:
-        ex = solve_example(head, scalp, points, overrides=overrides)
+        ex = solve_example(head, scalp, points, overrides=overrides, model=model)
         inferred = _INFERRED[base]
     else:
-        ex = solve_example(head, scalp, points)
+        ex = solve_example(head, scalp, points, model=model)
         inferred = _INFERRED[base] = ex.params
         if overrides:
-            ex = solve_example(head, scalp, points, overrides=overrides)
+            ex = solve_example(head, scalp, points, overrides=overrides, model=model)
     report = ex.report.to_dict() if hasattr(ex.report, "to_dict") else dict(ex.report or {})
     report = {k: v for k, v in report.items() if not isinstance(v, list) or len(v) < 8}
     return ExampleView(key[0], key, np.asarray(ex.points_m, dtype=np.float64), ex.params,

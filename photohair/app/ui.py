@@ -404,6 +404,11 @@ class AppUI:
                  f" ({rep.get('curvature_source', '?')})",
                  f"straight             {rep.get('straight', '?')}",
                  f"solve time           {1000 * ex.solve_s:.0f} ms"]
+        if rep.get("strand_model") == "shape":  # how far natural hair follows the drawing
+            lines += [f"shape error          {100 * rep.get('shape_error', 0.0):.2f} % of L",
+                      f"stiffness needed     x{rep.get('stiffness_factor', 1.0):.1f} natural",
+                      f"const-kappa0 resid.  {rep.get('parametric_residual', 0.0):.2f}"
+                      f" (0: natural hair holds it)"]
         dpg.set_value(self.ids["params_text"], "\n".join(lines))
         for name, item in self.ids["sliders"].items():
             value = getattr(ex.params, name)

@@ -62,3 +62,23 @@ def test_full_update_on_the_real_library(real, tmp_path):
     assert len(hs.strands_m) == 60
     paths = c.export(tmp_path / "hair.ply")
     assert paths and all(p.exists() for p in map(__import__("pathlib").Path, paths))
+
+
+def test_the_project_strand_model_reaches_the_example_preview(config, clock):
+    c = Controller(AppState(project=Project(DEFAULT_HEAD_MESH).with_settings(
+        guides=12, strands=60, strand_model="shape")), config_folder=config, clock=clock,
+        synchronous=True)
+    try:
+        c.set_mode("hairline")
+        c.add_stroke(HAIRLINE)
+        c.set_mode("strand")
+        sid = c.add_stroke(strand_stroke((-0.02, 0.118), 0.25, 60))
+        assert not c.state.errors, c.state.errors
+        ex = c.state.examples[sid]
+        # the shape model's preview, with the numbers the parameter panel shows
+        assert ex.report["strand_model"] == "shape"
+        assert ex.params.rest_curvature is not None
+        for key in ("shape_error", "stiffness_factor", "parametric_residual"):
+            assert ex.report[key] is not None, key
+    finally:
+        c.shutdown()
