@@ -2,7 +2,8 @@
 
 Commands: ``build`` (project -> guides, render strands, exports, summary), ``render``
 (offscreen pictures of a built project), ``report`` (the photo validation report), ``gui`` (the
-desktop app) and ``demo`` (the README's main job: the full pipeline on the bundled photo sample).
+desktop app), ``demo`` (the README's main job: the full pipeline on the bundled photo sample)
+and ``batch`` (many projects on warm workers or a Dask cluster, :mod:`photohair.batch`).
 Errors of the package's own types are printed as one clear line and exit with status 2.
 """
 
@@ -202,6 +203,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="out/demo")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_demo)
+
+    from photohair.batch.cli import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
     return parser
 
 

@@ -58,3 +58,17 @@ class RenderError(PhotohairError, RuntimeError):
 
 class ReportError(PhotohairError, RuntimeError):
     """The validation report could not be produced."""
+
+
+class OutputError(PhotohairError, ValueError):
+    """An output folder or file (``-o``) cannot be used: an existing file, a read-only folder, a
+    folder holding the user's own files, a device node as a save target ..."""
+
+
+class OutputLockedError(OutputError):
+    """Another photohair process is writing the same output folder now."""
+
+
+class BatchError(PhotohairError, RuntimeError):
+    """A batch cannot start: no project matches an input, an unknown kind, a Dask cluster that
+    cannot be reached or whose workers do not see the inputs and outputs (shared file system)."""

@@ -273,7 +273,7 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
     ProjectFileError
         The project file is malformed or its mesh/photo is missing.
     """
-    from photohair.head import load_head
+    from photohair.style.hairstyle import load_project_head
     from photohair.io import load_project
     from photohair.photo import hair_mask, load_photo
 
@@ -296,7 +296,7 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
     if not project.strand_strokes:
         raise ReportError(f"{project_path}: the project has no strand stroke to build hair from and compare with")
     photo = load_photo(project.photo.image)
-    head = load_head(project.head_mesh)
+    head = load_project_head(project)  # cached: a batch worker reads each head once
     h, w = photo.rgb.shape[:2]
     timings["load"] = time.perf_counter() - t
 

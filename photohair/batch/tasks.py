@@ -1,0 +1,291 @@
+"""One project of a batch: the task record and the work a worker does for it (issue 15).
+
+A :class:`BatchTask` is a small frozen, picklable record (kind, project file, output folder,
+options) that the local process pool and a Dask cluster ship to their workers alike.
+:func:`execute` runs it and returns one row of the results table as a flat dict; it never raises
+for a problem of the project (a bad file, a missing mesh, a failed step): the row then has
+``status="failed"`` and the error's message, so one project never stops the others.
+
+Each project's outputs go to ``OUT/<name>/`` through :func:`photohair.io.atomic.atomic_output_dir`
+(issue 14): written in a staging folder beside it and swapped in whole with a completion marker
+that records the project digest, the photohair version and the options.  The row itself is
+stored in the marker (``meta["batch_record"]``), so a re-run that finds the outputs complete and
+up to date (:func:`up_to_date`) reuses the row without redoing the work, and a batch killed
+half-way loses nothing that finished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import socket
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["KINDS", "BatchTask", "execute", "up_to_date", "task_params", "skipped_record",
+           "THUMBNAIL_NAME"]
+
+#: What a batch can do to each project.
+KINDS = ("build", "report", "fit")
+#: The small picture of each project that the HTML index shows.
+THUMBNAIL_NAME = "thumbnail.png"
+#: Thumbnail height in pixels.
+THUMBNAIL_PX = 160
+#: Render strands drawn in a build's thumbnail (a subset: the picture is 160 px tall).
+THUMBNAIL_STRANDS = 1500
+#: The metrics of a report copied into the table (keys of report.json's "metrics").
+REPORT_METRICS = ("silhouette_iou", "boundary_f_score", "orientation_deg", "colour_ciede2000",
+                  "chamfer_px", "ssim")
+
+
+@dataclass(frozen=True)
+class BatchTask:
+    """One project to process.
+
+    Attributes
+    ----------
+    kind : {"build", "report", "fit"}
+    project : str
+        Absolute path of the project file.
+    name : str
+        Unique name in the batch: the outputs go to ``out_dir = OUT/<name>``.
+    out_dir : str
+        Absolute path of the project's output folder.
+    formats : tuple of str
+        Export formats of a build.
+    settings : tuple of (key, value)
+        Project setting overrides (``guides``, ``strands``, ``seed``), applied before the work.
+    thumbnail : bool
+        Write ``thumbnail.png`` for the HTML index.
+    """
+
+    kind: str
+    project: str
+    name: str
+    out_dir: str
+    formats: tuple = ("usdc", "hair", "ply", "obj")
+    settings: tuple = ()
+    thumbnail: bool = True
+    extra: tuple = field(default=())
+
+    @property
+    def settings_dict(self) -> dict:
+        return dict(self.settings)
+
+
+# --------------------------------------------------------------------------------------------
+# fingerprints: what makes complete outputs up to date
+
+
+def _file_sha256(path: str) -> str | None:
+    h = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for chunk in iter(lambda: f.read(1 << 20), b""):
+                h.update(chunk)
+    except OSError:
+        return None
+    return h.hexdigest()
+
+
+def task_params(task: BatchTask, project) -> dict:
+    """The options and input files that shape a task's outputs (stored in the marker).
+
+    The project digest covers what the user drew and chose; this adds the kind's options and
+    the SHA-256 of the files the project points to (head mesh, photo), so an edited mesh or
+    photo makes the outputs stale too.
+    """
+    files = {"head_mesh": _file_sha256(str(project.head_mesh))}
+    if project.photo is not None:
+        files["photo"] = _file_sha256(str(project.photo.image))
+    params: dict[str, Any] = {"batch_kind": task.kind, "settings": task.settings_dict,
+                              "input_files_sha256": files, "thumbnail": bool(task.thumbnail)}
+    if task.kind == "build":
+        params["formats"] = list(task.formats)
+    return params
+
+
+def _fingerprint(task: BatchTask):
+    """(project, digest, params) of a task; raises what loading the project raises."""
+    from photohair.io import load_project
+    from photohair.io.atomic import project_digest
+
+    project = load_project(task.project)
+    if task.settings:
+        project = project.with_settings(**task.settings_dict)
+    return project, project_digest(project), task_params(task, project)
+
+
+def up_to_date(task: BatchTask) -> dict | None:
+    """The stored row of a task whose complete outputs are present and up to date, else None.
+
+    Up to date: the completion marker names this kind, this project digest, these options and
+    input files, and this photohair version, and every file it lists is there with its size.
+    A project that cannot be loaded is never up to date (the worker then reports why).
+    """
+    import photohair
+    from photohair.io.atomic import is_complete, read_marker
+
+    if not (Path(task.out_dir) / ".photohair-complete.json").is_file():
+        return None
+    try:
+        _project, digest, params = _fingerprint(task)
+    except Exception:
+        return None
+    if not is_complete(task.out_dir, kind=task.kind, project_sha256=digest, params=params,
+                       version=photohair.__version__, verify="size"):
+        return None
+    marker = read_marker(task.out_dir) or {}
+    record = marker.get("batch_record")
+    return dict(record) if isinstance(record, dict) else None
+
+
+def skipped_record(task: BatchTask, stored: dict) -> dict:
+    """The row of a task skipped because its outputs are up to date (the stored row, marked)."""
+    row = dict(stored)
+    row.update(status="skipped", previous_status=stored.get("status"), wall_s=0.0,
+               name=task.name, project=task.project, output=task.out_dir)
+    return row
+
+
+# --------------------------------------------------------------------------------------------
+# the work
+
+
+def _base_record(task: BatchTask) -> dict:
+    return {"name": task.name, "kind": task.kind, "status": "running", "project": task.project,
+            "output": task.out_dir, "error": "", "error_type": "", "wall_s": None,
+            "worker": f"{socket.gethostname()}:{os.getpid()}"}
+
+
+def _save_thumbnail(rgb, path: Path) -> None:
+    import cv2
+    import numpy as np
+
+    rgb = np.ascontiguousarray(rgb[..., :3])
+    h, w = rgb.shape[:2]
+    size = (max(1, round(w * THUMBNAIL_PX / h)), THUMBNAIL_PX)
+    small = cv2.resize(rgb, size, interpolation=cv2.INTER_AREA)
+    if not cv2.imwrite(str(path), cv2.cvtColor(small, cv2.COLOR_RGB2BGR)):
+        raise OSError(f"cannot write {path}")
+
+
+def _build_thumbnail(hs, path: Path) -> None:
+    """A three-quarter view of a built head of hair (a strand subset, on light grey)."""
+    import numpy as np
+
+    from photohair.render import HairColour, OrbitCamera, render_hair
+
+    strands = np.asarray(hs.strands_m)
+    widths = np.asarray(hs.strand_widths_m)
+    step = max(1, len(strands) // THUMBNAIL_STRANDS)
+    strands, widths = strands[::step], widths[::step] * np.sqrt(step)
+    pts = strands.reshape(-1, 3)
+    head_lo, head_hi = hs.head.bounds_m
+    lo, hi = np.minimum(pts.min(0), head_lo), np.maximum(pts.max(0), head_hi)
+    extent = float(np.max(hi - lo))
+    cam = OrbitCamera(azimuth_rad=-np.pi / 4, elevation_rad=0.12, distance_m=2.6 * extent,
+                      width_px=THUMBNAIL_PX, height_px=THUMBNAIL_PX,
+                      target_m=tuple(0.5 * (lo + hi)), yfov_rad=0.45)
+    res = render_hair(strands, cam, head=hs.head.mesh, widths_m=widths,
+                      colour=HairColour.from_base(hs.colour), light_dir="key", with_mask=False)
+    a = res.rgba[..., 3:4].astype(np.float32) / 255.0
+    rgb = np.round(res.rgba[..., :3] * a + 236.0 * (1.0 - a)).astype(np.uint8)
+    _save_thumbnail(rgb, path)
+
+
+def _guide_counts(hs) -> dict:
+    return {"guides": int(len(hs.guide_params)), "guides_converged": int(hs.guide_converged.sum()),
+            "guides_stable": int(hs.guide_stable.sum()), "guides_cut": int(hs.cut.sum()),
+            "strands": int(len(hs.strands_m))}
+
+
+def _run_build(task: BatchTask, project, out) -> dict:
+    import json
+
+    from photohair.io import export_hair
+    from photohair.style import build_hairstyle
+
+    hs = build_hairstyle(project)
+    t = time.perf_counter()
+    files = []
+    for fmt in task.formats:
+        written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
+                              widths_m=hs.strand_widths_m)
+        files += [out.final(Path(p).name) for p in written]
+    summary = hs.summary()
+    summary["timings_s"]["export_s"] = time.perf_counter() - t
+    summary["project"] = task.project
+    summary["files"] = [str(f) for f in files]
+    out.file("summary.json").write_text(json.dumps(summary, indent=1))
+    row = {**_guide_counts(hs), "build_s": summary["timings_s"].get("total_s"),
+           "solve_s": summary["timings_s"].get("solve_s"),
+           "export_s": summary["timings_s"]["export_s"], "main_file": "summary.json"}
+    if task.thumbnail:
+        _build_thumbnail(hs, out.file(THUMBNAIL_NAME))
+        row["thumbnail"] = THUMBNAIL_NAME
+    return row
+
+
+def _run_report(task: BatchTask, project, out) -> dict:
+    from photohair.validate.report import build_hairstyle, make_report
+
+    built = {}
+
+    def build(project, *, head=None, progress=None):
+        built["hs"] = build_hairstyle(project, head=head, progress=None)
+        return built["hs"]
+
+    result = make_report(task.project, out.staging, settings=task.settings_dict or None,
+                         build=build)
+    row = {**_guide_counts(built["hs"]), "main_file": "report.html",
+           "build_s": result.timings_s.get("build"), "report_s": result.timings_s.get("total")}
+    metrics = result.data.get("metrics", {})
+    for k in REPORT_METRICS:
+        v = metrics.get(k)
+        row[k] = float(v) if v is not None else None
+    if task.thumbnail:
+        _save_thumbnail(result.comparison.render_rgb, out.file(THUMBNAIL_NAME))
+        row["thumbnail"] = THUMBNAIL_NAME
+    return row
+
+
+_RUNNERS = {"build": _run_build, "report": _run_report}
+
+
+def execute(task: BatchTask) -> dict:
+    """Do one task in this process and return its row (never raises for the project's errors).
+
+    The row has ``status`` ``"ok"`` or ``"failed"`` (with ``error``, the message, and
+    ``error_type``), ``wall_s``, the worker, the guide counts and the kind's numbers.
+    """
+    from photohair.batch import worker
+    from photohair.io.atomic import atomic_output_dir
+
+    worker.ensure_warm()
+    t0 = time.perf_counter()
+    row = _base_record(task)
+    try:
+        runner = _RUNNERS.get(task.kind)
+        if runner is None:
+            raise NotImplementedError(f"batch kind {task.kind!r} is not available")
+        project, digest, params = _fingerprint(task)
+        with atomic_output_dir(task.out_dir, kind=task.kind, project_sha256=digest,
+                               params=params) as out:
+            row.update(runner(task, project, out))
+            row["status"] = "ok"
+            row["wall_s"] = time.perf_counter() - t0
+            out.meta["batch_record"] = row
+    except Exception as exc:  # one project's failure is a row of the table, never a crash
+        from photohair.errors import PhotohairError
+
+        row["status"] = "failed"
+        row["error"] = str(exc) or type(exc).__name__
+        row["error_type"] = type(exc).__name__
+        if not isinstance(exc, (PhotohairError, OSError)):
+            row["traceback"] = "".join(traceback.format_exception(exc)[-6:])
+    row["wall_s"] = time.perf_counter() - t0
+    return row
