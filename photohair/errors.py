@@ -69,6 +69,10 @@ class OutputLockedError(OutputError):
     """Another photohair process is writing the same output folder now."""
 
 
+class SaveConflictError(PhotohairError, RuntimeError):
+    """The file changed on disk since it was opened; saving would overwrite those changes."""
+
+
 class BatchError(PhotohairError, RuntimeError):
     """A batch cannot start: no project matches an input, an unknown kind, a Dask cluster that
     cannot be reached or whose workers do not see the inputs and outputs (shared file system)."""

@@ -5,7 +5,8 @@ One row per project (see :func:`photohair.batch.tasks.execute`): name, status (`
 convergence and, for reports, the image metrics.  ``batch.json`` adds the batch's own facts
 (kind, workers, scheduler, counts, wall time).  ``index.html`` is one self-contained page (a few
 lines of inline JS, no network) with a thumbnail per project linking its report or summary, and
-every column sortable by a click on its header (numbers as numbers; empty cells last).  All three
+every column sortable by a click on its header (numbers as numbers; empty cells last) or by the
+address (``index.html#sort=silhouette_iou:desc``, a link that opens sorted).  All three
 are written atomically, after each finished project and at the end.
 """
 
@@ -93,9 +94,9 @@ img.thumb{height:80px;display:block}
 """
 
 _JS = """
-function sortBy(th){
+function sortBy(th, dir){
  var table=th.closest('table'), body=table.tBodies[0], col=th.cellIndex;
- var asc=!th.classList.contains('asc');
+ var asc=dir?dir==='asc':!th.classList.contains('asc');
  Array.prototype.forEach.call(th.parentNode.cells,function(c){c.classList.remove('asc','desc');});
  th.classList.add(asc?'asc':'desc');
  var rows=Array.prototype.slice.call(body.rows);
@@ -108,7 +109,10 @@ function sortBy(th){
  rows.forEach(function(r){body.appendChild(r);});
  document.body.setAttribute('data-sorted', th.getAttribute('data-key')+(asc?':asc':':desc'));
 }
-window.addEventListener('load',function(){document.body.setAttribute('data-ready','1');});
+window.addEventListener('load',function(){
+ var m=/^#sort=([A-Za-z0-9_]+):(asc|desc)$/.exec(location.hash);
+ if(m){var th=document.querySelector('th[data-key="'+m[1]+'"]'); if(th)sortBy(th,m[2]);}
+ document.body.setAttribute('data-ready','1');});
 """
 
 

@@ -231,7 +231,7 @@ def _run_build(task: BatchTask, project, out) -> dict:
 
 
 def _run_report(task: BatchTask, project, out) -> dict:
-    from photohair.validate.report import build_hairstyle, make_report
+    from photohair.validate.report import build_hairstyle, write_report
 
     built = {}
 
@@ -239,7 +239,7 @@ def _run_report(task: BatchTask, project, out) -> dict:
         built["hs"] = build_hairstyle(project, head=head, progress=None)
         return built["hs"]
 
-    result = make_report(task.project, out.staging, settings=task.settings_dict or None,
+    result = write_report(task.project, out.staging, settings=task.settings_dict or None,
                          build=build)
     row = {**_guide_counts(built["hs"]), "main_file": "report.html",
            "build_s": result.timings_s.get("build"), "report_s": result.timings_s.get("total")}

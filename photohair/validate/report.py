@@ -32,7 +32,7 @@ from photohair.errors import PhotohairError, ReportError
 from photohair.validate.compare import (METRIC_DEFINITIONS, Comparison, compare_to_photo, project_strands_px,
                                         render_for_photo)
 
-__all__ = ["ReportResult", "make_report", "mask_difference_image", "orientation_image", "build_hairstyle"]
+__all__ = ["ReportResult", "make_report", "write_report", "mask_difference_image", "orientation_image", "build_hairstyle"]
 
 #: Colours of the mask-difference picture (sRGB 0..255): photo only, render only, both.
 PHOTO_ONLY_RGB = (235, 110, 20)
@@ -248,6 +248,10 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
                 settings: Mapping | None = None, build: Callable | None = None) -> ReportResult:
     """Build, render and compare a photo project, and write ``report.html`` + ``report.json``.
 
+    ``out_dir`` is written whole or not at all (:func:`photohair.io.atomic.atomic_output_dir`):
+    the files go to a folder beside it that replaces it once complete, under an exclusive lock,
+    so a failed or killed report leaves the previous one as it was.
+
     Parameters
     ----------
     project_path : path-like
@@ -272,7 +276,27 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
         names the stage and the cause).
     ProjectFileError
         The project file is malformed or its mesh/photo is missing.
+    OutputError
+        ``out_dir`` is unusable (an existing file, a read-only parent, somebody else's files) or
+        another process writes it now; raised before any work.
     """
+    import dataclasses
+
+    from photohair.io.atomic import atomic_output_dir
+
+    with atomic_output_dir(out_dir, kind="report",
+                           params={"settings": dict(settings or {})}) as out:
+        res = write_report(project_path, out.staging, progress=progress, settings=settings,
+                           build=build)
+        out.meta["project_sha256"] = res.data.get("project_sha256")
+    return dataclasses.replace(res, html_path=out.final(res.html_path.name),
+                               json_path=out.final(res.json_path.name))
+
+
+def write_report(project_path, out_dir, *, progress=None, settings=None,
+                 build=None) -> ReportResult:
+    """:func:`make_report` writing straight into ``out_dir``, a folder the caller makes whole
+    (:func:`make_report`'s staging folder, or a batch task's, issue 15); same parameters."""
     from photohair.style.hairstyle import load_project_head
     from photohair.io import load_project
     from photohair.photo import hair_mask, load_photo
@@ -336,12 +360,14 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
     t = stage("write", 0.9)
     out.mkdir(parents=True, exist_ok=True)
     from photohair.io import project_to_dict
+    from photohair.io.atomic import project_digest
 
     pdict = project_to_dict(project, base_dir=project_path.parent)
     data = {
         "format": "photohair-report",
         "version": 1,
         "project": str(project_path),
+        "project_sha256": project_digest(project),
         "photo": {"image": str(project.photo.image), "width_px": w, "height_px": h},
         "registration": {**reg.to_dict(), **_jsonable(reg_info)},
         "metrics": cmp.metrics(),
