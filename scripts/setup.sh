@@ -11,6 +11,7 @@ fi
 stamp=.venv/.photohair-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   python -m pip install -q --upgrade pip
-  python -m pip install -q -e ".[test]"
+  # distributed: the optional Dask extra, so that its batch tests run too
+  python -m pip install -q -e ".[test,distributed]"
   touch "$stamp"
 fi

@@ -112,6 +112,8 @@ function sortBy(th, dir){
 window.addEventListener('load',function(){
  var m=/^#sort=([A-Za-z0-9_]+):(asc|desc)$/.exec(location.hash);
  if(m){var th=document.querySelector('th[data-key="'+m[1]+'"]'); if(th)sortBy(th,m[2]);}
+ var imgs=document.getElementsByTagName('img');
+ for(var i=0;i<imgs.length;i++){imgs[i].setAttribute('data-decoded',imgs[i].complete&&imgs[i].naturalWidth>0?'1':'0');}
  document.body.setAttribute('data-ready','1');});
 """
 
@@ -156,7 +158,7 @@ def write_index(out: Path, rows: list[dict], meta: dict) -> Path:
         link = (f'<a href="{folder}/{quote(str(main))}">{html.escape(name)}</a>' if ok_outputs
                 else html.escape(name))
         thumb = r.get("thumbnail")
-        pic = (f'<a href="{folder}/{quote(str(main))}"><img class=thumb loading=lazy '
+        pic = (f'<a href="{folder}/{quote(str(main))}"><img class=thumb '
                f'src="{folder}/{quote(str(thumb))}" alt="{html.escape(name)}"></a>'
                if ok_outputs and thumb else "")
         cells = [f'<td data-v="{html.escape(name, quote=True)}">{link}</td>', f"<td>{pic}</td>"]

@@ -106,7 +106,7 @@ def test_csv_json_and_index(built):
     assert "onclick=\"sortBy(this)\"" in page and BROKEN_MESSAGE in page
 
 
-def test_rerun_skips_then_redoes_a_changed_project(built, projects, tmp_path):
+def test_rerun_skips_then_redoes_a_changed_project(built, projects):
     """Up to date = same project digest, options and version: a re-run skips all, an edited
     project is redone alone, --force redoes it anyway."""
     from photohair.io import load_project, save_project
@@ -122,20 +122,48 @@ def test_rerun_skips_then_redoes_a_changed_project(built, projects, tmp_path):
     # the stored numbers come back with the skipped row
     assert by["curly"]["guides"] == 12 and by["curly"]["previous_status"] == "ok"
     assert {n: (out / n / MARKER_NAME).stat().st_mtime_ns for n in BUILD_SAMPLES} == before
-    # another option = stale: other formats redo every project
-    # (checked on one project to keep the test short) ...
-    one = projects / "short_straight.project.json"
-    rows = run([one], out, kind="build", workers=1, formats=["hair"], as_frame=False)
-    assert rows[0]["status"] == "ok"
-    # ... an edited project is redone; the others stay
+    # an edited project is redone, the other one stays; --force redoes it
     p = load_project(projects / "curly.project.json")
     save_project(p.with_settings(seed=p.settings.seed + 1), projects / "curly.project.json")
     rows = run([projects / "curly.project.json", projects / "long_wavy.project.json"], out,
-               kind="build", workers=1, formats=FORMATS.split(","), as_frame=False)
+               kind="build", workers=2, formats=FORMATS.split(","), as_frame=False)
     assert [r["status"] for r in rows] == ["ok", "skipped"]
     rows = run([projects / "long_wavy.project.json"], out, kind="build", workers=1,
                formats=FORMATS.split(","), force=True, as_frame=False)
     assert rows[0]["status"] == "ok"
+    assert (out / "long_wavy" / MARKER_NAME).stat().st_mtime_ns > before["long_wavy"]
+
+
+def test_up_to_date_needs_same_options_files_and_version(built, monkeypatch):
+    """Another format list, another override, an edited mesh or another photohair version make
+    complete outputs stale."""
+    import dataclasses
+
+    import photohair
+    from photohair.batch.tasks import up_to_date
+
+    out, _, _ = built
+    row = read_marker(out / "short_straight")["batch_record"]
+    from photohair.batch.tasks import BatchTask
+
+    task = BatchTask(kind="build", project=row["project"], name="short_straight",
+                     out_dir=str(out / "short_straight"), formats=tuple(FORMATS.split(",")))
+    assert up_to_date(task)["guides"] == 12
+    assert up_to_date(dataclasses.replace(task, formats=("hair",))) is None
+    assert up_to_date(dataclasses.replace(task, settings=(("seed", 99),))) is None
+    assert up_to_date(dataclasses.replace(task, kind="report")) is None
+    monkeypatch.setattr(photohair, "__version__", "999.0")
+    assert up_to_date(task) is None
+    monkeypatch.undo()
+    # a listed file that lost its bytes: incomplete
+    f = out / "short_straight" / "hair.ply"
+    data = f.read_bytes()
+    try:
+        f.write_bytes(data[:-10])
+        assert up_to_date(task) is None
+    finally:
+        f.write_bytes(data)
+    assert up_to_date(task) is not None
 
 
 def _children(pid: int) -> list[int]:
@@ -237,3 +265,87 @@ def test_bad_output_and_lock(tmp_path, projects):
     with output_lock(tmp_path / "busy"):
         with pytest.raises(OutputLockedError, match="another photohair process"):
             run([projects], tmp_path / "busy")
+
+
+@pytest.fixture(scope="module")
+def reported(tmp_path_factory):
+    """``batch report`` of the small photo sample and a sketch project (which has no photo)."""
+    folder = tmp_path_factory.mktemp("report_projects")
+    small_copy("photo_bob_synthetic", folder)
+    small_copy("short_straight", folder)
+    out = tmp_path_factory.mktemp("report_out") / "out"
+    rows = run([folder], out, kind="report", workers=2, as_frame=False)
+    return out, {r["name"]: r for r in rows}
+
+
+def test_report_batch_metrics_and_links(reported):
+    out, rows = reported
+    bob = rows["photo_bob_synthetic"]
+    assert bob["status"] == "ok", bob
+    data = json.loads((out / "photo_bob_synthetic" / "report.json").read_text())
+    for k in ("silhouette_iou", "boundary_f_score", "orientation_deg", "colour_ciede2000",
+              "chamfer_px", "ssim"):
+        assert bob[k] == pytest.approx(data["metrics"][k])
+    assert bob["guides"] == data["hairstyle"]["guides"] == 12
+    assert 0 <= bob["guides_converged"] <= 12
+    sketch = rows["short_straight"]
+    assert sketch["status"] == "failed" and "no photo block" in sketch["error"]
+    page = (out / "index.html").read_text()
+    assert 'href="photo_bob_synthetic/report.html"' in page
+    assert 'data-key="silhouette_iou"' in page
+    import cv2
+
+    thumb = cv2.imread(str(out / "photo_bob_synthetic" / THUMBNAIL_NAME))
+    photo_h, photo_w = data["photo"]["height_px"], data["photo"]["width_px"]
+    assert thumb.shape[0] == 160 and abs(thumb.shape[1] - 160 * photo_w / photo_h) <= 1
+
+
+def _chromium():
+    import shutil
+
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        if shutil.which(name):
+            return shutil.which(name)
+    pytest.skip("Chromium is not installed (scripts/apt-deps.sh installs it)")
+
+
+@pytest.mark.browser
+def test_index_sorts_in_chromium(reported, tmp_path):
+    """The index in a real browser: thumbnails decode, and the address sorts the table (the same
+    function as a click on a header) numerically, descending, empty cells last."""
+    from html.parser import HTMLParser
+
+    out, _ = reported
+    rows = _rows(out)
+
+    class Dom(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.order, self.imgs, self.body = [], [], {}
+
+        def handle_starttag(self, tag, attrs):
+            a = dict(attrs)
+            if tag == "tr" and "class" in a:
+                self.order.append(None)
+            if tag == "td" and self.order and self.order[-1] is None:
+                self.order[-1] = a.get("data-v")
+            if tag == "img":
+                self.imgs.append(a)
+            if tag == "body":
+                self.body = a
+
+    for key, expect in (("wall_s", sorted(rows, key=lambda n: -rows[n]["wall_s"])),
+                        ("name", sorted(rows, reverse=True)),
+                        ("silhouette_iou", ["photo_bob_synthetic", "short_straight"])):  # empty last
+        url = (out / "index.html").resolve().as_uri() + f"#sort={key}:desc"
+        res = subprocess.run([_chromium(), "--headless", "--no-sandbox", "--disable-gpu",
+                              "--no-first-run", "--disable-background-networking",
+                              f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom",
+                              "--virtual-time-budget=5000", url],
+                             capture_output=True, text=True, timeout=90)
+        assert res.returncode == 0, res.stderr[-2000:]
+        dom = Dom()
+        dom.feed(res.stdout)
+        assert dom.body.get("data-sorted") == f"{key}:desc"
+        assert dom.order == expect
+        assert len(dom.imgs) == 1 and all(i.get("data-decoded") == "1" for i in dom.imgs)
