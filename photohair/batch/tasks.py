@@ -80,15 +80,29 @@ class BatchTask:
 # fingerprints: what makes complete outputs up to date
 
 
+_SHA_CACHE: dict = {}
+
+
 def _file_sha256(path: str) -> str | None:
-    h = hashlib.sha256()
+    """SHA-256 of a file (None when unreadable), cached by path, size and modification time:
+    a batch of projects on one head mesh hashes it once per process."""
     try:
-        with open(path, "rb") as f:
-            for chunk in iter(lambda: f.read(1 << 20), b""):
-                h.update(chunk)
+        st = os.stat(path)
     except OSError:
         return None
-    return h.hexdigest()
+    key = (os.path.abspath(path), st.st_size, st.st_mtime_ns)
+    if key not in _SHA_CACHE:
+        h = hashlib.sha256()
+        try:
+            with open(path, "rb") as f:
+                for chunk in iter(lambda: f.read(1 << 20), b""):
+                    h.update(chunk)
+        except OSError:
+            return None
+        if len(_SHA_CACHE) > 256:
+            _SHA_CACHE.clear()
+        _SHA_CACHE[key] = h.hexdigest()
+    return _SHA_CACHE[key]
 
 
 def task_params(task: BatchTask, project) -> dict:
@@ -288,4 +302,5 @@ def execute(task: BatchTask) -> dict:
         if not isinstance(exc, (PhotohairError, OSError)):
             row["traceback"] = "".join(traceback.format_exception(exc)[-6:])
     row["wall_s"] = time.perf_counter() - t0
+    row["worker_warm_s"] = worker.state().get("warm_s")
     return row
