@@ -47,18 +47,20 @@ N_PROJECTS = 24
 FORMATS = "usdc,hair,ply,obj"
 
 
-def make_projects(kind: str, folder: Path) -> list[Path]:
-    """24 projects: the samples with their seeds varied."""
+def make_projects(kind: str, folder: Path, n: int = N_PROJECTS, small: bool = False) -> list[Path]:
+    """``n`` projects: the samples with their seeds varied (``small``: 12 guides, 200 strands,
+    to check this script quickly)."""
     names = BUILD_SAMPLES if kind == "build" else REPORT_SAMPLES
     folder.mkdir(parents=True, exist_ok=True)
     paths, k = [], 0
-    while len(paths) < N_PROJECTS:
+    while len(paths) < n:
         for name in names:
-            if len(paths) == N_PROJECTS:
+            if len(paths) == n:
                 break
             p = load_project(SAMPLES / f"{name}.project.json")
             seed = p.settings.seed + 100 + k
-            paths.append(save_project(p.with_settings(seed=seed), folder / f"{name}_s{seed}.project.json"))
+            p = p.with_settings(seed=seed, **({"guides": 12, "strands": 200} if small else {}))
+            paths.append(save_project(p, folder / f"{name}_s{seed}.project.json"))
         k += 1
     return paths
 
@@ -115,10 +117,13 @@ def main() -> dict:
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--kinds", default="build,report")
     ap.add_argument("--modes", default="cli,w1,w2,dask2")
+    ap.add_argument("--projects", type=int, default=N_PROJECTS)
+    ap.add_argument("--small", action="store_true", help="tiny projects: check the script only")
     args = ap.parse_args()
     kinds, modes = args.kinds.split(","), args.modes.split(",")
     res = {"machine": platform.platform(), "python": platform.python_version(),
-           "cores": os.cpu_count(), "runs": args.runs, "projects": N_PROJECTS,
+           "cores": os.cpu_count(), "runs": args.runs, "projects": args.projects,
+           "small": args.small,
            "formats": FORMATS, "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
            "kinds": {}}
     tmp = Path(tempfile.mkdtemp(prefix="photohair-batch-bench-"))
@@ -132,7 +137,7 @@ def main() -> dict:
                                                dashboard_address=None, silence_logs=40)
             res["dask_cluster_start_s"] = time.perf_counter() - t
         for kind in kinds:
-            paths = make_projects(kind, tmp / f"projects_{kind}")
+            paths = make_projects(kind, tmp / f"projects_{kind}", args.projects, args.small)
             entry = {}
             for mode in modes:
                 runs = []
@@ -166,7 +171,7 @@ def main() -> dict:
         shutil.rmtree(tmp, ignore_errors=True)
     res["finished_utc"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
-    print(f"\nphotohair batch, {N_PROJECTS} projects, median of {args.runs} run(s), "
+    print(f"\nphotohair batch, {args.projects} projects, median of {args.runs} run(s), "
           f"{os.cpu_count()} cores")
     print(f"{'kind':<8}{'mode':<8}{'wall s':>9}{'s/project':>11}{'overhead s':>12}"
           f"{'x CLI loop':>12}{'load':>14}")
@@ -179,7 +184,7 @@ def main() -> dict:
                   f"{lb:>7.2f}->{la:<5.2f}")
     if "dask_cluster_start_s" in res:
         print(f"Dask LocalCluster start: {res['dask_cluster_start_s']:.1f} s (not in its wall time)")
-    out = ROOT / "benchmarks" / "results" / "batch.json"
+    out = ROOT / "benchmarks" / "results" / ("batch_small.json" if args.small else "batch.json")
     out.write_text(json.dumps(res, indent=1))
     print(f"wrote {out}")
     return res
