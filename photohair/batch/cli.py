@@ -49,6 +49,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="redo projects that are up to date")
     p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
                    help="export formats of build (comma-separated)")
+    p.add_argument("--budget", type=float, default=60.0,
+                   help="time budget of each project's fit, seconds (default 60)")
     p.add_argument("--no-thumbnails", action="store_true", help="no thumbnail per project")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     for name, what in (("guides", "the number of guides"), ("strands", "the number of render "
@@ -74,7 +76,7 @@ def cmd_batch(args) -> int:
         rows = run(args.inputs, args.output, kind=args.kind, workers=args.workers,
                    scheduler=args.scheduler, force=args.force,
                    formats=[f for f in args.formats.split(",") if f.strip()],
-                   settings=settings, thumbnails=not args.no_thumbnails,
+                   settings=settings, thumbnails=not args.no_thumbnails, budget_s=args.budget,
                    progress=stderr_printer(args.quiet), as_frame=False)
     except KeyboardInterrupt:
         sys.stderr.write("\nphotohair batch: interrupted; finished projects are kept, a re-run "

@@ -35,7 +35,9 @@ TABLE_PERIOD_S = 2.0
 
 def fit_available() -> bool:
     """Whether this photohair has the photo fit (``photohair fit``, issue 12)."""
-    return False
+    import importlib.util
+
+    return importlib.util.find_spec("photohair.validate.fit") is not None
 
 
 def _check_out(out) -> Path:
@@ -78,6 +80,7 @@ def exit_code(rows) -> int:
 def run(inputs, out, kind: str = "build", workers: int | None = None,
         scheduler: str | None = None, *, force: bool = False, formats=None,
         settings: Mapping[str, Any] | None = None, thumbnails: bool = True,
+        budget_s: float = 60.0,
         progress: Callable[[BatchProgress], None] | None = None,
         as_frame: bool | None = None):
     """Build, report or fit many projects; one output folder each and one table of results.
@@ -103,6 +106,8 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         Overrides of ``guides``, ``strands``, ``seed`` applied to every project.
     thumbnails : bool
         Write each project's ``thumbnail.png`` for the index.
+    budget_s : float
+        Time budget of each project's fit, seconds (``kind="fit"``).
     progress : callable(BatchProgress), optional
         Called after each finished (or skipped) project.
     as_frame : bool, optional
@@ -148,6 +153,8 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
     if unknown or not fmts:
         raise BatchError(f"unknown export format {', '.join(map(repr, unknown)) or '(none)'}; "
                          f"choose from {', '.join(_known)}")
+    if kind == "fit" and not (isinstance(budget_s, (int, float)) and budget_s > 0):
+        raise BatchError(f"--budget must be a positive number of seconds, got {budget_s!r}")
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool)
                                 or workers < 1):
         raise BatchError(f"--workers must be a positive integer, got {workers!r}")
@@ -158,7 +165,8 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         names = project_names(paths)
         tasks = [BatchTask(kind=kind, project=str(p), name=n, out_dir=str(out_dir / n),
                            formats=fmts, settings=tuple(sorted(settings.items())),
-                           thumbnail=bool(thumbnails)) for p, n in zip(paths, names)]
+                           thumbnail=bool(thumbnails), budget_s=float(budget_s))
+                 for p, n in zip(paths, names)]
         index = {t: i for i, t in enumerate(tasks)}
         rows: list[dict | None] = [None] * len(tasks)
         prog = BatchProgress(total=len(tasks))
@@ -173,6 +181,7 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
             "scheduler": scheduler, "workers": None if scheduler else n_workers,
             "force": bool(force), "settings": settings,
             "formats": list(fmts) if kind == "build" else None,
+            "budget_s": float(budget_s) if kind == "fit" else None,
             "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
         t0 = time.perf_counter()
         last_write = [0.0]

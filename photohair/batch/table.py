@@ -27,16 +27,20 @@ __all__ = ["COLUMNS", "write_tables", "write_index", "ordered_columns"]
 #: The table's first columns, in this order (other keys follow, sorted).
 COLUMNS = ("name", "kind", "status", "error", "error_type", "wall_s", "guides",
            "guides_converged", "guides_stable", "guides_cut", "strands", "build_s", "solve_s",
-           "export_s", "report_s", *REPORT_METRICS, "previous_status", "project", "output",
+           "export_s", "report_s", *REPORT_METRICS, "silhouette_iou_before",
+           "orientation_deg_before", "fit_s", "fit_evaluations", "fit_stopped", "fitted_project", "previous_status", "project", "output",
            "main_file", "thumbnail", "worker")
 #: Columns of the HTML index (label, key, number format).
 _INDEX_COLUMNS = (("status", "status", None), ("seconds", "wall_s", ".1f"),
                   ("guides", "guides", "d"), ("converged", "guides_converged", "d"),
                   ("stable", "guides_stable", "d"), ("strands", "strands", "d"),
+                  ("IoU before fit", "silhouette_iou_before", ".3f"),
                   ("IoU", "silhouette_iou", ".3f"), ("boundary F", "boundary_f_score", ".3f"),
+                  ("orientation before fit", "orientation_deg_before", ".1f"),
                   ("orientation (deg)", "orientation_deg", ".1f"),
                   ("colour dE", "colour_ciede2000", ".2f"), ("chamfer (px)", "chamfer_px", ".1f"),
-                  ("SSIM", "ssim", ".3f"), ("error", "error", None))
+                  ("SSIM", "ssim", ".3f"), ("fit evaluations", "fit_evaluations", "d"),
+                  ("fit stopped", "fit_stopped", None), ("error", "error", None))
 
 
 def _atomic_text(path: Path, text: str) -> None:

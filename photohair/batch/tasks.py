@@ -21,7 +21,7 @@ import os
 import socket
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -60,6 +60,8 @@ class BatchTask:
         Project setting overrides (``guides``, ``strands``, ``seed``), applied before the work.
     thumbnail : bool
         Write ``thumbnail.png`` for the HTML index.
+    budget_s : float
+        Time budget of a fit, seconds.
     """
 
     kind: str
@@ -69,7 +71,7 @@ class BatchTask:
     formats: tuple = ("usdc", "hair", "ply", "obj")
     settings: tuple = ()
     thumbnail: bool = True
-    extra: tuple = field(default=())
+    budget_s: float = 60.0
 
     @property
     def settings_dict(self) -> dict:
@@ -119,6 +121,8 @@ def task_params(task: BatchTask, project) -> dict:
                               "input_files_sha256": files, "thumbnail": bool(task.thumbnail)}
     if task.kind == "build":
         params["formats"] = list(task.formats)
+    if task.kind == "fit":
+        params["budget_s"] = float(task.budget_s)
     return params
 
 
@@ -127,7 +131,7 @@ def _fingerprint(task: BatchTask):
     from photohair.io import load_project
     from photohair.io.atomic import project_digest
 
-    project = load_project(task.project)
+    project = load_project(task.project, require_files=task.kind != "build")
     if task.settings:
         project = project.with_settings(**task.settings_dict)
     return project, project_digest(project), task_params(task, project)
@@ -267,7 +271,27 @@ def _run_report(task: BatchTask, project, out) -> dict:
     return row
 
 
-_RUNNERS = {"build": _run_build, "report": _run_report}
+def _run_fit(task: BatchTask, project, out) -> dict:
+    """``photohair fit`` into the project's folder: ``<name>.project.json`` (the fitted project,
+    its paths relative to the folder), ``<name>.fit.json`` and ``<name>.fit.png``."""
+    from photohair.validate.fit import fit_project, write_fit
+
+    res = fit_project(project, budget_s=task.budget_s)
+    paths = write_fit(res, task.project, out.file(f"{task.name}.project.json"),
+                      source_path=task.project)
+    row = {"main_file": Path(paths["png"]).name, "fitted_project": Path(paths["project"]).name,
+           "fit_s": float(res.elapsed_s), "fit_evaluations": int(res.evaluations),
+           "fit_stopped": res.stopped}
+    for k in ("silhouette_iou", "orientation_deg"):
+        row[f"{k}_before"] = float(res.before[k])
+        row[k] = float(res.after[k])
+    if task.thumbnail and res.overlay_rgb is not None:
+        _save_thumbnail(res.overlay_rgb, out.file(THUMBNAIL_NAME))
+        row["thumbnail"] = THUMBNAIL_NAME
+    return row
+
+
+_RUNNERS = {"build": _run_build, "report": _run_report, "fit": _run_fit}
 
 
 def execute(task: BatchTask) -> dict:

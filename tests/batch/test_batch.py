@@ -233,15 +233,33 @@ def test_killed_batch_loses_nothing_finished(tmp_path):
     assert not [p for p in out.iterdir() if "photohair-stage" in p.name]
 
 
-def test_fit_refused_until_it_exists(tmp_path, projects):
+def test_fit_batch_writes_fitted_projects(photo_projects, tmp_path):
+    """``batch fit``: each photo project fitted into OUT/<name>/<name>.project.json (paths still
+    valid after the folder moved into place), its numbers in the table; a sketch project fails
+    with its message."""
     from photohair.batch import fit_available
+    from photohair.io import load_project
 
-    if fit_available():
-        pytest.skip("this photohair has `photohair fit`")
-    with pytest.raises(BatchError, match="fit"):
-        run([projects], tmp_path / "o", kind="fit")
-    res = cli("batch", "fit", projects, "-o", tmp_path / "o")
-    assert res.returncode == 2 and "photo fit" in res.stderr
+    if not fit_available():
+        pytest.skip("this photohair has no `photohair fit`")
+    out = tmp_path / "fit"
+    rows = {r["name"]: r for r in run([photo_projects], out, kind="fit", workers=2, budget_s=4.0,
+                                      as_frame=False)}
+    bob = rows["photo_bob_synthetic"]
+    assert bob["status"] == "ok", bob
+    fitted = out / "photo_bob_synthetic" / "photo_bob_synthetic.project.json"
+    project = load_project(fitted, require_files=True)  # mesh and photo found from the new place
+    assert project.photo is not None
+    data = json.loads((out / "photo_bob_synthetic" / "photo_bob_synthetic.fit.json").read_text())
+    assert bob["silhouette_iou"] == pytest.approx(data["after"]["silhouette_iou"])
+    assert bob["silhouette_iou_before"] == pytest.approx(data["before"]["silhouette_iou"])
+    assert bob["fit_evaluations"] == data["evaluations"] >= 1
+    assert bob["fit_stopped"] in ("converged", "budget")
+    assert (out / "photo_bob_synthetic" / THUMBNAIL_NAME).is_file()
+    assert rows["short_straight"]["status"] == "failed"
+    assert "photo" in rows["short_straight"]["error"]
+    with pytest.raises(BatchError, match="--budget"):
+        run([photo_projects], tmp_path / "o", kind="fit", budget_s=0)
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -268,13 +286,19 @@ def test_bad_output_and_lock(tmp_path, projects):
 
 
 @pytest.fixture(scope="module")
-def reported(tmp_path_factory):
-    """``batch report`` of the small photo sample and a sketch project (which has no photo)."""
-    folder = tmp_path_factory.mktemp("report_projects")
+def photo_projects(tmp_path_factory) -> Path:
+    """The small photo sample and a sketch project (which has no photo)."""
+    folder = tmp_path_factory.mktemp("photo_projects")
     small_copy("photo_bob_synthetic", folder)
     small_copy("short_straight", folder)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def reported(photo_projects, tmp_path_factory):
+    """``batch report`` of :func:`photo_projects`."""
     out = tmp_path_factory.mktemp("report_out") / "out"
-    rows = run([folder], out, kind="report", workers=2, as_frame=False)
+    rows = run([photo_projects], out, kind="report", workers=2, as_frame=False)
     return out, {r["name"]: r for r in rows}
 
 
