@@ -11,7 +11,6 @@ Errors of the package's own types are printed as one clear line and exit with st
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -104,9 +103,9 @@ def _overrides_of(args) -> dict:
 
 
 def cmd_build(args) -> int:
-    from photohair.io import export_hair, load_project
+    from photohair.io import load_project
     from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
-    from photohair.style import build_hairstyle
+    from photohair.io.build import write_build
 
     formats = parse_formats(args.formats)
     check_output_dir(args.output)
@@ -114,62 +113,22 @@ def cmd_build(args) -> int:
     params = {"formats": formats, "overrides": _overrides_of(args)}
     with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
                            params=params) as out:
-        progress = _Progress(args.quiet)
-        hs = build_hairstyle(project, progress=progress)
-        t = time.perf_counter()
-        files = []
-        for fmt in formats:
-            written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
-                                  widths_m=hs.strand_widths_m)
-            files += [str(out.final(Path(p).name)) for p in written]
-        if any(f.startswith("usd") for f in formats):
-            from photohair.io.status import annotate_usd_guides
-            for fmt in formats:
-                if fmt.startswith("usd"):
-                    annotate_usd_guides(out.file(f"hair.{fmt}"), hs.guide_converged,
-                                        hs.guide_stable)
-        summary = hs.summary()
-        summary["timings_s"]["export_s"] = time.perf_counter() - t
-        summary["project"] = str(Path(args.project).resolve())
-        summary["files"] = files
-        ok, problem = convergence_verdict(summary, args.min_converged)
-        summary["ok"] = ok
-        out.meta["ok"] = ok
-        out.file("summary.json").write_text(json.dumps(summary, indent=1))
+        built = write_build(project, out, formats=formats, project_path=args.project,
+                            min_converged=args.min_converged, progress=_Progress(args.quiet))
+    summary, files = built.summary, [str(f) for f in built.files]
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")
     for f in files + [str(out.final("summary.json"))]:
         _say(args, f"  wrote {f}")
-    if problem:  # loud even with --quiet: the outputs are not what was asked for
-        sys.stderr.write(f"photohair build: {'warning' if ok else 'error'}: {problem}\n")
-    return 0 if ok else EXIT_NOT_CONVERGED
+    if built.problem:  # loud even with --quiet: the outputs are not what was asked for
+        sys.stderr.write(f"photohair build: {'warning' if built.ok else 'error'}: "
+                         f"{built.problem}\n")
+    return 0 if built.ok else EXIT_NOT_CONVERGED
 
 
 #: Exit status of a build whose guides mostly did not converge (outputs written, ok = false).
 EXIT_NOT_CONVERGED = 3
-
-
-def convergence_verdict(summary: dict, min_fraction: float) -> tuple[bool, str]:
-    """``(ok, message)`` of a build's guide convergence (the policy, docs/io.md).
-
-    Every guide's status is in the summary (``guide_converged``, ``guide_stable``) and in the
-    USD guides (``primvars:photohair:converged`` / ``:stable``).  Any unconverged guide gives a
-    warning; fewer than ``min_fraction`` converged makes the build fail (exit status 3), its
-    outputs still written for inspection but marked ``"ok": false``.
-    """
-    n = summary["guides"]
-    conv = summary["guides_converged"]
-    if conv == n:
-        return True, ""
-    bad = [i for i, c in enumerate(summary["guide_converged"]) if not c]
-    which = ", ".join(map(str, bad[:8])) + (" ..." if len(bad) > 8 else "")
-    text = (f"{n - conv} of {n} guides did not converge (guides {which}); their shapes are the "
-            f"solver's last iterate, not a rest shape; check the face sphere, volume and cut "
-            f"strokes and the example strokes")
-    if conv < min_fraction * n:
-        return False, text + f" (fewer than {min_fraction:.0%} converged: the build failed)"
-    return True, text
 
 
 def _render_views(hs, out: Path, size: int, prefix: str = "render") -> list[Path]:

@@ -51,6 +51,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="export formats of build (comma-separated)")
     p.add_argument("--budget", type=float, default=60.0,
                    help="time budget of each project's fit, seconds (default 60)")
+    p.add_argument("--min-converged", type=float, default=0.5, metavar="FRACTION",
+                   help="a build fails when fewer of its guides converge (default 0.5)")
     p.add_argument("--no-thumbnails", action="store_true", help="no thumbnail per project")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     for name, what in (("guides", "the number of guides"), ("strands", "the number of render "
@@ -77,6 +79,7 @@ def cmd_batch(args) -> int:
                    scheduler=args.scheduler, force=args.force,
                    formats=[f for f in args.formats.split(",") if f.strip()],
                    settings=settings, thumbnails=not args.no_thumbnails, budget_s=args.budget,
+                   min_converged=args.min_converged,
                    progress=stderr_printer(args.quiet), as_frame=False)
     except KeyboardInterrupt:
         sys.stderr.write("\nphotohair batch: interrupted; finished projects are kept, a re-run "

@@ -77,7 +77,7 @@ def run_pool(tasks: list[BatchTask], on_row: Callable[[BatchTask, dict], None], 
     while pending:
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                    initializer=init_pool_worker,
-                                   initargs=(threads, warm_project))
+                                   initargs=(threads, warm_project, os.getpid()))
         broken: list[BatchTask] = []
         futures: dict = {}
         try:

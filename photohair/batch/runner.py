@@ -80,7 +80,7 @@ def exit_code(rows) -> int:
 def run(inputs, out, kind: str = "build", workers: int | None = None,
         scheduler: str | None = None, *, force: bool = False, formats=None,
         settings: Mapping[str, Any] | None = None, thumbnails: bool = True,
-        budget_s: float = 60.0,
+        budget_s: float = 60.0, min_converged: float = 0.5,
         progress: Callable[[BatchProgress], None] | None = None,
         as_frame: bool | None = None):
     """Build, report or fit many projects; one output folder each and one table of results.
@@ -108,6 +108,9 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         Write each project's ``thumbnail.png`` for the index.
     budget_s : float
         Time budget of each project's fit, seconds (``kind="fit"``).
+    min_converged : float
+        Fraction of a build's guides that must converge, else the project failed (its outputs
+        are kept for inspection; ``photohair build --min-converged``).
     progress : callable(BatchProgress), optional
         Called after each finished (or skipped) project.
     as_frame : bool, optional
@@ -155,6 +158,8 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
                          f"choose from {', '.join(_known)}")
     if kind == "fit" and not (isinstance(budget_s, (int, float)) and budget_s > 0):
         raise BatchError(f"--budget must be a positive number of seconds, got {budget_s!r}")
+    if not (isinstance(min_converged, (int, float)) and 0.0 <= min_converged <= 1.0):
+        raise BatchError(f"--min-converged must be a fraction in [0, 1], got {min_converged!r}")
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool)
                                 or workers < 1):
         raise BatchError(f"--workers must be a positive integer, got {workers!r}")
@@ -165,7 +170,8 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         names = project_names(paths)
         tasks = [BatchTask(kind=kind, project=str(p), name=n, out_dir=str(out_dir / n),
                            formats=fmts, settings=tuple(sorted(settings.items())),
-                           thumbnail=bool(thumbnails), budget_s=float(budget_s))
+                           thumbnail=bool(thumbnails), budget_s=float(budget_s),
+                           min_converged=float(min_converged))
                  for p, n in zip(paths, names)]
         index = {t: i for i, t in enumerate(tasks)}
         rows: list[dict | None] = [None] * len(tasks)

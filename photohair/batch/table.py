@@ -25,7 +25,7 @@ from photohair.batch.tasks import REPORT_METRICS
 __all__ = ["COLUMNS", "write_tables", "write_index", "ordered_columns"]
 
 #: The table's first columns, in this order (other keys follow, sorted).
-COLUMNS = ("name", "kind", "status", "error", "error_type", "wall_s", "guides",
+COLUMNS = ("name", "kind", "status", "error", "error_type", "warning", "wall_s", "guides",
            "guides_converged", "guides_stable", "guides_cut", "strands", "build_s", "solve_s",
            "export_s", "report_s", *REPORT_METRICS, "silhouette_iou_before",
            "orientation_deg_before", "fit_s", "fit_evaluations", "fit_stopped", "fitted_project", "previous_status", "project", "output",

@@ -62,6 +62,8 @@ class BatchTask:
         Write ``thumbnail.png`` for the HTML index.
     budget_s : float
         Time budget of a fit, seconds.
+    min_converged : float
+        Fraction of guides that must converge for a build to be ok (photohair build's policy).
     """
 
     kind: str
@@ -72,6 +74,7 @@ class BatchTask:
     settings: tuple = ()
     thumbnail: bool = True
     budget_s: float = 60.0
+    min_converged: float = 0.5
 
     @property
     def settings_dict(self) -> dict:
@@ -121,6 +124,7 @@ def task_params(task: BatchTask, project) -> dict:
                               "input_files_sha256": files, "thumbnail": bool(task.thumbnail)}
     if task.kind == "build":
         params["formats"] = list(task.formats)
+        params["min_converged"] = float(task.min_converged)
     if task.kind == "fit":
         params["budget_s"] = float(task.budget_s)
     return params
@@ -142,7 +146,8 @@ def up_to_date(task: BatchTask) -> dict | None:
 
     Up to date: the completion marker names this kind, this project digest, these options and
     input files, and this photohair version, and every file it lists is there with its size.
-    A project that cannot be loaded is never up to date (the worker then reports why).
+    A project that cannot be loaded is never up to date (the worker then reports why), nor one
+    whose stored row is not ``ok`` (a build whose guides did not converge).
     """
     import photohair
     from photohair.io.atomic import is_complete, read_marker
@@ -158,7 +163,9 @@ def up_to_date(task: BatchTask) -> dict | None:
         return None
     marker = read_marker(task.out_dir) or {}
     record = marker.get("batch_record")
-    return dict(record) if isinstance(record, dict) else None
+    if not isinstance(record, dict) or record.get("status") != "ok":
+        return None  # outputs kept for inspection of a failed build are redone
+    return dict(record)
 
 
 def skipped_record(task: BatchTask, stored: dict) -> dict:
@@ -222,29 +229,22 @@ def _guide_counts(hs) -> dict:
 
 
 def _run_build(task: BatchTask, project, out) -> dict:
-    import json
+    from photohair.io.build import write_build
 
-    from photohair.io import export_hair
-    from photohair.style import build_hairstyle
-
-    hs = build_hairstyle(project)
-    t = time.perf_counter()
-    files = []
-    for fmt in task.formats:
-        written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
-                              widths_m=hs.strand_widths_m)
-        files += [out.final(Path(p).name) for p in written]
-    summary = hs.summary()
-    summary["timings_s"]["export_s"] = time.perf_counter() - t
-    summary["project"] = task.project
-    summary["files"] = [str(f) for f in files]
-    out.file("summary.json").write_text(json.dumps(summary, indent=1))
-    row = {**_guide_counts(hs), "build_s": summary["timings_s"].get("total_s"),
-           "solve_s": summary["timings_s"].get("solve_s"),
-           "export_s": summary["timings_s"]["export_s"], "main_file": "summary.json"}
+    built = write_build(project, out, formats=task.formats, project_path=task.project,
+                        min_converged=task.min_converged)
+    t = built.summary["timings_s"]
+    row = {**_guide_counts(built.hairstyle), "build_s": t.get("total_s"),
+           "solve_s": t.get("solve_s"), "export_s": t.get("export_s"),
+           "main_file": "summary.json"}
     if task.thumbnail:
-        _build_thumbnail(hs, out.file(THUMBNAIL_NAME))
+        _build_thumbnail(built.hairstyle, out.file(THUMBNAIL_NAME))
         row["thumbnail"] = THUMBNAIL_NAME
+    if built.problem:
+        row["warning" if built.ok else "error"] = built.problem
+    if not built.ok:  # outputs kept for inspection (marker ok = false), the project failed
+        row["status"] = "failed"
+        row["error_type"] = "NotConverged"
     return row
 
 
@@ -313,8 +313,8 @@ def execute(task: BatchTask) -> dict:
         project, digest, params = _fingerprint(task)
         with atomic_output_dir(task.out_dir, kind=task.kind, project_sha256=digest,
                                params=params) as out:
-            row.update(runner(task, project, out))
             row["status"] = "ok"
+            row.update(runner(task, project, out))
             row["wall_s"] = time.perf_counter() - t0
             out.meta["batch_record"] = row
     except Exception as exc:  # one project's failure is a row of the table, never a crash

@@ -125,14 +125,17 @@ def ensure_warm() -> None:
 
 def _watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
     while True:
-        time.sleep(period_s)
         if os.getppid() != parent_pid:
             os._exit(1)
+        time.sleep(period_s)
 
 
-def init_pool_worker(numba_threads: int | None, warm_project: str | None) -> None:
-    """Initializer of the local process pool's workers: configure, watch the parent, warm up."""
-    parent = os.getppid()
+def init_pool_worker(numba_threads: int | None, warm_project: str | None,
+                     parent_pid: int | None = None) -> None:
+    """Initializer of the local process pool's workers: watch the parent (``parent_pid``, the
+    batch process, given so that a parent that died before this ran is noticed too), configure,
+    warm up."""
+    parent = parent_pid if parent_pid is not None else os.getppid()
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
                      name="photohair-parent-watch").start()
     configure(numba_threads, warm_project)

@@ -373,3 +373,27 @@ def test_index_sorts_in_chromium(reported, tmp_path):
         assert dom.body.get("data-sorted") == f"{key}:desc"
         assert dom.order == expect
         assert len(dom.imgs) == 1 and all(i.get("data-decoded") == "1" for i in dom.imgs)
+
+
+def test_unconverged_build_fails_keeps_outputs_and_is_redone(tmp_path, monkeypatch):
+    """photohair build's policy in a batch: too few converged guides = a failed project whose
+    outputs are kept for inspection (marker ok = false) and which a re-run does again."""
+    from photohair.batch.tasks import BatchTask, execute, up_to_date
+    from photohair.io import build as build_mod
+
+    project = small_copy("short_straight", tmp_path / "p")
+    task = BatchTask(kind="build", project=str(project), name="short_straight",
+                     out_dir=str(tmp_path / "out" / "short_straight"), formats=("hair",),
+                     thumbnail=False)
+    monkeypatch.setattr(build_mod, "convergence_verdict",
+                        lambda summary, f: (False, "9 of 12 guides did not converge (the build failed)"))
+    row = execute(task)
+    assert row["status"] == "failed" and row["error_type"] == "NotConverged"
+    assert "did not converge" in row["error"]
+    marker = read_marker(task.out_dir)
+    assert marker["ok"] is False and (Path(task.out_dir) / "hair.hair").is_file()
+    assert up_to_date(task) is None
+    monkeypatch.undo()
+    row = execute(task)
+    assert row["status"] == "ok" and not row["error"]
+    assert up_to_date(task)["status"] == "ok"
