@@ -16,7 +16,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-__all__ = ["BuildOutputs", "write_build", "convergence_verdict", "DEFAULT_MIN_CONVERGED"]
+__all__ = ["BuildOutputs", "write_build", "convergence_verdict", "in_photo_pixels",
+           "DEFAULT_MIN_CONVERGED"]
 
 #: Fraction of guides that must converge for a build to be ok.
 DEFAULT_MIN_CONVERGED = 0.5
@@ -68,6 +69,16 @@ def convergence_verdict(summary: dict, min_fraction: float) -> tuple[bool, str]:
     return True, text
 
 
+def in_photo_pixels(project, exc):
+    """A build error of a photo project, its places also given in photo pixels (issue 12)."""
+    if getattr(exc, "point_uv", None) is None or project.photo is None or project.photo.registration is None:
+        return exc
+    from photohair.photo import Registration
+    from photohair.validate.photo_project import photo_px_error
+
+    return type(exc)(photo_px_error(exc, Registration.from_dict(project.photo.registration)))
+
+
 def write_build(project, out, *, formats, project_path=None,
                 min_converged: float = DEFAULT_MIN_CONVERGED,
                 progress: Callable[[str, float], None] | None = None) -> BuildOutputs:
@@ -86,11 +97,21 @@ def write_build(project, out, *, formats, project_path=None,
     min_converged : float
         Fraction of guides that must converge for ``ok``.
     progress : callable(stage, fraction), optional
+
+    Raises
+    ------
+    PhotohairError
+        What the build raises; for a registered photo project with the places of the problem
+        also given in photo pixels (:func:`in_photo_pixels`).
     """
+    from photohair.errors import PhotohairError
     from photohair.io.exports import export_hair
     from photohair.style import build_hairstyle
 
-    hs = build_hairstyle(project, progress=progress)
+    try:
+        hs = build_hairstyle(project, progress=progress)
+    except PhotohairError as exc:  # a photo project's user thinks in photo pixels
+        raise in_photo_pixels(project, exc) from exc
     t = time.perf_counter()
     files = []
     for fmt in formats:
