@@ -174,6 +174,19 @@ def _check_colour(value, path, problems):
     return _vector(value, path, problems, 3, "null or [r, g, b] sRGB numbers in 0..1", 0.0, 1.0)
 
 
+#: Strand models (photohair.sketch.infer_strand): the drawn shape held by inverse statics, or
+#: the paper's constant-curvature strand fitted to the drawn span.
+STRAND_MODELS = ("shape", "paper")
+
+
+def _one_of(value, path, problems, choices):
+    if isinstance(value, str) and value in choices:
+        return value
+    problems.append((path, f"expected one of {', '.join(map(repr, choices))}, got "
+                           f"{_show(value)}"))
+    return _BAD
+
+
 def _setting_check(name: str) -> Callable[[Any, str, _Problems], Any]:
     """The checker of one setting, with the type and range of the JSON Schema."""
     lo, hi, low_open = limits(f"settings.{name}")
@@ -200,6 +213,7 @@ _SETTING_CHECKS: dict[str, Callable[[Any, str, _Problems], Any]] = {
     ("guides", "strands", "seed", "strand_width_m", "clumping", "variation", "elements",
      "root_tilt_deg")}
 _SETTING_CHECKS["hair_colour"] = _check_colour
+_SETTING_CHECKS["strand_model"] = lambda v, p, pr: _one_of(v, p, pr, STRAND_MODELS)
 
 
 @dataclass(frozen=True)
@@ -229,6 +243,11 @@ class Settings:
         tilt each root's clamp direction toward the examples' drawn direction, interpolated like
         their parameters.  This is the paper's future-work remedy for short hair that would
         otherwise stand up.
+    strand_model : str
+        ``"paper"`` (default): the paper's strand with constant natural curvature and the
+        stiffness fitted to the drawn span.  ``"shape"``: each example strand holds its drawn
+        shape (inverse statics) and each guide holds the blended drawn shapes at its own root
+        (docs/sketch.md; on the head still rougher than the paper's, see there).
 
     Raises
     ------
@@ -252,6 +271,7 @@ class Settings:
     variation: float = 0.05
     elements: int = 40
     root_tilt_deg: float = 0.0
+    strand_model: str = "paper"
 
     def __post_init__(self) -> None:
         problems: _Problems = []
