@@ -19,6 +19,7 @@ import argparse
 import importlib.util
 import json
 import platform
+import re
 import sys
 import time
 import warnings
@@ -62,7 +63,7 @@ def main(argv=None) -> dict:
                     why = f"{type(exc).__name__} in the harness: {exc}"[:200]
             if why is not None:
                 escapes += 1
-                kind = why.split(":")[0][:60]
+                kind = re.sub(r"[-+0-9.e]+", "#", why.split(":")[0])[:60]
                 examples.setdefault(kind, {"seed": seed, "what": why, "count": 0})
                 examples[kind]["count"] += 1
         rows.append({"category": name, "cases": n, "escapes": escapes,

@@ -237,7 +237,34 @@ def _temp_beside(path: Path) -> str:
 
 def _commit(tmp: str, path: Path) -> None:
     os.chmod(tmp, 0o644)
+    fd = os.open(tmp, os.O_RDONLY)
+    try:
+        os.fsync(fd)  # the bytes are on disk before the name points at them
+    finally:
+        os.close(fd)
     os.replace(tmp, path)
+
+
+#: Temporary export files older than this (seconds) were left by a killed export: removed.
+STALE_TEMP_AGE_S = 30.0
+
+
+def _clean_stale_temps(path: Path) -> None:
+    """Remove ``.STEM.*SUFFIX`` temps beside ``path`` that a killed export left behind."""
+    import time
+    folder = path.parent if str(path.parent) else Path(".")
+    now = time.time()
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return
+    for e in entries:
+        if e.name.startswith(f".{path.stem}.") and e.name.endswith(path.suffix):
+            try:
+                if e.is_file(follow_symlinks=False) and now - e.stat().st_mtime > STALE_TEMP_AGE_S:
+                    os.unlink(e.path)
+            except OSError:
+                pass
 
 
 class _AtomicTarget:
@@ -250,6 +277,7 @@ class _AtomicTarget:
         if not self.path.parent.is_dir() and str(self.path.parent):
             raise ExportError(f"cannot write {self.path}: folder {self.path.parent} does not "
                               f"exist")
+        _clean_stale_temps(self.path)
         self.tmp = _temp_beside(self.path)
         return self.tmp
 

@@ -114,7 +114,7 @@ def _seed_safe() -> bool:
 
 def stroke_case(rng: np.random.Generator):
     """A random stroke: scribbles, spirals, duplicates, huge/tiny scales, NaN, odd shapes."""
-    kind = int(rng.integers(8))
+    kind = int(rng.integers(9))
     n = int(rng.integers(0, 400))
     t = np.linspace(0.0, 1.0, max(n, 1))
     scale = float(10 ** rng.uniform(-7, 1))
@@ -136,8 +136,13 @@ def stroke_case(rng: np.random.Generator):
         pts = scale * np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t)], 1)
     elif kind == 6:  # wrong shape
         return rng.normal(0, 1, tuple(int(x) for x in rng.integers(0, 4, int(rng.integers(1, 4)))))
-    else:  # zig-zag
+    elif kind == 7:  # zig-zag
         pts = np.stack([scale * 0.05 * ((np.arange(len(t)) % 2) - 0.5), -scale * t], 1)
+    else:  # densely sampled (a tablet at full rate): steps under the 1 um duplicate tolerance
+        m = int(rng.integers(100_000, 400_000))
+        t = np.linspace(0.0, 1.0, m)
+        length = rng.uniform(0.03, 0.3)
+        pts = np.stack([0.1 * length * np.sin(rng.uniform(1, 12) * t), -length * t], 1)
     return pts
 
 
@@ -262,7 +267,7 @@ def photo_case(rng: np.random.Generator) -> bytes:
     if kind == 3:  # random bytes
         return rng.integers(0, 256, int(rng.integers(0, 2000)), dtype=np.uint8).tobytes()
     if kind == 4:  # formats we do not take
-        im = Image.new("RGB", (w, h))
+        im = Image.new("RGB", (min(w, 256), min(h, 256)))
         im.save(buf, format=["GIF", "BMP", "ICO", "PPM"][rng.integers(4)])
         return buf.getvalue()
     if kind == 5:  # 16-bit colour PNG

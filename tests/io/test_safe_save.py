@@ -74,3 +74,19 @@ def test_stale_temps_of_killed_saves_are_removed(tmp_path):
     save_project(Project("h.obj"), path)
     assert not old.exists() and fresh.exists() and other.exists()
     assert clean_stale_temps(tmp_path / "b.project.json") == [other]
+
+
+def test_exports_clean_the_temps_of_killed_exports(tmp_path):
+    import numpy as np
+
+    from photohair.io import export_hair
+    stale = tmp_path / ".hair.k1ll3d.usdc"
+    fresh = tmp_path / ".hair.r1ght.usdc"   # maybe an export in progress: kept
+    for p in (stale, fresh):
+        p.write_bytes(b"half")
+    t = time.time() - 10 * STALE_TEMP_AGE_S
+    os.utime(stale, (t, t))
+    strands = np.zeros((2, 4, 3))
+    strands[:, :, 1] = -np.linspace(0, 0.1, 4)
+    export_hair(tmp_path / "hair.usdc", strands)
+    assert not stale.exists() and fresh.exists() and (tmp_path / "hair.usdc").is_file()
