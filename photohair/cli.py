@@ -202,9 +202,10 @@ def cmd_render(args) -> int:
     from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
-    if not 16 <= args.size <= 8192:
+    from photohair.render.camera import MAX_IMAGE_SIDE_PX
+    if not 16 <= args.size <= MAX_IMAGE_SIDE_PX:
         from photohair.errors import OutputError
-        raise OutputError(f"--size must be 16..8192 pixels, got {args.size}")
+        raise OutputError(f"--size must be 16..{MAX_IMAGE_SIDE_PX} pixels, got {args.size}")
     check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
     with atomic_output_dir(args.output, kind="render", project_sha256=project_digest(project),

@@ -1208,9 +1208,23 @@ class Controller:
             raise ReportError("the validation report is not available in this build") from exc
         if self.state.project_path is None or self.state.dirty:
             raise ReportError("save the project first: the report is made from the saved file")
+        out_dir = self._report_folder(out_dir)
         result = make_report(self.state.project_path, os.fspath(out_dir))
         self.state.status = f"report written to {out_dir}"
         return result
+
+    @staticmethod
+    def _report_folder(chosen: str | os.PathLike) -> Path:
+        """The folder the report replaces: the chosen one, or ``photohair-report`` inside it
+        when it holds the user's own files (the report folder is replaced as a whole)."""
+        from photohair.io.atomic import MARKER_NAME, OUTPUT_NAME_PATTERNS
+        import re
+        chosen = Path(chosen)
+        own = re.compile("|".join(f"(?:{p})" for p in OUTPUT_NAME_PATTERNS))
+        if chosen.is_dir() and not (chosen / MARKER_NAME).is_file() and any(
+                not own.fullmatch(e.name) for e in chosen.iterdir()):
+            return chosen / "photohair-report"
+        return chosen
 
     # --- autosave and closing -----------------------------------------------------------
     def untitled_path(self) -> Path:

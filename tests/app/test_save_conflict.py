@@ -71,3 +71,14 @@ def test_huge_integer_in_the_overrides_side_file_is_ignored(make_controller, tmp
     assert _read_overrides(path) == {"s1": {"ellipticity": 0.1}}
     c = make_controller()
     assert c.open(path)  # no traceback
+
+
+def test_report_into_a_folder_of_the_users_files_goes_to_a_subfolder(tmp_path):
+    from photohair.app.controller import Controller
+    (tmp_path / "holiday.jpg").write_bytes(b"\xff\xd8")
+    assert Controller._report_folder(tmp_path) == tmp_path / "photohair-report"
+    empty = tmp_path / "reports"
+    empty.mkdir()
+    assert Controller._report_folder(empty) == empty
+    (empty / "report.html").write_text("an older report")
+    assert Controller._report_folder(empty) == empty

@@ -146,13 +146,28 @@ def stroke_case(rng: np.random.Generator):
     return pts
 
 
+def _spread_m(points) -> float:
+    """Largest extent of a finite (n, 2) stroke, metres (0 for anything else)."""
+    try:
+        a = np.asarray(points, dtype=np.float64)
+    except (TypeError, ValueError):
+        return 0.0
+    if a.ndim != 2 or a.shape[1] != 2 or len(a) == 0 or not np.all(np.isfinite(a)):
+        return 0.0
+    return float(np.max(a.max(axis=0) - a.min(axis=0)))
+
+
 def check_stroke(points) -> str | None:
     """infer_strand: finite parameters, a finite strand, or a photohair error."""
     from photohair.sketch import infer_strand
     try:
         inf = infer_strand(points)
     except Exception as exc:  # noqa: BLE001
-        return _escape(exc)
+        why = _escape(exc)
+        if (why is None and "distinct point" in str(exc) and _spread_m(points) > 0.01
+                and len(np.unique(np.asarray(points), axis=0)) >= 3):
+            return f"a {_spread_m(points) * 1e3:.0f} mm stroke refused: {str(exc)[:80]}"
+        return why
     p = inf.params
     vals = [p.length_m, p.curvature_per_m, p.ellipticity, p.young_modulus_pa, p.density_kg_m3]
     if not all(math.isfinite(v) for v in vals):
