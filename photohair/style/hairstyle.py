@@ -23,9 +23,10 @@ from photohair.head import Head, load_head, scalp_from_hairline, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
-from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, clip_profile, resample_profile
 from photohair.strand.statics import default_normals
-from photohair.style.examples import ExampleStrand, apply_overrides, locate_root, scale_curl
+from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
+from photohair.style.shape_model import (SHAPE_MIN_TILT_DEG, cut_params, example_points,
+                                         hold_blended_shapes, shape_feedback)
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
@@ -34,13 +35,6 @@ from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     first_crossing_lengths,
                                     hull_offsets, max_offset_from_volume, stroke_segments)
 
-#: The shape model clamps each root at least this far from the normal toward the drawn flow
-#: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
-#: asks the first centimetre for a hairpin the forward solve does not follow.
-SHAPE_MIN_TILT_DEG = 70.0
-#: Largest stiffness (times natural hair's) a guide of the shape model takes from its examples:
-#: a shape held by a stiffer strand at one root sticks out rigidly from another.
-GUIDE_MAX_STIFFNESS = 1.0
 #: Points per guide and render strand in the output polylines.
 POINTS_PER_STRAND = 32
 #: The shape model keeps the drawn waves and curls, which 32 points cut corners on.
@@ -136,76 +130,10 @@ class Hairstyle:
                      "density_kg_m3", "radius_m", "poisson_ratio")},
                  "fit": getattr(e.report, "fit_method", None),
                  "straight": bool(getattr(e.report, "straight", False)),
-                 **_shape_feedback(e.report)}
+                 **shape_feedback(e.report)}
                 for e in self.examples],
             "timings_s": {k: float(v) for k, v in self.timings.items()},
         }
-
-
-def _shape_feedback(report) -> dict:
-    """The shape model's numbers of one example (absent in the paper model)."""
-    if getattr(report, "strand_model", "paper") != "shape":
-        return {"strand_model": "paper"}
-    keys = ("shape_error", "stiffness_factor", "stable", "max_rest_change_per_m",
-            "contact_force_n", "parametric_curvature_per_m", "parametric_young_modulus_pa",
-            "parametric_residual", "elements")
-    out = {"strand_model": "shape"}
-    for k in keys:
-        v = getattr(report, k, None)
-        out[k] = None if v is None else (bool(v) if isinstance(v, bool) else float(v))
-    return out
-
-
-def _hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, roots_m,
-                         dirs, curls):
-    """The shape model's guides: the examples' drawn shapes (their q*, in the material frame
-    over normalised arc length, the curl slider applied) blended with the interpolation
-    weights, each made the equilibrium of its guide, at its own root, clamp and weight, by
-    inverse statics.  (Blending the examples' rest curvatures instead would carry each
-    example's compensation of its own weight and orientation to roots where it is wrong.)"""
-    from photohair.strand.inverse import inverse_rest_curvature
-
-    m = len(guide_params[0].rest_curvature)
-    targets = []
-    for p, rep, inferred in zip(ex_params, ex_reports, ex_inferred):
-        q = getattr(rep, "target_curvature", None)
-        q = p.rest_profile(m) if q is None else resample_profile(np.asarray(q), m)
-        if p.curvature_per_m != inferred.curvature_per_m:  # the curl slider
-            q = scale_curl(q, inferred.curvature_per_m, p.curvature_per_m)
-        targets.append(q)
-    blended = np.einsum("ge,emc->gmc", np.asarray(weights), np.stack(targets))
-    out = []
-    for g, p in enumerate(guide_params):
-        p = p.replace(young_modulus_pa=min(p.young_modulus_pa,
-                                           GUIDE_MAX_STIFFNESS * NATURAL_YOUNG_MODULUS_PA))
-        inv = inverse_rest_curvature(p, roots_m[g], dirs[g], blended[g], curls[g],
-                                     check_stability=False)
-        out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature)))
-    return out
-
-
-def _example_points(batch, inferred, shape: bool, overridden: bool):
-    """An example's strand: in the shape model the one its inference solved (same parameters,
-    clamp and hull, solved at the inference's tolerance and seed, so what the user saw while
-    drawing), unless sliders changed it; else the batch's."""
-    return inferred if shape and not overridden and inferred is not None else batch
-
-
-def _cut_params(params, length_m, curvatures, root, direction, curl, shape):
-    """A guide cut to ``length_m``.  The paper model: the same parameters, shorter.  The shape
-    model: the part of the solved (uncut) guide that remains is made the equilibrium of the
-    shorter, lighter strand by inverse statics, so a cut does not make the hair spring up."""
-    cut = params.truncated(length_m)
-    if not shape or params.rest_curvature is None or length_m >= params.length_m:
-        return cut
-    from photohair.strand.inverse import inverse_rest_curvature
-
-    q = np.asarray(curvatures)
-    n = len(q)
-    u = (length_m / params.length_m) * (np.arange(n) + 0.5) / n
-    q_cut = q[np.minimum((u * n).astype(int), n - 1)]
-    inv = inverse_rest_curvature(cut, root, direction, q_cut, curl, check_stability=False)
-    return cut.replace(rest_curvature=clip_profile(inv.rest_curvature))
 
 
 def _noop(stage: str, fraction: float) -> None:
@@ -449,7 +377,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         guide_dirs = tilted_directions(roots.normals, weights @ np.array(ex_flows), tilt)
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     if shape:
-        guide_params = _hold_blended_shapes(guide_params, weights, ex_params, ex_reports,
+        guide_params = hold_blended_shapes(guide_params, weights, ex_params, ex_reports,
                                             ex_inferred, roots.positions_m, guide_dirs,
                                             guide_curls)
     timings["parameters_s"] = time.perf_counter() - t
@@ -495,14 +423,14 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     full_params = list(guide_params)  # a cut keeps the part of the rest profile that remains
 
     def resolve(idx, new_len):
-        cut_params = [_cut_params(full_params[i], float(L), res.curvatures[i],
-                                  roots.positions_m[i], guide_dirs[i], guide_curls[i], shape)
+        new_params = [cut_params(full_params[i], float(L), res.curvatures[i],
+                                 roots.positions_m[i], guide_dirs[i], guide_curls[i], shape)
                       for i, L in zip(idx, new_len)]
-        r2 = solve(cut_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
+        r2 = solve(new_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
                    offsets[idx], seeds[idx])
         dense[idx] = helix_points(r2, per_element=2)
         for j, i in enumerate(idx):
-            guide_params[i] = cut_params[j]
+            guide_params[i] = new_params[j]
         lengths[idx] = new_len
         converged[idx] = r2.converged
         stable[idx] = r2.stable
@@ -542,7 +470,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     examples = tuple(
         ExampleStrand(stroke_id=st.id, params=ex_params[k], report=ex_reports[k],
                       root_m=ex_roots[k], normal=ex_dirs[k], face_id=ex_faces[k],
-                      points_m=_example_points(polylines[G + k], ex_dense[k], shape,
+                      points_m=example_points(polylines[G + k], ex_dense[k], shape,
                                                bool(overrides and overrides.get(st.id))))
         for k, st in enumerate(strokes))
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
