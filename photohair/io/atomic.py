@@ -19,7 +19,7 @@ and two runs must not write the same folder at once.  :func:`atomic_output_dir` 
 these parameters, present?" (what ``photohair batch`` needs to resume).  :func:`check_output_dir`
 validates a ``-o`` path up front (an existing file, a read-only parent, a folder with somebody
 else's files) so that a command fails before it starts work.  :func:`atomic_write_bytes` is the
-one-file counterpart used by the exports and the project saves.
+one-file counterpart (the project saves use it through :mod:`photohair.io.safe_save`).
 
 Example::
 

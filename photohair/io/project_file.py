@@ -11,9 +11,9 @@ numbers, got ["a", 1]``) in one :class:`~photohair.errors.ProjectFileError`.
 :func:`save_project` respects what the target is: a symlink is followed and its target replaced
 (the link stays), a device, folder or other non-regular file is refused, the file's mode is kept,
 and the write is atomic (temporary file in the target's folder, flush, fsync, ``os.replace``,
-fsync of the folder); temporary files that killed saves left behind are removed.  Paths in the
-file are relative to the project file.  :func:`write_autosave` writes the app's side file the
-same way.
+fsync of the folder; :mod:`photohair.io.safe_save`); temporary files that killed saves left
+behind are removed.  Paths in the file are relative to the project file.
+:func:`write_autosave` writes the app's side file the same way.
 """
 
 from __future__ import annotations
@@ -22,9 +22,6 @@ import dataclasses
 import json
 import math
 import os
-import stat
-import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
@@ -33,16 +30,15 @@ from photohair.io.checks import _raise_if, _show
 from photohair.io.project import (FORMAT_NAME, FORMAT_VERSION, MAX_FILE_BYTES, FaceSphere,
                                   PhotoBlock, Project, Settings, Stroke,
                                   _check_project_strokes)
+from photohair.io.safe_save import (STALE_TEMP_AGE_S, atomic_write_text, clean_stale_temps,
+                                    file_fingerprint, resolve_save_target)
 from photohair.io.schema import schema_problems
 
 __all__ = [
     "project_to_dict", "project_from_dict", "save_project", "load_project", "missing_files",
     "autosave_path", "write_autosave", "find_recovery", "discard_autosave", "file_fingerprint",
-    "STALE_TEMP_AGE_S",
+    "STALE_TEMP_AGE_S", "clean_stale_temps", "resolve_save_target",
 ]
-
-#: Temporary files of a save older than this (seconds) were left by a killed save: removed.
-STALE_TEMP_AGE_S = 30.0
 
 # --------------------------------------------------------------------------------------------
 # dict <-> Project
@@ -227,109 +223,6 @@ def _format_json(data: dict) -> str:
     return enc(data, 0) + "\n"
 
 
-def resolve_save_target(path: str | os.PathLike) -> Path:
-    """The file a save to ``path`` must replace: symlinks followed; non-regular files refused.
-
-    Raises
-    ------
-    ProjectFileError
-        The target (after symlinks) is a folder, a device, a FIFO, a socket or another
-        non-regular file, or its folder does not exist.
-    """
-    path = Path(path)
-    real = Path(os.path.realpath(path))
-    try:
-        st = os.stat(real)
-    except FileNotFoundError:
-        st = None
-    except OSError as exc:
-        raise ProjectFileError(f"cannot save {path}: {exc.strerror or exc}") from None
-    if st is not None and not stat.S_ISREG(st.st_mode):
-        what = ("a folder" if stat.S_ISDIR(st.st_mode) else "a device" if
-                stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode) else "not a regular file")
-        via = f" (the symlink {path} points to {real})" if real != path.absolute() else ""
-        raise ProjectFileError(f"cannot save {path}{via}: it is {what}; choose a file name")
-    if not real.parent.is_dir():
-        raise ProjectFileError(f"cannot save {path}: folder {real.parent} does not exist")
-    return real
-
-
-def clean_stale_temps(path: str | os.PathLike, max_age_s: float = STALE_TEMP_AGE_S) -> list:
-    """Remove ``.NAME.*.tmp`` files beside ``path`` older than ``max_age_s`` (killed saves)."""
-    path = Path(path)
-    removed = []
-    now = time.time()
-    try:
-        entries = list(os.scandir(path.parent))
-    except OSError:
-        return removed
-    prefix = f".{path.name}."
-    for e in entries:
-        if e.name.startswith(prefix) and e.name.endswith(".tmp"):
-            try:
-                if e.is_file(follow_symlinks=False) and now - e.stat().st_mtime > max_age_s:
-                    os.unlink(e.path)
-                    removed.append(Path(e.path))
-            except OSError:
-                pass
-    return removed
-
-
-def _atomic_write_text(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (see :func:`resolve_save_target`); returns the file
-    written (``path`` with symlinks resolved)."""
-    target = resolve_save_target(path)
-    folder = target.parent
-    try:
-        mode = os.stat(target).st_mode & 0o777
-    except FileNotFoundError:
-        mode = 0o644
-    clean_stale_temps(target)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    try:  # make the rename itself durable (POSIX; not possible on Windows)
-        dfd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        return target
-    try:
-        os.fsync(dfd)
-    except OSError:
-        pass
-    finally:
-        os.close(dfd)
-    return target
-
-
-def file_fingerprint(path: str | os.PathLike) -> tuple | None:
-    """``(mtime_ns, size, sha256)`` of a file, or None when it does not exist.
-
-    The app records it when it opens or saves a project and compares before the next save, so
-    that changes made to the file by someone else are never silently overwritten.
-    """
-    import hashlib
-    try:
-        with open(path, "rb") as f:
-            st = os.fstat(f.fileno())
-            digest = hashlib.sha256(f.read()).hexdigest()
-    except FileNotFoundError:
-        return None
-    except OSError:
-        return None
-    return (st.st_mtime_ns, st.st_size, digest)
-
-
 def save_project(project: Project, path: str | os.PathLike) -> Path:
     """Save a project as JSON, atomically, with paths relative to the project file.
 
@@ -359,7 +252,7 @@ def save_project(project: Project, path: str | os.PathLike) -> Path:
     path = Path(path)
     target = resolve_save_target(path)
     data = project_to_dict(project, base_dir=target.parent)
-    _atomic_write_text(target, _format_json(data))
+    atomic_write_text(target, _format_json(data))
     return path
 
 
@@ -480,7 +373,7 @@ def write_autosave(project: Project, path: str | os.PathLike) -> Path:
     if not target.parent.is_dir():
         raise ProjectFileError(f"cannot autosave: folder {target.parent} does not exist")
     data = project_to_dict(project, base_dir=target.parent.absolute())
-    _atomic_write_text(target, _format_json(data))
+    atomic_write_text(target, _format_json(data))
     return target
 
 
