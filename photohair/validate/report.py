@@ -32,8 +32,8 @@ from photohair.errors import PhotohairError, ReportError
 from photohair.validate.compare import (METRIC_DEFINITIONS, Comparison, compare_to_photo, project_strands_px,
                                         render_for_photo)
 
-__all__ = ["ReportResult", "make_report", "mask_difference_image", "orientation_image", "build_hairstyle",
-           "working_photo", "scaled_registration", "MAX_WORKING_SIDE_PX"]
+__all__ = ["ReportResult", "make_report", "write_report", "mask_difference_image", "orientation_image",
+           "build_hairstyle", "working_photo", "scaled_registration", "MAX_WORKING_SIDE_PX"]
 
 #: Colours of the mask-difference picture (sRGB 0..255): photo only, render only, both.
 PHOTO_ONLY_RGB = (235, 110, 20)
@@ -318,16 +318,18 @@ def make_report(project_path, out_dir, *, progress: Callable[[str, float], Any] 
 
     with atomic_output_dir(out_dir, kind="report",
                            params={"settings": dict(settings or {})}) as out:
-        res = _make_report(project_path, out.staging, progress=progress, settings=settings,
+        res = write_report(project_path, out.staging, progress=progress, settings=settings,
                            build=build)
         out.meta["project_sha256"] = res.data.get("project_sha256")
     return dataclasses.replace(res, html_path=out.final(res.html_path.name),
                                json_path=out.final(res.json_path.name))
 
 
-def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportResult:
-    """:func:`make_report` writing straight into ``out_dir`` (the staging folder)."""
-    from photohair.head import load_head
+def write_report(project_path, out_dir, *, progress=None, settings=None,
+                 build=None) -> ReportResult:
+    """:func:`make_report` writing straight into ``out_dir``, a folder the caller makes whole
+    (:func:`make_report`'s staging folder, or a batch task's, issue 15); same parameters."""
+    from photohair.style.hairstyle import load_project_head
     from photohair.io import load_project
     from photohair.photo import hair_mask, load_photo
 
@@ -352,7 +354,7 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     photo = load_photo(project.photo.image)
     orig_h, orig_w = photo.rgb.shape[:2]
     photo, px_scale = working_photo(photo)
-    head = load_head(project.head_mesh)
+    head = load_project_head(project)  # cached: a batch worker reads each head once
     h, w = photo.rgb.shape[:2]
     timings["load"] = time.perf_counter() - t
 
