@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 from photohair.errors import PhotohairError
+from photohair.samples import SAMPLES_DIR
 
 EXPORT_FORMATS = ("usdc", "hair", "ply", "obj")
-SAMPLES_DIR = Path(__file__).resolve().parents[1] / "samples"
 DEMO_PROJECT = "photo_long_wavy.project.json"
 
 

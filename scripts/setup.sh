@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Create .venv (Python >= 3.11) and install photohair with its pinned dependencies.
-# Idempotent: a second run only re-checks the install.
+# Create .venv (Python >= 3.11) and install photohair with the exact tested dependency set
+# (constraints.txt; pyproject.toml keeps compatible ranges), with the test tools and the Alembic
+# extra.  Idempotent: a second run only re-checks the install.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
@@ -9,8 +10,8 @@ if [ ! -x .venv/bin/python ]; then
 fi
 . .venv/bin/activate
 stamp=.venv/.photohair-installed
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
   python -m pip install -q --upgrade pip
-  python -m pip install -q -e ".[test]"
+  python -m pip install -q -c constraints.txt -e ".[test,alembic]"
   touch "$stamp"
 fi

@@ -47,6 +47,7 @@ from photohair.errors import (ExportError, ParameterError, PhotohairError, Proje
 from photohair.io import (FaceSphere, Project, Stroke, discard_autosave, export_hair,
                           find_recovery, load_project, project_from_dict, project_to_dict,
                           save_project, write_autosave)
+from photohair.samples import SAMPLES_DIR
 
 __all__ = ["Controller", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "AUTOSAVE_DELAY_S",
            "DEFAULT_HEAD_MESH", "config_dir", "overrides_path", "load_recent", "add_recent",
@@ -63,8 +64,7 @@ MAX_RECENT = 10
 #: Photo rotation step of the rotate keys, radians.
 ROTATE_STEP_RAD = math.radians(1.0)
 #: The bundled head a new project uses.
-DEFAULT_HEAD_MESH = str(Path(__file__).resolve().parents[2] / "samples" / "heads" / "makehuman"
-                        / "makehuman_head_m.obj")
+DEFAULT_HEAD_MESH = str(SAMPLES_DIR / "heads" / "makehuman" / "makehuman_head_m.obj")
 
 
 # --------------------------------------------------------------------------------------------

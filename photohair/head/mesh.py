@@ -25,6 +25,7 @@ import numpy as np
 import trimesh
 
 from photohair.errors import MeshError
+from photohair.samples import SAMPLES_DIR
 
 if TYPE_CHECKING:  # pragma: no cover
     from photohair.head.distance import DistanceField
@@ -41,10 +42,8 @@ __all__ = [
     "MAX_EXTENT_M",
 ]
 
-#: The bundled CC0 MakeHuman head (``samples/heads/makehuman/``).
-DEFAULT_HEAD_PATH = (
-    Path(__file__).resolve().parents[2] / "samples" / "heads" / "makehuman" / "makehuman_head_m.obj"
-)
+#: The bundled CC0 MakeHuman head (package data: ``photohair/samples/heads/makehuman/``).
+DEFAULT_HEAD_PATH = SAMPLES_DIR / "heads" / "makehuman" / "makehuman_head_m.obj"
 #: Smallest accepted bounding-box extent (largest side), metres.
 MIN_EXTENT_M = 0.05
 #: Largest accepted bounding-box extent (largest side), metres.

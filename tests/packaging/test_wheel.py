@@ -1,0 +1,108 @@
+"""The package as a user installs it: a wheel built from this tree, installed (not editable) into
+a fresh venv, runs ``photohair demo`` from an unrelated folder with its bundled data.
+
+The fresh venv gets the wheel with ``--no-deps``; the dependencies are borrowed from the test
+environment through a ``.pth`` line (their site-packages only, so no editable photohair leaks in),
+which keeps the test offline and fast.  The wheel's declared requirements are checked against
+what is borrowed, so a missing dependency still fails.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import sysconfig
+import venv
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("wheel")
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out),
+                        str(ROOT)], capture_output=True, text=True, timeout=300)
+    if r.returncode != 0:
+        if "Could not find a version that satisfies" in r.stderr or "connection" in r.stderr.lower():
+            pytest.skip(f"cannot fetch the build backend to build a wheel: {r.stderr[-300:]}")
+        raise AssertionError(f"pip wheel failed:\n{r.stdout}\n{r.stderr}")
+    (whl,) = out.glob("photohair-*.whl")
+    return whl
+
+
+def test_wheel_ships_the_samples_licence_and_metadata(wheel):
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+        meta = z.read(next(n for n in names if n.endswith(".dist-info/METADATA"))).decode()
+    for need in ["photohair/samples/photo_long_wavy.project.json",
+                 "photohair/samples/heads/makehuman/makehuman_head_m.obj",
+                 "photohair/samples/heads/makehuman/landmarks.json",
+                 "photohair/samples/heads/makehuman/SOURCES.md",
+                 "photohair/samples/photos/flickr_acani_08.jpg",
+                 "photohair/samples/photos/SOURCES.md"]:
+        assert need in names, f"{need} missing from the wheel"
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+    assert "License-Expression: MIT" in meta
+    assert "Classifier: Programming Language :: Python :: 3.11" in meta
+    assert "Project-URL: " in meta
+    assert "Provides-Extra: alembic" in meta
+    # compatible ranges, not exact pins (photohair must share an environment with bpy: numpy < 2)
+    reqs = [l.split(":", 1)[1].strip() for l in meta.splitlines() if l.startswith("Requires-Dist:")
+            and "extra ==" not in l]
+    assert reqs and not [r for r in reqs if "==" in r], reqs
+    numpy_req = next(r for r in reqs if r.startswith("numpy"))
+    from packaging.requirements import Requirement
+    assert Requirement(numpy_req).specifier.contains("1.26.4")
+
+
+def test_installed_wheel_runs_the_demo_from_any_folder(wheel, tmp_path):
+    from importlib import metadata
+
+    from packaging.requirements import Requirement
+
+    env_dir = tmp_path / "venv"
+    venv.EnvBuilder(with_pip=True).create(env_dir)
+    py = env_dir / "bin" / "python"
+    site = Path(subprocess.check_output(
+        [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        text=True).strip())
+    # install the wheel itself, non-editable, with the fresh venv's own pip (console script too)
+    subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)],
+                   check=True, timeout=300)
+    (site / "zz_borrowed_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    # every requirement the wheel declares is met by what is borrowed
+    dist = next(d for d in metadata.distributions(path=[str(site)])
+                if d.metadata["Name"] == "photohair")
+    for req in dist.requires or []:
+        r = Requirement(req)
+        if r.marker is not None and not r.marker.evaluate({"extra": ""}):
+            continue
+        have = metadata.version(r.name)
+        assert r.specifier.contains(have, prereleases=True), f"{r} not met by {have}"
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env.setdefault("PYOPENGL_PLATFORM", "egl")
+    probe = subprocess.run(
+        [str(py), "-c", "import photohair, photohair.samples as s; print(photohair.__file__); "
+                        "print(s.SAMPLES_DIR)"],
+        cwd=work, env=env, capture_output=True, text=True, timeout=120)
+    assert probe.returncode == 0, probe.stderr
+    pkg_file, samples_dir = probe.stdout.split()
+    assert Path(pkg_file).is_relative_to(site), f"photohair imported from {pkg_file}, not the wheel"
+    assert Path(samples_dir).is_relative_to(site)
+    r = subprocess.run([str(env_dir / "bin" / "photohair"), "demo", "-o", "out", "--quiet"], cwd=work,
+                       env=env,
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, f"photohair demo failed:\n{r.stdout[-2000:]}\n{r.stderr[-4000:]}"
+    report = json.loads((work / "out" / "report.json").read_text())
+    assert (work / "out" / "report.html").stat().st_size > 10_000
+    assert report["metrics"], report.keys()
