@@ -1,10 +1,11 @@
-"""photohair.io: project files (versioned JSON) and hair exports (USD, .hair, PLY, OBJ).
+"""photohair.io: project files (versioned JSON) and hair exports (USD, Alembic, .hair, PLY, OBJ).
 
 ``project`` holds the :class:`Project` type (what the user drew and chose, issue 4 part 7) and its
 atomic, validated JSON file; ``exports`` writes solved strands for other tools (issue 4 part 9).
 See docs/io.md for the file format and the units and axes of each export.
 """
 
+from photohair.io.curves import FileFrame
 from photohair.io.exports import (
     HairFileData,
     export_hair,
@@ -12,6 +13,7 @@ from photohair.io.exports import (
     write_hair_file,
     write_obj,
     write_ply,
+    write_alembic,
     write_usd,
 )
 from photohair.io.project import (
@@ -37,5 +39,5 @@ __all__ = [
     "load_project", "save_project", "project_to_dict", "project_from_dict", "missing_files",
     "new_stroke_id", "autosave_path", "write_autosave", "find_recovery", "discard_autosave",
     "export_hair", "read_hair_file", "HairFileData", "write_usd", "write_hair_file",
-    "write_ply", "write_obj",
+    "write_ply", "write_obj", "write_alembic", "FileFrame",
 ]

@@ -14,6 +14,7 @@ from photohair.io import export_hair, read_hair_file
 from photohair.io.exports import (
     HAIR_COLORS_BIT, HAIR_POINTS_BIT, HAIR_SEGMENTS_BIT, HAIR_THICKNESS_BIT, write_hair_file,
 )
+from photohair.render.shading import srgb_to_linear
 
 F32 = dict(rtol=0, atol=2e-7)   # metres on a ~2 m head: float32 spacing is ~1.2e-7
 
@@ -76,8 +77,8 @@ def test_usd_round_trip_with_guides(tmp_path, ext):
     np.testing.assert_allclose(r["points"], pts, **F32)
     assert r["winterp"] == "vertex"
     np.testing.assert_allclose(r["widths"], np.concatenate(widths), rtol=1e-6)
-    assert r["cinterp"] == "constant"
-    np.testing.assert_allclose(r["colour"], [[0.2, 0.1, 0.05]], rtol=1e-6)
+    assert r["cinterp"] == "constant"       # displayColor is linear RGB (USD's convention)
+    np.testing.assert_allclose(r["colour"], srgb_to_linear([[0.2, 0.1, 0.05]]), rtol=1e-6)
     assert r["purpose"] == "default"
     g = _usd_read(out[0], "/hair/guides")
     assert g["purpose"] == "guide"
@@ -91,15 +92,17 @@ def test_usd_round_trip_with_guides(tmp_path, ext):
     assert (head[:8] == b"PXR-USDC") == (ext != ".usda")
 
 
-def test_usd_uniform_widths_and_per_strand_colours(tmp_path):
+def test_usd_per_strand_widths_go_per_vertex_and_colours_per_curve(tmp_path):
+    # Blender's USD curve reader handles only constant and per-vertex widths: per-strand widths
+    # are written once per vertex; colours stay one per curve ("uniform").
     strands = _helix_strands(4, 5)
     w = np.array([1e-5, 2e-5, 3e-5, 4e-5])
     col = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1]], float)
     export_hair(tmp_path / "h.usda", strands, widths_m=w, colours=col)
     r = _usd_read(tmp_path / "h.usda", "/hair/strands")
-    assert r["winterp"] == "uniform" and r["cinterp"] == "uniform"
-    np.testing.assert_allclose(r["widths"], w, rtol=1e-6)
-    np.testing.assert_allclose(r["colour"], col)
+    assert r["winterp"] == "vertex" and r["cinterp"] == "uniform"
+    np.testing.assert_allclose(r["widths"], np.repeat(w, 5), rtol=1e-6)
+    np.testing.assert_allclose(r["colour"], col)    # 0 and 1 are the same in sRGB and linear
     assert not r["stage"].GetPrimAtPath("/hair/guides")
 
 
@@ -149,8 +152,8 @@ def test_hair_header_bytes_match_the_spec_field_by_field(tmp_path):
     np.testing.assert_allclose(np.frombuffer(raw, "<f4", N, off), np.repeat(widths, counts),
                                rtol=1e-6)
     off += 4 * N
-    np.testing.assert_allclose(np.frombuffer(raw, "<f4", 3 * N, off).reshape(-1, 3), cols,
-                               rtol=1e-6, atol=1e-7)
+    np.testing.assert_allclose(np.frombuffer(raw, "<f4", 3 * N, off).reshape(-1, 3),
+                               srgb_to_linear(cols), rtol=1e-6, atol=1e-7)   # stored linear
     off += 12 * N
     assert off == len(raw)
 
@@ -163,7 +166,7 @@ def test_hair_reader_round_trip_and_defaults(tmp_path):
     assert h.flags == HAIR_SEGMENTS_BIT | HAIR_POINTS_BIT     # constant width/colour -> defaults
     assert h.thickness is None and h.colours is None
     assert h.default_thickness == pytest.approx(7e-5, rel=1e-6)
-    assert h.default_colour == pytest.approx((0.4, 0.3, 0.2), rel=1e-6)
+    assert h.default_colour == pytest.approx(tuple(srgb_to_linear([0.4, 0.3, 0.2])), rel=1e-6)
     assert "metres" in h.info
     got = h.strands()
     assert len(got) == 6
@@ -269,11 +272,16 @@ def test_obj_round_trip_text_parse(tmp_path):
     assert list(obj) == ["strands", "guides"]
     v = np.array(obj["strands"]["v"])
     np.testing.assert_allclose(v, pts, rtol=0, atol=1e-8)
-    assert [len(l) for l in obj["strands"]["l"]] == counts.tolist()
-    # 1-based indices, consecutive, global across objects
-    flat_l = np.concatenate(obj["strands"]["l"])
-    np.testing.assert_array_equal(flat_l, np.arange(1, len(pts) + 1))
-    assert obj["guides"]["l"][0][0] == len(pts) + 1
+    # one 2-index "l i j" line per segment (every importer keeps every segment), 1-based,
+    # consecutive within a strand, never joining two strands, global across objects
+    lines = np.array(obj["strands"]["l"])
+    assert lines.shape == (len(pts) - len(counts), 2)
+    assert np.all(lines[:, 1] == lines[:, 0] + 1)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]) + 1
+    expect = np.concatenate([np.arange(s, s + c - 1) for s, c in zip(starts, counts)])
+    np.testing.assert_array_equal(lines[:, 0], expect)
+    assert obj["guides"]["l"][0] == [len(pts) + 1, len(pts) + 2]
+    assert len(obj["guides"]["l"]) == 2 * 3
     np.testing.assert_allclose(np.array(obj["guides"]["v"]), guides.reshape(-1, 3), atol=1e-8)
 
 
@@ -324,12 +332,12 @@ def test_bad_attributes_are_clear_errors(tmp_path, kw, words):
 
 
 def test_unknown_extension(tmp_path):
-    with pytest.raises(ExportError, match=r"\.abc.*\.usda"):
-        export_hair(tmp_path / "x.abc", _helix_strands(1, 3))
+    with pytest.raises(ExportError, match=r"\.fbx.*\.usda"):
+        export_hair(tmp_path / "x.fbx", _helix_strands(1, 3))
 
 
 def test_failed_export_keeps_the_old_file(tmp_path, monkeypatch):
-    import photohair.io.exports as ex
+    import photohair.io.curves as ex
     (path,) = export_hair(tmp_path / "h.obj", _helix_strands(2, 3))
     before = path.read_bytes()
     monkeypatch.setattr(ex.os, "replace", lambda *a: (_ for _ in ()).throw(OSError("full")))
@@ -368,4 +376,4 @@ def test_every_format_round_trips_random_ragged_strands(tmp_path_factory, length
     np.testing.assert_allclose(np.stack([v["x"], v["y"], v["z"]], 1), pts, **F32)
     obj = _parse_obj(d / "h.obj")["strands"]
     np.testing.assert_allclose(np.array(obj["v"]), pts, atol=1e-8)
-    assert [len(l) for l in obj["l"]] == counts.tolist()
+    assert len(obj["l"]) == len(pts) - len(counts) and all(len(l) == 2 for l in obj["l"])

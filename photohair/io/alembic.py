@@ -1,0 +1,156 @@
+"""Alembic groom export (``.abc``) for Unreal Engine's groom importer, through ``alembic3d``.
+
+Optional: ``pip install 'photohair[alembic]'`` installs ``alembic3d`` (PyAlembic; import name
+``alembic3d``, not the unrelated ``alembic`` database tool).  The file follows Epic's informal
+"Alembic for Grooms" schema:
+
+* ``/hair`` is an ``Xform`` whose user properties hold ``groom_version_major`` = 1 and
+  ``groom_version_minor`` = 5 (int16), ``groom_tool`` and ``groom_properties`` (units and axes);
+* ``/hair/strands`` and ``/hair/guides`` are ``Curves`` (linear, non-periodic): positions,
+  vertex counts and ``widths`` (diameters, file units, per vertex or constant: Unreal reads no
+  other scope), and arbitrary geometry parameters
+  ``groom_width`` (float, per vertex), ``groom_color`` (C3f linear RGB, per curve or per vertex),
+  ``groom_group_id`` (int32, per curve; strands and guides share group 0, so the guides drive
+  the strands), ``groom_id`` (int32, per curve) and ``groom_guide`` (int32, per curve: 1 on
+  the guides, 0 on the strands).
+
+Unreal reads ``groom_width`` as it is (centimetres are its unit) and scales only the positions
+and ``widths`` by the import dialog's Conversion Scale, so export in centimetres
+(``units="cm"``) and import with Scale 1; the axes are set by the dialog's Rotation (see
+docs/io.md).
+"""
+
+from __future__ import annotations
+
+import gc
+from pathlib import Path
+
+import numpy as np
+
+from photohair.errors import ExportError
+from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, FileFrame, as_curves, colours_attr, expand,
+                                 frame_of, srgb_to_linear, widths_attr)
+
+__all__ = ["write_alembic", "alembic_available", "GROOM_VERSION", "MISSING_EXTRA"]
+
+#: The groom schema version written (groom_version_major, groom_version_minor).
+GROOM_VERSION = (1, 5)
+#: What the error says when alembic3d is not installed.
+MISSING_EXTRA = ("Alembic export (.abc) needs the optional extra 'alembic': "
+                 "pip install 'photohair[alembic]' (it installs alembic3d)")
+
+
+def _modules():
+    try:
+        import imath  # noqa: F401  (bundled in the alembic3d wheel)
+        from alembic3d import Abc, AbcGeom
+    except ImportError as e:
+        raise ExportError(f"{MISSING_EXTRA}; import failed: {e}") from None
+    import imath
+    return Abc, AbcGeom, imath
+
+
+def alembic_available() -> bool:
+    """Whether the ``alembic`` extra (alembic3d) is installed."""
+    try:
+        _modules()
+    except ExportError:
+        return False
+    return True
+
+
+def _c3f_array(imath, rgb: np.ndarray):
+    arr = imath.C3fArray(len(rgb))
+    for i, (r, g, b) in enumerate(np.asarray(rgb, dtype=np.float64).tolist()):
+        arr[i] = imath.Color3f(r, g, b)
+    return arr
+
+
+def _write_curves(Abc, AbcGeom, imath, parent, name, curves, widths, colours, frame, guide):
+    Scope = AbcGeom.GeometryScope
+    pts = np.ascontiguousarray(frame.points(curves.points), dtype=np.float32)
+    winterp, w = widths
+    if winterp == "uniform":  # Unreal reads constant or per-vertex widths only
+        winterp, w = "vertex", expand(winterp, w, curves)
+    w = np.ascontiguousarray(frame.lengths(w), dtype=np.float32)
+    wscope = Scope.kConstantScope if winterp == "constant" else Scope.kVertexScope
+    obj = AbcGeom.OCurves(parent, name)
+    schema = obj.getSchema()
+    sample = AbcGeom.OCurvesSchemaSample(
+        imath.V3fArrayFromBuffer(pts),
+        imath.IntArrayFromBuffer(np.ascontiguousarray(curves.counts, dtype=np.int32)),
+        AbcGeom.CurveType.kLinear, AbcGeom.CurvePeriodicity.kNonPeriodic,
+        AbcGeom.OFloatGeomParamSample(imath.FloatArrayFromBuffer(w), wscope))
+    schema.set(sample)
+    arb = schema.getArbGeomParams()
+    per_vertex_w = np.ascontiguousarray(np.broadcast_to(w, (curves.n_points,)), dtype=np.float32)
+    p = AbcGeom.OFloatGeomParam(arb, "groom_width", False, Scope.kVertexScope, 1)
+    p.set(AbcGeom.OFloatGeomParamSample(imath.FloatArrayFromBuffer(per_vertex_w),
+                                        Scope.kVertexScope))
+    S = curves.n_strands
+    for pname, values in (("groom_group_id", np.zeros(S, np.int32)),
+                          ("groom_id", np.arange(S, dtype=np.int32)),
+                          ("groom_guide", np.full(S, 1 if guide else 0, np.int32))):
+        ip = AbcGeom.OInt32GeomParam(arb, pname, False, Scope.kUniformScope, 1)
+        ip.set(AbcGeom.OInt32GeomParamSample(imath.IntArrayFromBuffer(values), Scope.kUniformScope))
+    if colours is not None:
+        cinterp, c = colours
+        lin = srgb_to_linear(c)
+        if cinterp == "constant":
+            cinterp, lin = "uniform", np.broadcast_to(lin, (S, 3))
+        cscope = Scope.kUniformScope if cinterp == "uniform" else Scope.kVertexScope
+        cp = AbcGeom.OC3fGeomParam(arb, "groom_color", False, cscope, 1)
+        cp.set(AbcGeom.OC3fGeomParamSample(_c3f_array(imath, lin), cscope))
+    return obj
+
+
+def _write_archive(tmp, curves, widths, cols, gcurves, gwidths, gcols, frame, tool):
+    Abc, AbcGeom, imath = _modules()
+    archive = Abc.OArchive(tmp)  # Ogawa
+    xform = AbcGeom.OXform(archive.getTop(), "hair")
+    props = xform.getSchema().getUserProperties()
+    Abc.OInt16Property(props, "groom_version_major").setValue(GROOM_VERSION[0])
+    Abc.OInt16Property(props, "groom_version_minor").setValue(GROOM_VERSION[1])
+    Abc.OStringProperty(props, "groom_tool").setValue(tool)
+    Abc.OStringProperty(props, "groom_properties").setValue(
+        "photohair hair: " + frame.describe() + "; colours linear RGB")
+    objs = [_write_curves(Abc, AbcGeom, imath, xform, "strands", curves, widths, cols, frame,
+                          guide=False)]
+    if gcurves is not None:
+        objs.append(_write_curves(Abc, AbcGeom, imath, xform, "guides", gcurves, gwidths, gcols,
+                                  frame, guide=True))
+    # the archive is written out when its last reference goes: children first, then the archive
+    del objs, props, xform, archive
+    gc.collect()
+
+
+def write_alembic(path, strands, *, guides=None, widths_m=DEFAULT_WIDTH_M, colours=None,
+                  guide_widths_m=DEFAULT_WIDTH_M, guide_colours=None,
+                  frame: FileFrame | None = None) -> Path:
+    """Write strands (and guides) as an Alembic groom for Unreal; see the module docstring.
+
+    Raises
+    ------
+    ExportError
+        ``alembic3d`` is missing (the message names the ``photohair[alembic]`` extra), or the
+        strands, widths or colours are malformed.
+    """
+    path = Path(path)
+    if path.suffix.lower() != ".abc":
+        raise ExportError(f"{path}: an Alembic file must end in .abc")
+    _modules()
+    frame = frame_of(frame)
+    curves = as_curves(strands)
+    widths = widths_attr(widths_m, curves)
+    cols = colours_attr(colours, curves)
+    gcurves = gwidths = gcols = None
+    if guides is not None:
+        gcurves = as_curves(guides, "guides")
+        gwidths = widths_attr(guide_widths_m, gcurves, "guide_widths_m")
+        gcols = colours_attr(guide_colours, gcurves, "guide_colours")
+    from photohair import __version__
+
+    with AtomicTarget(path) as tmp:
+        _write_archive(tmp, curves, widths, cols, gcurves, gwidths, gcols, frame,
+                       f"photohair {__version__}")
+    return path
