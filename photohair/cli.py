@@ -17,7 +17,9 @@ from pathlib import Path
 from photohair.errors import PhotohairError
 from photohair.samples import SAMPLES_DIR
 
-EXPORT_FORMATS = ("usdc", "hair", "ply", "obj")
+#: Formats ``build --formats`` accepts; DEFAULT_FORMATS are written when it is not given.
+EXPORT_FORMATS = ("usdc", "usda", "abc", "hair", "ply", "obj")
+DEFAULT_FORMATS = ("usdc", "hair", "ply", "obj")
 DEMO_PROJECT = "photo_long_wavy.project.json"
 
 
@@ -59,34 +61,102 @@ def _add_overrides(p) -> None:
     p.add_argument("--seed", type=int, default=None, help="override the random seed")
 
 
+def parse_formats(text: str) -> list[str]:
+    """``--formats`` -> a list of export formats, checked before any work.
+
+    Raises
+    ------
+    OutputError
+        An unknown format or an empty list.
+    """
+    from photohair.errors import OutputError
+
+    formats = []
+    for f in str(text).split(","):
+        f = f.strip().lower().lstrip(".")
+        if not f:
+            continue
+        if f not in EXPORT_FORMATS:
+            raise OutputError(f"--formats: unknown export format {f!r}; choose from "
+                              f"{', '.join(EXPORT_FORMATS)}")
+        if f not in formats:
+            formats.append(f)
+    if not formats:
+        raise OutputError(f"--formats is empty; give one or more of {', '.join(EXPORT_FORMATS)}")
+    return formats
+
+
+def _overrides_of(args) -> dict:
+    return {k: getattr(args, k) for k in ("guides", "strands", "seed")
+            if getattr(args, k, None) is not None}
+
+
+def export_frame(hs, frame: str, up_axis: str, units: str) -> dict:
+    """Where ``build`` puts the exported hair, as recorded in summary.json.
+
+    ``frame = "head"``: the frame of the head mesh file the project names (``load_head``
+    centres the mesh internally by adding ``centring_translation_m``; the exports subtract it
+    again, so the hair sits on the user's own mesh file).  ``"centred"``: photohair's internal,
+    centred frame.  Then the up axis and units apply:
+    ``p_file = scale * R_up(p_internal + offset_m)``.
+    """
+    t = [float(v) for v in hs.head.translation_m]
+    offset = [-v for v in t] if frame == "head" else [0.0, 0.0, 0.0]
+    return {"name": frame,
+            "centring_translation_m": t, "offset_m": offset, "up_axis": up_axis,
+            "units": units, "scale_per_m": {"m": 1.0, "cm": 100.0}[units],
+            "formula": "p_file = scale_per_m * R_up(p_internal + offset_m); R_up for Z: "
+                       "(x, y, z) -> (x, -z, y)"}
+
+
+def export_hairstyle(hs, out_file, fmt: str, frame: dict) -> tuple:
+    """Write one export format of a built hairstyle (strands, guides, widths, per-strand colour)."""
+    from photohair.io import export_hair
+    from photohair.render.shading import strand_colours_srgb
+
+    colours = strand_colours_srgb(len(hs.strands_m), hs.colour)
+    return export_hair(out_file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
+                       widths_m=hs.strand_widths_m, colours=colours, guide_colours=hs.colour,
+                       offset_m=frame["offset_m"], up_axis=frame["up_axis"],
+                       units=frame["units"])
+
+
 def cmd_build(args) -> int:
-    from photohair.io import export_hair, load_project
+    from photohair.io import load_project
+    from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
+    formats = parse_formats(args.formats)
+    if "abc" in formats:
+        from photohair.io.alembic import MISSING_EXTRA, alembic_available
+        if not alembic_available():
+            from photohair.errors import OutputError
+            raise OutputError(f"--formats abc: {MISSING_EXTRA}")
+    check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
-    out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
-    progress = _Progress(args.quiet)
-    hs = build_hairstyle(project, progress=progress)
-    t = time.perf_counter()
-    files = []
-    formats = [f.strip().lower() for f in args.formats.split(",") if f.strip()]
-    for fmt in formats:
-        if fmt not in EXPORT_FORMATS:
-            raise SystemExit(f"photohair build: unknown export format {fmt!r}; choose from "
-                             f"{', '.join(EXPORT_FORMATS)}")
-        written = export_hair(out / f"hair.{fmt}", hs.strands_m, guides=hs.guides_m,
-                              widths_m=hs.strand_widths_m)
-        files += [str(p) for p in written]
-    summary = hs.summary()
-    summary["timings_s"]["export_s"] = time.perf_counter() - t
-    summary["project"] = str(Path(args.project).resolve())
-    summary["files"] = files
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    params = {"formats": formats, "overrides": _overrides_of(args), "frame": args.frame,
+              "up_axis": args.up_axis, "units": args.units}
+    with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
+                           params=params) as out:
+        progress = _Progress(args.quiet)
+        hs = build_hairstyle(project, progress=progress)
+        t = time.perf_counter()
+        frame = {"head_mesh": project.head_mesh,
+                 **export_frame(hs, args.frame, args.up_axis, args.units)}
+        files = []
+        for fmt in formats:
+            written = export_hairstyle(hs, out.file, fmt, frame)
+            files += [str(out.final(Path(p).name)) for p in written]
+        summary = hs.summary()
+        summary["timings_s"]["export_s"] = time.perf_counter() - t
+        summary["project"] = str(Path(args.project).resolve())
+        summary["frame"] = frame
+        summary["files"] = files
+        out.file("summary.json").write_text(json.dumps(summary, indent=1))
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")
-    for f in files + [str(out / "summary.json")]:
+    for f in files + [str(out.final("summary.json"))]:
         _say(args, f"  wrote {f}")
     return 0
 
@@ -119,14 +189,20 @@ def _render_views(hs, out: Path, size: int, prefix: str = "render") -> list[Path
 
 def cmd_render(args) -> int:
     from photohair.io import load_project
+    from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
+    if not 16 <= args.size <= 8192:
+        from photohair.errors import OutputError
+        raise OutputError(f"--size must be 16..8192 pixels, got {args.size}")
+    check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
-    out = Path(args.output)
-    out.mkdir(parents=True, exist_ok=True)
-    hs = build_hairstyle(project, progress=_Progress(args.quiet))
-    for p in _render_views(hs, out, args.size):
-        _say(args, f"  wrote {p}")
+    with atomic_output_dir(args.output, kind="render", project_sha256=project_digest(project),
+                           params={"size": args.size, "overrides": _overrides_of(args)}) as out:
+        hs = build_hairstyle(project, progress=_Progress(args.quiet))
+        paths = _render_views(hs, out.staging, args.size)
+    for p in paths:
+        _say(args, f"  wrote {out.final(p.name)}")
     return 0
 
 
@@ -164,11 +240,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("build", help="solve guides and render strands of a project; export them",
                        description="Build the full head of hair of a project file: scalp, "
                                    "guide strands solved physically, render strands; writes "
-                                   "USD, cyHair .hair, PLY and OBJ exports and summary.json.")
+                                   "USD, Alembic, cyHair .hair, PLY and OBJ exports in the head "
+                                   "mesh file's frame, and summary.json (which records it).")
     p.add_argument("project", help="project file (.project.json)")
     p.add_argument("-o", "--output", required=True, help="output folder")
-    p.add_argument("--formats", default=",".join(EXPORT_FORMATS),
-                   help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)})")
+    p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
+                   help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)}; abc needs "
+                        f"pip install 'photohair[alembic]')")
+    p.add_argument("--frame", choices=("head", "centred"), default="head",
+                   help="coordinates of the exports: the head mesh file's own frame (default; "
+                        "the hair sits on your mesh) or photohair's centred frame")
+    p.add_argument("--up-axis", choices=("Y", "Z"), default="Y", dest="up_axis",
+                   help="Y: photohair's axes (default); Z: rotated to Z up, face toward -Y")
+    p.add_argument("--units", choices=("m", "cm"), default="m",
+                   help="metres (default) or centimetres (Unreal, Maya)")
     p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     _add_overrides(p)
     p.set_defaults(func=cmd_build)

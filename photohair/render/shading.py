@@ -49,6 +49,7 @@ __all__ = [
     "self_shadow_transmittance",
     "srgb_to_linear",
     "linear_to_srgb",
+    "strand_colours_srgb",
 ]
 
 
@@ -348,6 +349,19 @@ def _strand_variation(S: int, params: HairShading) -> np.ndarray:
     bright = np.clip(1.0 + params.variation * rng.standard_normal(S), 0.5, 1.6)
     hue = 1.0 + 0.35 * params.variation * rng.standard_normal((S, 3))
     return bright[:, None] * np.clip(hue, 0.7, 1.3)
+
+
+def strand_colours_srgb(n_strands: int, base_srgb: Any,
+                        params: HairShading | None = None) -> np.ndarray:
+    """(S, 3) sRGB 0..1: each strand's diffuse colour as the renderer shades it.
+
+    The base colour with the same seeded per-strand brightness / hue variation that
+    :func:`shade_strands` applies (in linear RGB), clipped to 0..1: what the exports carry as
+    the hair's colour, so that a DCC tool shows the strands as photohair renders them.
+    """
+    params = params or HairShading()
+    base = srgb_to_linear(np.asarray(_check_rgb("base_srgb", base_srgb)))
+    return linear_to_srgb(base[None, :] * _strand_variation(int(n_strands), params))
 
 
 def shade_strands(
