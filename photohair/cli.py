@@ -101,7 +101,7 @@ def export_frame(hs, frame: str, up_axis: str, units: str) -> dict:
     ``p_file = scale * R_up(p_internal + offset_m)``.
     """
     t = [float(v) for v in hs.head.translation_m]
-    offset = [-v for v in t] if frame == "head" else [0.0, 0.0, 0.0]
+    offset = [0.0 - v for v in t] if frame == "head" else [0.0, 0.0, 0.0]
     return {"name": frame,
             "centring_translation_m": t, "offset_m": offset, "up_axis": up_axis,
             "units": units, "scale_per_m": {"m": 1.0, "cm": 100.0}[units],

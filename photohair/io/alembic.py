@@ -6,9 +6,9 @@ Optional: ``pip install 'photohair[alembic]'`` installs ``alembic3d`` (PyAlembic
 
 * ``/hair`` is an ``Xform`` whose user properties hold ``groom_version_major`` = 1 and
   ``groom_version_minor`` = 5 (int16), ``groom_tool`` and ``groom_properties`` (units and axes);
-* ``/hair/strands`` and ``/hair/guides`` are ``Curves`` (linear, non-periodic): positions,
-  vertex counts and ``widths`` (diameters, file units, per vertex or constant: Unreal reads no
-  other scope), and arbitrary geometry parameters
+* ``/hair/strands`` and ``/hair/guides`` are ``Curves`` (linear, non-periodic, no basis):
+  positions, vertex counts and ``widths`` (diameters, file units, per vertex: Unreal reads
+  constant or vertex scope, Blender only vertex scope), and arbitrary geometry parameters
   ``groom_width`` (float, per vertex), ``groom_color`` (C3f linear RGB, per curve or per vertex),
   ``groom_group_id`` (int32, per curve; strands and guides share group 0, so the guides drive
   the strands), ``groom_id`` (int32, per curve) and ``groom_guide`` (int32, per curve: 1 on
@@ -69,38 +69,39 @@ def _c3f_array(imath, rgb: np.ndarray):
 def _write_curves(Abc, AbcGeom, imath, parent, name, curves, widths, colours, frame, guide):
     Scope = AbcGeom.GeometryScope
     pts = np.ascontiguousarray(frame.points(curves.points), dtype=np.float32)
-    winterp, w = widths
-    if winterp == "uniform":  # Unreal reads constant or per-vertex widths only
-        winterp, w = "vertex", expand(winterp, w, curves)
-    w = np.ascontiguousarray(frame.lengths(w), dtype=np.float32)
-    wscope = Scope.kConstantScope if winterp == "constant" else Scope.kVertexScope
+    # widths once per vertex: Unreal reads constant or vertex scope, Blender only vertex scope
+    w = np.ascontiguousarray(frame.lengths(expand(*widths, curves)), dtype=np.float32)
+    S = curves.n_strands
+    # Alembic's samples point into these imath arrays without owning them: keep every array
+    # referenced (``keep``) until its sample has been written by ``set``.
+    keep = {"pts": imath.V3fArrayFromBuffer(pts),
+            "counts": imath.IntArrayFromBuffer(np.ascontiguousarray(curves.counts, np.int32)),
+            "w": imath.FloatArrayFromBuffer(w)}
     obj = AbcGeom.OCurves(parent, name)
     schema = obj.getSchema()
-    sample = AbcGeom.OCurvesSchemaSample(
-        imath.V3fArrayFromBuffer(pts),
-        imath.IntArrayFromBuffer(np.ascontiguousarray(curves.counts, dtype=np.int32)),
-        AbcGeom.CurveType.kLinear, AbcGeom.CurvePeriodicity.kNonPeriodic,
-        AbcGeom.OFloatGeomParamSample(imath.FloatArrayFromBuffer(w), wscope))
-    schema.set(sample)
+    wsample = AbcGeom.OFloatGeomParamSample(keep["w"], Scope.kVertexScope)
+    sample = AbcGeom.OCurvesSchemaSample(keep["pts"], keep["counts"], AbcGeom.CurveType.kLinear,
+                                         AbcGeom.CurvePeriodicity.kNonPeriodic, wsample)
+    sample.setBasis(AbcGeom.BasisType.kNoBasis)  # polylines (the default, Bezier, makes Blender
+    schema.set(sample)                           # read every third point as a control point)
     arb = schema.getArbGeomParams()
-    per_vertex_w = np.ascontiguousarray(np.broadcast_to(w, (curves.n_points,)), dtype=np.float32)
     p = AbcGeom.OFloatGeomParam(arb, "groom_width", False, Scope.kVertexScope, 1)
-    p.set(AbcGeom.OFloatGeomParamSample(imath.FloatArrayFromBuffer(per_vertex_w),
-                                        Scope.kVertexScope))
-    S = curves.n_strands
+    p.set(AbcGeom.OFloatGeomParamSample(keep["w"], Scope.kVertexScope))
     for pname, values in (("groom_group_id", np.zeros(S, np.int32)),
                           ("groom_id", np.arange(S, dtype=np.int32)),
                           ("groom_guide", np.full(S, 1 if guide else 0, np.int32))):
+        arr = keep[pname] = imath.IntArrayFromBuffer(values)
         ip = AbcGeom.OInt32GeomParam(arb, pname, False, Scope.kUniformScope, 1)
-        ip.set(AbcGeom.OInt32GeomParamSample(imath.IntArrayFromBuffer(values), Scope.kUniformScope))
+        ip.set(AbcGeom.OInt32GeomParamSample(arr, Scope.kUniformScope))
     if colours is not None:
         cinterp, c = colours
         lin = srgb_to_linear(c)
         if cinterp == "constant":
             cinterp, lin = "uniform", np.broadcast_to(lin, (S, 3))
         cscope = Scope.kUniformScope if cinterp == "uniform" else Scope.kVertexScope
+        arr = keep["colour"] = _c3f_array(imath, lin)
         cp = AbcGeom.OC3fGeomParam(arb, "groom_color", False, cscope, 1)
-        cp.set(AbcGeom.OC3fGeomParamSample(_c3f_array(imath, lin), cscope))
+        cp.set(AbcGeom.OC3fGeomParamSample(arr, cscope))
     return obj
 
 

@@ -49,6 +49,25 @@ def push_out_of_head(points: np.ndarray, distance_field, clearance_m: float = SK
     return flat.reshape(p.shape)
 
 
+def snap_to_skin(points: np.ndarray, distance_field, iterations: int = 3) -> np.ndarray:
+    """Move points onto the head surface (signed distance 0) along the distance gradient, from
+    inside or outside.  Interpolated roots lie on chords between guide roots, up to a few mm off
+    a curved scalp; snapped, they sit on the mesh (to the field's accuracy, ~0.1 mm).
+    points (..., 3) -> same shape."""
+    p = np.array(points, dtype=np.float64)
+    flat = p.reshape(-1, 3)
+    for _ in range(iterations):
+        d = distance_field.sample(flat)
+        ok = np.isfinite(d)
+        if not np.any(ok):
+            break
+        g = distance_field.gradient(flat[ok])
+        gn = np.linalg.norm(g, axis=1, keepdims=True)
+        g = np.where(gn > 0, g / np.maximum(gn, 1e-12), 0.0)
+        flat[ok] -= d[ok][:, None] * g
+    return flat.reshape(p.shape)
+
+
 def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangles: np.ndarray,
                         n_strands: int, *, distance_field=None, seed: int = 0,
                         variation: float = 0.05, clumping: float = 0.0) -> np.ndarray:
@@ -65,7 +84,7 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     n_strands : int
         How many strands to make.
     distance_field : DistanceField, optional
-        Pushes roots onto the skin and strands out of the head.
+        Snaps roots onto the skin (:func:`snap_to_skin`) and pushes strands out of the head.
     seed : int
         Random seed (same seed, same strands).
     variation : float
@@ -97,7 +116,7 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     shapes = guides_m - guide_roots_m[:, None, :]  # (G, m, 3) relative shapes
     root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])
     if distance_field is not None:
-        root = push_out_of_head(root, distance_field, clearance_m=0.0)
+        root = snap_to_skin(root, distance_field)
     rel = np.einsum("nk,nkmd->nmd", w, shapes[verts])
     strands = root[:, None, :] + rel
     u = np.linspace(0.0, 1.0, m)[None, :, None]
