@@ -114,9 +114,12 @@ def export_hairstyle(hs, out_file, fmt: str, frame: dict) -> tuple:
     from photohair.io import export_hair
     from photohair.render.shading import strand_colours_srgb
 
+    import numpy as np
+
     colours = strand_colours_srgb(len(hs.strands_m), hs.colour)
+    guide_colours = np.tile(np.asarray(hs.colour, dtype=np.float64), (len(hs.guides_m), 1))
     return export_hair(out_file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
-                       widths_m=hs.strand_widths_m, colours=colours, guide_colours=hs.colour,
+                       widths_m=hs.strand_widths_m, colours=colours, guide_colours=guide_colours,
                        offset_m=frame["offset_m"], up_axis=frame["up_axis"],
                        units=frame["units"])
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -25,11 +26,25 @@ ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.slow
 
 
+def _clean_env() -> dict:
+    """The environment without PYTHONPATH (a source tree on it would pass for an install)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env.setdefault("PYOPENGL_PLATFORM", "egl")
+    return env
+
+
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory) -> Path:
+    # build from a copy of what a source distribution holds, so that the build's egg-info and
+    # build/ folders never land in the checkout
+    src = tmp_path_factory.mktemp("src")
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, src / name)
+    shutil.copytree(ROOT / "photohair", src / "photohair",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     out = tmp_path_factory.mktemp("wheel")
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out),
-                        str(ROOT)], capture_output=True, text=True, timeout=300)
+                        str(src)], capture_output=True, text=True, timeout=300, env=_clean_env())
     if r.returncode != 0:
         if "Could not find a version that satisfies" in r.stderr or "connection" in r.stderr.lower():
             pytest.skip(f"cannot fetch the build backend to build a wheel: {r.stderr[-300:]}")
@@ -76,7 +91,7 @@ def test_installed_wheel_runs_the_demo_from_any_folder(wheel, tmp_path):
         text=True).strip())
     # install the wheel itself, non-editable, with the fresh venv's own pip (console script too)
     subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)],
-                   check=True, timeout=300)
+                   check=True, timeout=300, env=_clean_env())
     (site / "zz_borrowed_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     # every requirement the wheel declares is met by what is borrowed
     dist = next(d for d in metadata.distributions(path=[str(site)])
@@ -89,8 +104,7 @@ def test_installed_wheel_runs_the_demo_from_any_folder(wheel, tmp_path):
         assert r.specifier.contains(have, prereleases=True), f"{r} not met by {have}"
     work = tmp_path / "elsewhere"
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    env.setdefault("PYOPENGL_PLATFORM", "egl")
+    env = _clean_env()
     probe = subprocess.run(
         [str(py), "-c", "import photohair, photohair.samples as s; print(photohair.__file__); "
                         "print(s.SAMPLES_DIR)"],

@@ -1,13 +1,15 @@
 """Run by Blender's Python (the ``bpy`` wheel in .venv-bpy), not by pytest: import hair files the
 way a user would and print what Blender made of them as one JSON line.
 
-    .venv-bpy/bin/python tests/clients/bpy_import.py FILE [FILE ...]
+    .venv-bpy/bin/python tests/io/bpy_import.py [--head MESH.obj] FILE [FILE ...]
 
 For each file: the objects Blender created, and per object its type, the number of curves /
 points (curve objects) or vertices / edges (meshes), the radii (curves), the colour attributes
 (name, domain, type, the first values and their mean), and the world-space bounding box (after
-the importer's axis conversion, in Blender's Z-up metres).  Only the standard library, numpy and
-bpy are used here; the assertions live in tests/clients/test_blender.py.
+the importer's axis conversion, in Blender's Z-up metres).  With ``--head``, the head mesh file is
+imported into the same scene (Blender's OBJ defaults) and each object's strand roots are measured
+against it with a BVH tree: ``root_dist_max`` / ``root_dist_median``, metres.  Only the standard library, numpy and
+bpy are used here; the assertions live in tests/io/test_clients.py.
 """
 
 import json
@@ -71,9 +73,9 @@ def _describe(obj):
         data.curves.foreach_get("points_length", sizes)
         d.update(curves=len(data.curves), points=n, radius_min=float(rad.min()),
                  radius_max=float(rad.max()), radius_median=float(np.median(rad)),
-                 radius_finite=bool(np.isfinite(rad).all()), points_per_curve=sizes.tolist(),
-                 colours=_colours(data.attributes), bbox=_world_bbox(obj, pos),
-                 roots=(_world_roots(obj, pos, sizes)))
+                 radius_finite=bool(np.isfinite(rad).all()),
+                 points_per_curve_min=int(sizes.min()), points_per_curve_max=int(sizes.max()),
+                 colours=_colours(data.attributes), bbox=_world_bbox(obj, pos))
     elif obj.type == "MESH":
         n = len(data.vertices)
         pos = np.zeros(n * 3)
@@ -86,22 +88,86 @@ def _describe(obj):
     return d
 
 
-def _world_roots(obj, pos, sizes):
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+def _world(obj, pos):
     m = np.array(obj.matrix_world)
-    return (pos[starts] @ m[:3, :3].T + m[:3, 3]).tolist()
+    return pos @ m[:3, :3].T + m[:3, 3]
 
 
-def main(paths):
+def _roots(obj):
+    """World positions of the strand roots of a curves object, or of a mesh of strand edges
+    (a root is a vertex that starts an edge and ends none)."""
+    data = obj.data
+    if obj.type == "CURVES":
+        n = len(data.points)
+        pos = np.zeros(n * 3)
+        data.attributes["position"].data.foreach_get("vector", pos)
+        sizes = np.zeros(len(data.curves), dtype=np.int64)
+        data.curves.foreach_get("points_length", sizes)
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(int)
+        return _world(obj, pos.reshape(n, 3)[starts])
+    if obj.type == "MESH" and len(data.edges):
+        n = len(data.vertices)
+        pos = np.zeros(n * 3)
+        data.vertices.foreach_get("co", pos)
+        ev = np.zeros(len(data.edges) * 2, dtype=np.int64)
+        data.edges.foreach_get("vertices", ev)
+        ev = ev.reshape(-1, 2)
+        roots = np.setdiff1d(ev.ravel(), ev[:, 1])
+        return _world(obj, pos.reshape(n, 3)[roots])
+    return None
+
+
+def _head_bvh(head_path):
+    from mathutils.bvhtree import BVHTree
+
+    before = set(bpy.data.objects)
+    bpy.ops.wm.obj_import(filepath=str(head_path))  # Blender's defaults: forward -Z, up Y
+    (head,) = [o for o in bpy.data.objects if o not in before]
+    dg = bpy.context.evaluated_depsgraph_get()
+    bvh = BVHTree.FromObject(head, dg)
+    m = np.array(head.matrix_world)
+    return head, bvh, m
+
+
+def _root_distances(obj, head):
+    from mathutils import Vector
+
+    roots = _roots(obj)
+    if roots is None or head is None:
+        return {}
+    _, bvh, m = head
+    inv = np.linalg.inv(m)
+    local = roots @ inv[:3, :3].T + inv[:3, 3]
+    d = []
+    for p in local:
+        hit = bvh.find_nearest(Vector(p.tolist()))
+        d.append((Vector(hit[0]) - Vector(p.tolist())).length if hit[0] is not None else np.inf)
+    scale = float(np.abs(np.linalg.det(m[:3, :3])) ** (1 / 3))
+    d = np.asarray(d) * scale
+    return {"root_dist_max": float(d.max()), "root_dist_median": float(np.median(d)),
+            "roots": len(d)}
+
+
+def main(argv):
+    head_path = None
+    if argv[:1] == ["--head"]:
+        head_path, argv = argv[1], argv[2:]
     result = {"blender": bpy.app.version_string, "files": {}}
-    for p in map(Path, paths):
+    for p in map(Path, argv):
         bpy.ops.wm.read_factory_settings(use_empty=True)
         try:
             _import(p)
         except Exception as e:  # noqa: BLE001  (reported, asserted by the test)
             result["files"][p.name] = {"error": f"{type(e).__name__}: {e}"}
             continue
-        result["files"][p.name] = {"objects": [_describe(o) for o in bpy.data.objects]}
+        objs = list(bpy.data.objects)
+        head = _head_bvh(head_path) if head_path else None
+        described = []
+        for o in objs:
+            d = _describe(o)
+            d.update(_root_distances(o, head))
+            described.append(d)
+        result["files"][p.name] = {"objects": described}
     print("PHOTOHAIR-BPY-RESULT " + json.dumps(result))
 
 
