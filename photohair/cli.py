@@ -4,18 +4,27 @@ Commands: ``build`` (project -> guides, render strands, exports, summary), ``ren
 (offscreen pictures of a built project), ``report`` (the photo validation report), ``gui`` (the
 desktop app) and ``demo`` (the README's main job: the full pipeline on the bundled photo sample).
 Errors of the package's own types are printed as one clear line and exit with status 2.
+
+Progress goes to stderr: a live tqdm bar on a terminal, one log line per stage otherwise (a log
+file gets no ``\\r`` frames); a command shows its stages on one bar.  ``-q`` / ``--quiet`` keeps
+only warnings and errors, ``-v`` / ``--verbose`` adds debug messages (``logging``, logger
+``photohair``); ``--version`` prints the version.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 import time
 from pathlib import Path
 
+from photohair import __version__
 from photohair.errors import PhotohairError
 from photohair.samples import SAMPLES_DIR
+
+log = logging.getLogger("photohair")
 
 #: Formats ``build --formats`` accepts; DEFAULT_FORMATS are written when it is not given.
 EXPORT_FORMATS = ("usdc", "usda", "abc", "hair", "ply", "obj")
@@ -23,27 +32,53 @@ DEFAULT_FORMATS = ("usdc", "hair", "ply", "obj")
 DEMO_PROJECT = "photo_long_wavy.project.json"
 
 
-class _Progress:
-    """A one-line text progress bar on stderr (silent with --quiet)."""
+class Progress:
+    """A command's progress on one bar: ``progress(stage, fraction)``, fraction 0..1.
 
-    def __init__(self, quiet: bool, width: int = 30):
-        self.quiet = quiet
-        self.width = width
+    On a terminal a live tqdm bar (stderr); otherwise one log line per stage, so that a log file
+    gets readable lines instead of ``\\r`` frames; nothing with ``quiet``.  The bar never goes
+    back: a fraction below the last one only changes the stage name.
+    """
+
+    def __init__(self, quiet: bool = False, stream=None, live: bool | None = None):
+        self.stream = stream if stream is not None else sys.stderr
+        self.quiet = bool(quiet)
+        tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.live = (tty if live is None else bool(live)) and not self.quiet
+        self.stage = None
+        self.fraction = 0.0
         self.t0 = time.perf_counter()
+        self.bar = None
+        if self.live:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=1000, file=self.stream, leave=True, dynamic_ncols=True,
+                            bar_format="{desc:<28.28} {percentage:3.0f}%|{bar}| {elapsed}")
 
     def __call__(self, stage: str, fraction: float) -> None:
-        if self.quiet:
-            return
-        n = int(round(self.width * max(0.0, min(1.0, fraction))))
-        bar = "#" * n + "-" * (self.width - n)
-        end = "\n" if fraction >= 1.0 else ""
-        sys.stderr.write(f"\r[{bar}] {100 * fraction:5.1f}%  {stage:<16s} "
-                         f"{time.perf_counter() - self.t0:6.1f}s{end}")
-        sys.stderr.flush()
+        f = max(self.fraction, min(1.0, max(0.0, float(fraction))))
+        if self.bar is not None:
+            self.bar.set_description_str(stage, refresh=False)
+            self.bar.update(int(round(1000 * f)) - self.bar.n)
+            if f >= 1.0:
+                self.close()
+        elif not self.quiet and stage != self.stage:
+            log.info("[%3.0f%%] %s (%.1f s)", 100 * f, stage, time.perf_counter() - self.t0)
+        self.stage, self.fraction = stage, f
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _quiet(args) -> bool:
+    return bool(getattr(args, "quiet", False))
 
 
 def _say(args, text: str) -> None:
-    if not getattr(args, "quiet", False):
+    """A result line (what was written) on stdout, unless --quiet."""
+    if not _quiet(args):
         print(text)
 
 
@@ -52,6 +87,32 @@ def _with_overrides(project, args):
     changes = {k: getattr(args, k) for k in ("guides", "strands", "seed")
                if getattr(args, k, None) is not None}
     return project.with_settings(**changes) if changes else project
+
+
+def _add_verbosity(p, suppress: bool = True) -> None:
+    """-q / -v on the main parser and on each command (``photohair -q build`` and
+    ``photohair build -q`` both work: a command's own default never hides the main one)."""
+    d = argparse.SUPPRESS if suppress else None
+    p.add_argument("-q", "--quiet", action="store_true", default=d if suppress else False,
+                   help="only warnings and errors: no progress, no messages")
+    p.add_argument("-v", "--verbose", action="count", default=d if suppress else 0,
+                   help="more messages (debug); repeatable")
+
+
+def setup_logging(args) -> None:
+    """The ``photohair`` logger's level from -q / -v, one handler on stderr."""
+    level = (logging.WARNING if _quiet(args) else
+             logging.DEBUG if getattr(args, "verbose", 0) else logging.INFO)
+    log.setLevel(level)
+    if not any(getattr(h, "_photohair", False) for h in log.handlers):
+        h = logging.StreamHandler(sys.stderr)
+        h.setFormatter(logging.Formatter("%(message)s"))
+        h._photohair = True
+        log.addHandler(h)
+        log.propagate = False
+    for h in log.handlers:
+        if getattr(h, "_photohair", False):
+            h.stream = sys.stderr  # the stream of now (tests swap sys.stderr)
 
 
 def _add_overrides(p) -> None:
@@ -141,7 +202,7 @@ def cmd_build(args) -> int:
               "up_axis": args.up_axis, "units": args.units}
     with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
                            params=params) as out:
-        progress = _Progress(args.quiet)
+        progress = Progress(_quiet(args))
         hs = build_hairstyle(project, progress=progress)
         t = time.perf_counter()
         frame = {"head_mesh": project.head_mesh,
@@ -164,29 +225,103 @@ def cmd_build(args) -> int:
     return 0
 
 
-def _render_views(hs, out: Path, size: int, prefix: str = "render") -> list[Path]:
-    """Front, side, back and three-quarter pictures of a hairstyle."""
+#: The four views ``render`` makes without --camera: name -> (azimuth, elevation) in degrees.
+_EL_DEG = 6.875493541569878  # 0.12 rad, a little from above
+DEFAULT_VIEWS = {"front": (0.0, _EL_DEG), "side": (-90.0, _EL_DEG), "back": (180.0, _EL_DEG),
+                 "three_quarter": (-45.0, _EL_DEG)}
+
+
+def parse_camera(text: str | None) -> list:
+    """``--camera`` -> a list of (name, spec) views, checked before any work.
+
+    ``side`` (the sketch canvas's orthographic side view), ``orbit:AZ,EL`` (degrees: azimuth
+    from the front toward +X, elevation above the horizon; repeatable with ``;``) or ``photo``
+    (the project's registered photo camera, at the photo's size).  None: the four default
+    orbit views.
+    """
+    from photohair.errors import OutputError
+
+    if text is None:
+        return [(name, ("orbit", az, el)) for name, (az, el) in DEFAULT_VIEWS.items()]
+    views = []
+    for item in str(text).split(";"):
+        item = item.strip()
+        if item in ("side", "photo"):
+            views.append((item, (item,)))
+            continue
+        if item.startswith("orbit:"):
+            try:
+                az, el = (float(v) for v in item[len("orbit:"):].split(","))
+            except ValueError:
+                az = el = None
+            if az is not None and abs(el) < 89.9 and all(map(lambda v: v == v, (az, el))):
+                views.append((f"orbit_{az:g}_{el:g}", ("orbit", az, el)))
+                continue
+        raise OutputError(f"--camera {item!r}: use side, photo or orbit:AZ,EL (degrees, "
+                          f"|EL| < 89.9), e.g. orbit:-45,10")
+    return views
+
+
+def _camera_for(spec, hs, size: int, project):
+    import numpy as np
+
+    from photohair.render import OrbitCamera, SideViewCamera
+
+    pts = hs.strands_m.reshape(-1, 3) if len(hs.strands_m) else hs.guides_m.reshape(-1, 3)
+    head_lo, head_hi = hs.head.bounds_m
+    lo, hi = np.minimum(pts.min(0), head_lo), np.maximum(pts.max(0), head_hi)
+    target = 0.5 * (lo + hi)
+    extent = float(np.max(hi - lo))
+    if spec[0] == "orbit":
+        return OrbitCamera(azimuth_rad=np.radians(spec[1]), elevation_rad=np.radians(spec[2]),
+                           distance_m=2.6 * extent, width_px=size, height_px=size,
+                           target_m=tuple(target), yfov_rad=0.45)
+    if spec[0] == "side":
+        half = 0.55 * max(hi[2] - lo[2], hi[1] - lo[1])
+        return SideViewCamera(u_min_m=target[2] - half, u_max_m=target[2] + half,
+                              v_min_m=target[1] - half, v_max_m=target[1] + half,
+                              width_px=size, height_px=size, distance_m=1.0 + extent,
+                              zfar_m=2.0 + 2 * extent)
+    # the registered photo camera, at the photo's own size
+    from photohair.errors import OutputError
+    from photohair.photo import Registration, load_photo
+    from photohair.render import RegisteredCamera
+
+    blk = project.photo
+    if blk is None or blk.registration is None:
+        raise OutputError("--camera photo: the project has no registered photo (register it in "
+                          "the app, or use side / orbit:AZ,EL)")
+    photo = load_photo(blk.image)
+    h, w = photo.rgb.shape[:2]
+    return RegisteredCamera.from_registration(Registration.from_dict(blk.registration), w, h)
+
+
+def render_views(hs, out: Path, size: int, views: list, *, project=None, mask: bool = True,
+                 prefix: str = "render") -> list[Path]:
+    """Render a hairstyle from each view: ``NAME.png`` (RGBA) and, with ``mask``, beside it
+    ``NAME_mask.png`` (8-bit, 255 = visible hair) and ``NAME_depth.png`` (16-bit, distance from
+    the camera plane in units of 0.1 mm, 0 where empty)."""
     import numpy as np
     from PIL import Image
 
-    from photohair.render import HairColour, OrbitCamera, render_hair
+    from photohair.render import HairColour, render_hair
 
-    views = {"front": 0.0, "side": -np.pi / 2, "back": np.pi, "three_quarter": -np.pi / 4}
-    lo, hi = hs.strands_m.reshape(-1, 3).min(0), hs.strands_m.reshape(-1, 3).max(0)
-    head_lo, head_hi = hs.head.bounds_m
-    lo, hi = np.minimum(lo, head_lo), np.maximum(hi, head_hi)
-    target = 0.5 * (lo + hi)
-    extent = float(np.max(hi - lo))
     colour = HairColour.from_base(hs.colour)
     paths = []
-    for name, az in views.items():
-        cam = OrbitCamera(azimuth_rad=az, elevation_rad=0.12, distance_m=2.6 * extent,
-                          width_px=size, height_px=size, target_m=tuple(target), yfov_rad=0.45)
+    for name, spec in views:
+        cam = _camera_for(spec, hs, size, project)
         res = render_hair(hs.strands_m, cam, head=hs.head.mesh, widths_m=hs.strand_widths_m,
-                          colour=colour, light_dir="key")
+                          colour=colour, light_dir="key", with_mask=mask)
         p = out / f"{prefix}_{name}.png"
         Image.fromarray(res.rgba).save(p)
         paths.append(p)
+        if mask:
+            Image.fromarray(np.where(res.hair_mask, 255, 0).astype(np.uint8)).save(
+                out / f"{prefix}_{name}_mask.png")
+            d = np.asarray(res.depth_m, dtype=np.float64)
+            d01 = np.where(np.isfinite(d), np.clip(np.round(d * 1e4), 1, 65535), 0)
+            Image.fromarray(d01.astype(np.uint16)).save(out / f"{prefix}_{name}_depth.png")
+            paths += [out / f"{prefix}_{name}_mask.png", out / f"{prefix}_{name}_depth.png"]
     return paths
 
 
@@ -198,12 +333,24 @@ def cmd_render(args) -> int:
     if not 16 <= args.size <= 8192:
         from photohair.errors import OutputError
         raise OutputError(f"--size must be 16..8192 pixels, got {args.size}")
+    views = parse_camera(args.camera)
     check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
+    if any(spec[0] == "photo" for _, spec in views) and (
+            project.photo is None or project.photo.registration is None):
+        from photohair.errors import OutputError
+        raise OutputError("--camera photo: the project has no registered photo (register it "
+                          "in the app, or use side / orbit:AZ,EL)")
+    params = {"size": args.size, "overrides": _overrides_of(args), "camera": args.camera,
+              "mask": not args.no_mask}
     with atomic_output_dir(args.output, kind="render", project_sha256=project_digest(project),
-                           params={"size": args.size, "overrides": _overrides_of(args)}) as out:
-        hs = build_hairstyle(project, progress=_Progress(args.quiet))
-        paths = _render_views(hs, out.staging, args.size)
+                           params=params) as out:
+        progress = Progress(_quiet(args))
+        hs = build_hairstyle(project, progress=lambda s, f: progress(f"build: {s}", 0.8 * f))
+        progress("render", 0.8)
+        paths = render_views(hs, out.staging, args.size, views, project=project,
+                             mask=not args.no_mask)
+        progress("done", 1.0)
     for p in paths:
         _say(args, f"  wrote {out.final(p.name)}")
     return 0
@@ -212,7 +359,7 @@ def cmd_render(args) -> int:
 def cmd_report(args) -> int:
     from photohair.validate.report import make_report
 
-    result = make_report(args.project, args.output, progress=_Progress(args.quiet))
+    result = make_report(args.project, args.output, progress=Progress(_quiet(args)))
     html = getattr(result, "html_path", Path(args.output) / "report.html")
     print(f"report: {html}")
     return 0
@@ -237,6 +384,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="photohair",
         description="Realistic, physically-based 3D hair from strokes drawn over a side view or "
                     "a photograph (Wither, Bertails & Cani, SMI 2007).")
+    parser.add_argument("--version", action="version", version=f"photohair {__version__}")
+    _add_verbosity(parser, suppress=False)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -257,17 +406,25 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Y: photohair's axes (default); Z: rotated to Z up, face toward -Y")
     p.add_argument("--units", choices=("m", "cm"), default="m",
                    help="metres (default) or centimetres (Unreal, Maya)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    _add_verbosity(p)
     _add_overrides(p)
     p.set_defaults(func=cmd_build)
 
-    p = sub.add_parser("render", help="render a project's hair offscreen from four views",
-                       description="Build a project and render it with pyrender offscreen "
-                                   "(front, side, back, three-quarter) to PNG with alpha.")
+    p = sub.add_parser("render", help="render a project's hair offscreen (RGBA, mask, depth)",
+                       description="Build a project and render it with pyrender offscreen to "
+                                   "PNG with alpha, with the hair mask and depth beside each "
+                                   "image (NAME_mask.png: 255 = hair; NAME_depth.png: 16-bit, "
+                                   "0.1 mm from the camera plane, 0 = empty). Without "
+                                   "--camera: front, side, back and three-quarter views.")
     p.add_argument("project")
     p.add_argument("-o", "--output", required=True)
-    p.add_argument("--size", type=int, default=1024, help="image size in pixels")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--size", type=int, default=1024, help="image size in pixels (16..8192)")
+    p.add_argument("--camera", default=None,
+                   help="side (orthographic side view), orbit:AZ,EL (degrees; several joined "
+                        "with ';') or photo (the registered photo camera, at the photo's size)")
+    p.add_argument("--no-mask", action="store_true", dest="no_mask",
+                   help="write only the images, no mask and depth")
+    _add_verbosity(p)
     _add_overrides(p)
     p.set_defaults(func=cmd_render)
 
@@ -277,7 +434,7 @@ def build_parser() -> argparse.ArgumentParser:
                                    "report.html and report.json.")
     p.add_argument("project")
     p.add_argument("-o", "--output", required=True)
-    p.add_argument("--quiet", action="store_true")
+    _add_verbosity(p)
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser("gui", help="open the desktop app", description="Open the Dear PyGui app.")
@@ -288,7 +445,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Full pipeline on the bundled sample photo project; prints "
                                    "where the report is.")
     p.add_argument("-o", "--output", default="out/demo")
-    p.add_argument("--quiet", action="store_true")
+    _add_verbosity(p)
     p.set_defaults(func=cmd_demo)
     return parser
 
@@ -296,6 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    setup_logging(args)
     try:
         return args.func(args)
     except PhotohairError as exc:

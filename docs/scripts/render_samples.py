@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from photohair.cli import _render_views
+from photohair.cli import parse_camera, render_views
 from photohair.io import load_project
 from photohair.style import build_hairstyle
 
@@ -26,7 +26,7 @@ def main(names=("short_straight", "long_wavy", "curly"), size=1024) -> None:
     for name in names:
         hs = build_hairstyle(load_project(ROOT / "samples" / f"{name}.project.json"))
         with tempfile.TemporaryDirectory() as tmp:
-            paths = _render_views(hs, Path(tmp), size)
+            paths = render_views(hs, Path(tmp), size, parse_camera(None), mask=False)
             tiles = []
             for p in paths:
                 rgba = Image.open(p)

@@ -201,6 +201,33 @@ def _example_strands(hairstyle):
     return None
 
 
+def _param_rows(ex: dict) -> tuple:
+    """An example's parameters split for the page: (short, raw) lists of (key, value) rows.
+
+    ``short``: the physical parameters and the scalar findings of the inference (numbers,
+    strings, flags, small vectors); ``raw``: whatever comes from a longer list (sample points,
+    per-segment values), shown behind a collapsible element.
+    """
+    short, raw = [], []
+    for part in ("params", "report"):
+        value = ex.get(part)
+        if not isinstance(value, dict):
+            short.append((part, value))
+            continue
+        for k, v in value.items():
+            rows = _flatten(f"{part}.{k}", v)
+            small = (not isinstance(v, (list, dict))
+                     or (isinstance(v, list) and len(rows) == 1 and rows[0][0] == f"{part}.{k}"))
+            (short if small else raw).extend(rows)
+    return short, raw
+
+
+def _param_row(index, key_, v) -> str:
+    val = ", ".join(_fmt(x) for x in v) if isinstance(v, list) else _fmt(v)
+    return (f'<tr><td>{html.escape(key_)}</td><td class=num data-param="{index}.'
+            f'{html.escape(key_)}">{val}</td></tr>')
+
+
 def _flatten(prefix: str, d) -> list:
     rows = []
     if isinstance(d, dict):
@@ -339,7 +366,8 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
     t = stage("build", 0.25)
     builder = build or build_hairstyle
     try:
-        hairstyle = builder(project, head=head, progress=progress)
+        hairstyle = builder(project, head=head,
+                            progress=lambda s, f: report_progress(f"build: {s}", 0.25 + 0.45 * f))
     except ImportError as exc:
         raise ReportError(f"cannot build the hair: photohair.style is not available ({exc})") from exc
     timings["build"] = time.perf_counter() - t
@@ -525,15 +553,15 @@ def _html(data: dict, cmp: Comparison, render, colour) -> str:
     parts.append("<h2>Inferred strand parameters (per example stroke)</h2>")
     if data["examples"]:
         for ex in data["examples"]:
+            short, raw = _param_rows(ex)
             parts.append(f"<h3 style='font-size:14px'>example {ex['index']}</h3><table>")
-            for key_, v in _flatten("", {"params": ex["params"], "report": ex["report"]}):
-                if isinstance(v, list):
-                    val = ", ".join(_fmt(x) for x in v)
-                else:
-                    val = _fmt(v)
-                parts.append(f'<tr><td>{html.escape(key_)}</td><td class=num data-param="{ex["index"]}.'
-                             f'{html.escape(key_)}">{val}</td></tr>')
+            parts += [_param_row(ex["index"], k, v) for k, v in short]
             parts.append("</table>")
+            if raw:
+                parts.append(f"<details class=raw><summary>raw samples and intermediate values "
+                             f"({len(raw)} rows; all of them are in report.json)</summary><table>")
+                parts += [_param_row(ex["index"], k, v) for k, v in raw]
+                parts.append("</table></details>")
     else:
         parts.append("<p class=note>The hairstyle reported no per-example parameters.</p>")
 
