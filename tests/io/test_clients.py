@@ -270,3 +270,21 @@ def test_alembic_without_the_extra_names_it(tmp_path, monkeypatch):
     rc = main(["build", str(SAMPLE), "-o", str(tmp_path / "out"), "--formats", "usdc,abc",
                "--quiet"])
     assert rc == 2 and not (tmp_path / "out").exists()
+
+
+def test_build_carries_colour_into_cyhair_and_ply(built_sample):
+    """cyHair gets the colours array (linear, like USD's displayColor) and PLY uchar sRGB."""
+    from plyfile import PlyData
+
+    from photohair.io import read_hair_file
+    from photohair.io.exports import HAIR_COLORS_BIT
+    out, summary = built_sample
+    ref = _usd(out / "hair.usdc", "/hair/strands")
+    per_vertex = np.repeat(ref["colour"], ref["counts"], axis=0)
+    h = read_hair_file(out / "hair.hair")
+    assert h.flags & HAIR_COLORS_BIT and "linear" in h.info
+    np.testing.assert_allclose(h.colours, per_vertex, rtol=1e-5, atol=1e-7)
+    v = PlyData.read(str(out / "hair.ply"))["vertex"].data
+    rgb = np.stack([v["red"], v["green"], v["blue"]], 1)
+    np.testing.assert_array_equal(rgb, np.round(_srgb_of(per_vertex) * 255).astype(np.uint8))
+    assert len(np.unique(rgb, axis=0)) > summary["strands"] // 2   # one colour per strand
