@@ -109,7 +109,6 @@ def setup_logging(args) -> None:
         h.setFormatter(logging.Formatter("%(message)s"))
         h._photohair = True
         log.addHandler(h)
-        log.propagate = False
     for h in log.handlers:
         if getattr(h, "_photohair", False):
             h.stream = sys.stderr  # the stream of now (tests swap sys.stderr)
@@ -217,6 +216,9 @@ def cmd_build(args) -> int:
         summary["frame"] = frame
         summary["files"] = files
         out.file("summary.json").write_text(json.dumps(summary, indent=1))
+        log.debug("timings (s): %s", ", ".join(f"{k} {v:.2f}"
+                                               for k, v in summary["timings_s"].items()))
+        log.debug("frame: %s", json.dumps(frame))
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")

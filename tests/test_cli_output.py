@@ -143,3 +143,21 @@ def test_no_mask_writes_only_the_images(tmp_path):
     assert main(["render", str(SAMPLE), "-o", str(out), "--camera", "side", "--size", "64",
                  "--guides", "12", "--strands", "50", "--no-mask", "-q"]) == 0
     assert sorted(p.name for p in out.iterdir() if p.suffix == ".png") == ["render_side.png"]
+
+
+def test_build_verbose_and_quiet(tmp_path, capsys, caplog):
+    """-v: a progress line per stage and debug timings; -q: nothing at all."""
+    small = ["--formats", "obj", "--guides", "12", "--strands", "20"]
+    with caplog.at_level(logging.DEBUG, logger="photohair"):
+        assert main(["-v", "build", str(SAMPLE), "-o", str(tmp_path / "v"), *small]) == 0
+    msgs = [r.getMessage() for r in caplog.records]
+    assert any(m.startswith("[  0%] head") for m in msgs)
+    assert any(m.startswith("[100%] done") for m in msgs)
+    assert any(m.startswith("timings (s): ") for m in msgs)
+    out = capsys.readouterr()
+    assert "wrote" in out.out and "\r" not in out.err
+    caplog.clear()
+    assert main(["build", str(SAMPLE), "-o", str(tmp_path / "q"), *small, "-q"]) == 0
+    out = capsys.readouterr()
+    assert out.out == "" and out.err == ""
+    assert not [r for r in caplog.records if r.levelno < logging.WARNING]
