@@ -1,4 +1,5 @@
-"""Benchmark: write 10,000 strands x 32 vertices (+ 200 guides) in each export format.
+"""Benchmark: write 10,000 strands x 32 vertices (+ 200 guides) in each export format (Alembic
+when the photohair[alembic] extra is installed).
 
 Also times project save/load of a project with many stroke points.  Prints a table (median of
 several runs) and writes benchmarks/results/io_exports.json.
@@ -48,10 +49,12 @@ def main(runs: int = 5) -> dict:
     strands = _strands(S, n)
     guides = _strands(200, n, seed=1)
     widths = np.broadcast_to(np.linspace(8e-5, 2e-5, n), (S, n))   # tapered, per vertex
-    colours = np.tile([0.3, 0.2, 0.1], (S, 1))
+    colours = np.random.default_rng(3).uniform(0.1, 0.4, (S, 3))   # one colour per strand
     rows = []
+    from photohair.io.alembic import alembic_available
+    exts = (".usdc", ".usda", ".hair", ".ply", ".obj") + ((".abc",) if alembic_available() else ())
     with tempfile.TemporaryDirectory() as d:
-        for ext in (".usdc", ".usda", ".hair", ".ply", ".obj"):
+        for ext in exts:
             path = Path(d) / f"hair{ext}"
 
             def write():
@@ -79,13 +82,15 @@ def main(runs: int = 5) -> dict:
         rows.append({"case": "load_project (20 x 2 x 500 pts)", "median_s": med,
                      "runs_s": times, "bytes": ppath.stat().st_size})
 
-    print(f"io exports: {S} strands x {n} vertices + 200 guides, median of {runs} runs")
+    load = os.getloadavg()[0]
+    print(f"io exports: {S} strands x {n} vertices + 200 guides, median of {runs} runs, "
+          f"load average {load:.1f}")
     print(f"{'case':36s} {'median (s)':>11s} {'size (MB)':>10s}")
     for r in rows:
         print(f"{r['case']:36s} {r['median_s']:11.3f} {r['bytes'] / 1e6:10.2f}")
     result = {"benchmark": "io_exports", "strands": S, "vertices_per_strand": n, "guides": 200,
               "runs": runs, "python": sys.version.split()[0], "machine": platform.machine(),
-              "cpus": os.cpu_count(), "rows": rows}
+              "cpus": os.cpu_count(), "load_average": load, "rows": rows}
     out = Path(__file__).parent / "results" / "io_exports.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")

@@ -416,7 +416,7 @@ def cmd_fit(args) -> int:
     if not args.budget > 0:
         raise OutputError(f"--budget must be a positive number of seconds, got {args.budget}")
     project = load_project(args.project, require_files=True)
-    bar = _Progress(args.quiet)
+    bar = Progress(_quiet(args))
     res = fit_project(project, mask=_mask_arg(args.mask), budget_s=args.budget,
                       progress=lambda f, msg: bar(msg[:16], f))
     paths = write_fit(res, args.project, out, source_path=args.project)
@@ -509,7 +509,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("project")
     p.add_argument("-o", "--output", default=None, help="the new project file")
     p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
-    p.add_argument("--quiet", action="store_true")
+    _add_verbosity(p)
     p.set_defaults(func=cmd_propose)
 
     p = sub.add_parser("fit", help="photo project -> a project fitted to the photo",
@@ -521,7 +521,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", required=True, help="the fitted project file")
     p.add_argument("--budget", type=float, default=60.0, help="time budget in seconds (default 60)")
     p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
-    p.add_argument("--quiet", action="store_true")
+    _add_verbosity(p)
     p.set_defaults(func=cmd_fit)
 
     p = sub.add_parser("gui", help="open the desktop app", description="Open the Dear PyGui app.")
