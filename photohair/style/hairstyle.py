@@ -105,6 +105,10 @@ class Hairstyle:
             "guides_converged": int(self.guide_converged.sum()),
             "guides_stable": int(self.guide_stable.sum()),
             "guides_cut": int(self.cut.sum()),
+            # per guide, in root order: honest flags (converged = the solver's gradient test
+            # after at least one step; stable = converged and no negative Hessian curvature)
+            "guide_converged": [bool(c) for c in self.guide_converged],
+            "guide_stable": [bool(c) for c in self.guide_stable],
             "strands": int(len(self.strands_m)),
             "points_per_strand": int(self.guides_m.shape[1]),
             "scalp_area_m2": float(self.scalp.interior_area_m2),
@@ -354,7 +358,9 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     all_dirs = np.r_[guide_dirs, ex_dirs]
     all_curls = np.r_[guide_curls, curl_normals(ex_dirs, np.array(ex_curls))]
     all_offsets = np.r_[offsets, ex_offsets]
-    seeds = settings.seed * 100003 + np.arange(len(all_params))
+    # per-strand seeds: Python ints reduced mod 2**63 (int64 overflowed for seeds > ~9.2e13)
+    seeds = np.array([(settings.seed * 100003 + k) % 2 ** 63 for k in range(len(all_params))],
+                     dtype=np.int64)
 
     def solve(params, roots_m, dirs, curls, offs, sds):
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
