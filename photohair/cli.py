@@ -518,10 +518,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--units", choices=("m", "cm"), default="m",
                    help="metres (default) or centimetres (Unreal, Maya)")
     _add_verbosity(p)
-
-
-                   help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)})")
-    p.add_argument("--quiet", action="store_true", help="no progress bar or messages")
     p.add_argument("--min-converged", type=_fraction, default=0.5, metavar="FRACTION",
                    help="fail (exit 3) when fewer guides than this fraction converge "
                         "(default 0.5; any unconverged guide is a warning)")
