@@ -162,41 +162,9 @@ def _overrides_of(args) -> dict:
             if getattr(args, k, None) is not None}
 
 
-def export_frame(hs, frame: str, up_axis: str, units: str) -> dict:
-    """Where ``build`` puts the exported hair, as recorded in summary.json.
-
-    ``frame = "head"``: the frame of the head mesh file the project names (``load_head``
-    centres the mesh internally by adding ``centring_translation_m``; the exports subtract it
-    again, so the hair sits on the user's own mesh file).  ``"centred"``: photohair's internal,
-    centred frame.  Then the up axis and units apply:
-    ``p_file = scale * R_up(p_internal + offset_m)``.
-    """
-    t = [float(v) for v in hs.head.translation_m]
-    offset = [0.0 - v for v in t] if frame == "head" else [0.0, 0.0, 0.0]
-    return {"name": frame,
-            "centring_translation_m": t, "offset_m": offset, "up_axis": up_axis,
-            "units": units, "scale_per_m": {"m": 1.0, "cm": 100.0}[units],
-            "formula": "p_file = scale_per_m * R_up(p_internal + offset_m); R_up for Z: "
-                       "(x, y, z) -> (x, -z, y)"}
-
-
-def export_hairstyle(hs, out_file, fmt: str, frame: dict) -> tuple:
-    """Write one export format of a built hairstyle (strands, guides, widths, per-strand colour)."""
-    from photohair.io import export_hair
-    from photohair.render.shading import strand_colours_srgb
-
-    import numpy as np
-
-    colours = strand_colours_srgb(len(hs.strands_m), hs.colour)
-    guide_colours = np.tile(np.asarray(hs.colour, dtype=np.float64), (len(hs.guides_m), 1))
-    return export_hair(out_file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
-                       widths_m=hs.strand_widths_m, colours=colours, guide_colours=guide_colours,
-                       offset_m=frame["offset_m"], up_axis=frame["up_axis"],
-                       units=frame["units"])
-
-
 def cmd_build(args) -> int:
     from photohair.io import load_project
+    from photohair.io.hairstyle_export import export_frame, export_hairstyle
     from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
@@ -215,11 +183,11 @@ def cmd_build(args) -> int:
         progress = Progress(_quiet(args))
         hs = build_hairstyle(project, progress=progress)
         t = time.perf_counter()
-        frame = {"head_mesh": project.head_mesh,
-                 **export_frame(hs, args.frame, args.up_axis, args.units)}
+        frame = export_frame(hs, args.frame, args.up_axis, args.units,
+                             head_mesh=project.head_mesh)
         files = []
         for fmt in formats:
-            written = export_hairstyle(hs, out.file, fmt, frame)
+            written = export_hairstyle(out.file(f"hair.{fmt}"), hs, frame)
             files += [str(out.final(Path(p).name)) for p in written]
         if any(f.startswith("usd") for f in formats):
             from photohair.io.status import annotate_usd_guides

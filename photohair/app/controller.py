@@ -1182,12 +1182,17 @@ class Controller:
         hs = self.state.hairstyle
         if hs is None:
             raise ExportError("nothing to export yet: update the whole head first (U)")
-        widths = getattr(hs, "strand_widths_m", None)
-        if widths is None:
-            widths = self.state.project.settings.strand_width_m
-        strands = hs.strands_m if len(hs.strands_m) else hs.guides_m
-        paths = export_hair(path, strands, guides=hs.guides_m, widths_m=widths,
-                            colours=self.hair_colour())
+        if getattr(hs, "head", None) is not None and hasattr(hs.head, "translation_m"):
+            from photohair.io.hairstyle_export import export_hairstyle
+            # in the head mesh file's own frame, one colour per strand, like photohair build
+            paths = export_hairstyle(path, hs, base_colour_srgb=self.hair_colour())
+        else:
+            widths = getattr(hs, "strand_widths_m", None)
+            if widths is None:
+                widths = self.state.project.settings.strand_width_m
+            strands = hs.strands_m if len(hs.strands_m) else hs.guides_m
+            paths = export_hair(path, strands, guides=hs.guides_m, widths_m=widths,
+                                colours=self.hair_colour())
         self.state.status = f"exported {', '.join(os.path.basename(str(p)) for p in paths)}"
         return paths
 

@@ -61,3 +61,10 @@ def test_full_update_on_the_real_library(real, tmp_path):
     assert len(hs.strands_m) == 60
     paths = c.export(tmp_path / "hair.ply")
     assert paths and all(p.exists() for p in map(__import__("pathlib").Path, paths))
+    # exported in the head mesh file's own frame, like photohair build (issue 13)
+    from plyfile import PlyData
+    v = PlyData.read(str(paths[0]))["vertex"].data
+    got = np.stack([v["x"], v["y"], v["z"]], 1)
+    np.testing.assert_allclose(got, hs.strands_m.reshape(-1, 3) - hs.head.translation_m,
+                               atol=1e-6)
+    assert "red" in v.dtype.names
