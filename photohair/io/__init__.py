@@ -3,7 +3,9 @@
 ``project`` holds the :class:`Project` type (what the user drew and chose, issue 4 part 7),
 ``project_file`` its atomic, validated JSON file, ``schema`` the format's JSON Schema (the one
 source of its limits), ``atomic`` whole-or-absent output folders; ``exports`` writes solved strands
-for other tools (issue 4 part 9).
+for other tools (issue 4 part 9) through one module per format (``usd``, ``alembic``, ``cyhair``,
+``polylines``; ``curves`` checks the input and holds the file frame), and ``hairstyle_export``
+writes a built Hairstyle in the head mesh file's own frame (issue 13).
 See docs/io.md for the file format and the units and axes of each export.
 """
 
@@ -14,10 +16,11 @@ from photohair.io.exports import (
     read_hair_file,
     write_hair_file,
     write_obj,
-    write_ply,
     write_alembic,
+    write_ply,
     write_usd,
 )
+from photohair.io.hairstyle_export import export_frame, export_hairstyle
 from photohair.io.project import FaceSphere, PhotoBlock, Project, Settings, Stroke, new_stroke_id
 from photohair.io.project_file import (
     autosave_path,
@@ -38,5 +41,5 @@ __all__ = [
     "new_stroke_id", "autosave_path", "write_autosave", "find_recovery", "discard_autosave",
     "file_fingerprint",
     "export_hair", "read_hair_file", "HairFileData", "write_usd", "write_hair_file",
-    "write_ply", "write_obj", "write_alembic", "FileFrame",
+    "write_ply", "write_obj", "write_alembic", "FileFrame", "export_frame", "export_hairstyle",
 ]
