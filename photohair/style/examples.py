@@ -16,6 +16,7 @@ from photohair.errors import StrokeError
 from photohair.head import project_to_mesh
 from photohair.sketch import infer_strand
 from photohair.strand import SignedDistanceObstacle, StrandParams, helix_points, solve_statics
+from photohair.strand.params import clip_profile
 
 #: How far (m) a stroke's first point may project from the scalp and still count as on it:
 #: about one triangle of the bundled head, so a root drawn on the hairline is accepted.
@@ -68,6 +69,28 @@ def _face_normal_at(mesh, face_id: int, point: np.ndarray) -> np.ndarray:
     return n / norm if norm > 0 else np.asarray(mesh.face_normals[face_id])
 
 
+def _placed(exc, point_uv, nearest_uv):
+    """An error that says where (side-view metres): the app and the photo tools show these
+    places in photo pixels (``point_uv``: the bad point, ``nearest_uv``: the nearest valid one)."""
+    exc.point_uv = tuple(float(c) for c in point_uv)
+    exc.nearest_uv = None if nearest_uv is None else tuple(float(c) for c in nearest_uv)
+    return exc
+
+
+def nearest_scalp_uv(mesh, scalp, point_uv) -> np.ndarray | None:
+    """The side-view point nearest ``point_uv`` where a stroke may start: a scalp triangle seen
+    from the side-view camera (on the camera's side, x <= 0)."""
+    ids = np.asarray(scalp.face_ids)
+    c = mesh.triangles_center[ids]
+    seen = c[:, 0] <= 0.0
+    if seen.any():
+        c = c[seen]
+    if len(c) == 0:
+        return None
+    uv = c[:, [2, 1]]
+    return uv[int(np.argmin(np.linalg.norm(uv - np.asarray(point_uv, float), axis=1)))]
+
+
 def locate_root(head, scalp, points_uv: np.ndarray, label: str = "strand stroke"):
     """Root of a stroke on the scalp: (root (3,), normal (3,), face id).
 
@@ -81,27 +104,53 @@ def locate_root(head, scalp, points_uv: np.ndarray, label: str = "strand stroke"
         raise StrokeError(f"{label}: expected (n, 2) finite side-view points, got shape "
                           f"{uv.shape}")
     pts, faces, hit = project_to_mesh(head, uv[:1], side=-1)
-    if not hit[0]:
-        raise StrokeError(
-            f"{label} starts at (u, v) = ({uv[0, 0]:.3f}, {uv[0, 1]:.3f}) m, which is not over "
-            f"the head: start the stroke on the scalp")
-    root, face = pts[0], int(faces[0])
     mesh = head.mesh
+    if not hit[0]:
+        raise _placed(StrokeError(
+            f"{label} starts at (u, v) = ({uv[0, 0]:.3f}, {uv[0, 1]:.3f}) m, which is not over "
+            f"the head: start the stroke on the scalp"), uv[0], nearest_scalp_uv(mesh, scalp, uv[0]))
+    root, face = pts[0], int(faces[0])
     if not scalp.face_mask[face]:
         # accept a root just outside (on the hairline) and move it onto the nearest scalp face
         centres = mesh.triangles_center[scalp.face_ids]
         d = np.linalg.norm(centres - root, axis=1)
         j = int(np.argmin(d))
         if d[j] > ROOT_SCALP_TOLERANCE_M + 0.5 * np.sqrt(mesh.area_faces[scalp.face_ids[j]]):
-            raise StrokeError(
+            raise _placed(StrokeError(
                 f"{label} starts outside the scalp (at (u, v) = ({uv[0, 0]:.3f}, "
                 f"{uv[0, 1]:.3f}) m, {100 * d[j]:.1f} cm from it): start strands inside the "
-                f"hairline")
+                f"hairline"), uv[0], nearest_scalp_uv(mesh, scalp, uv[0]))
         face = int(scalp.face_ids[j])
         import trimesh
 
         root = trimesh.triangles.closest_point(mesh.triangles[[face]], root[None])[0]
     return root, _face_normal_at(mesh, face, root), face
+
+
+def apply_overrides(params: StrandParams, overrides: dict | None) -> StrandParams:
+    """Parameters after the user's sliders (StrandParams fields).  With a rest-curvature
+    profile (the shape model) the curl slider, ``curvature_per_m``, scales the profile's
+    deviation from straight by new / inferred kappa0 (adds the new kappa0 to a straight one);
+    stiffness and length act as on the paper's strand.
+
+    Raises ParameterError (a ValueError) for a bad value or field."""
+    if not overrides:
+        return params
+    changes = dict(overrides)
+    if params.rest_curvature is not None and "curvature_per_m" in changes:
+        changes["rest_curvature"] = clip_profile(
+            scale_curl(params.rest_curvature, params.curvature_per_m,
+                       float(changes["curvature_per_m"])))
+    return params.replace(**changes)
+
+
+def scale_curl(profile, kappa_old: float, kappa_new: float) -> np.ndarray:
+    """A curvature profile (N, 3) with its deviation from straight scaled by the curl slider:
+    times kappa_new / kappa_old, or plus (0, kappa_new, 0) when it was read straight."""
+    prof = np.array(profile, dtype=np.float64)
+    if kappa_old > 0:
+        return prof * (kappa_new / kappa_old)
+    return prof + np.array([0.0, kappa_new, 0.0])
 
 
 def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:
@@ -111,7 +160,7 @@ def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:
 
 def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int | None = None,
                   overrides: dict | None = None, offset_m: float = 0.005,
-                  extra_obstacles=()) -> ExampleStrand:
+                  extra_obstacles=(), model: str = "paper") -> ExampleStrand:
     """One strand stroke -> its inferred parameters and solved 3-D strand on the head.
 
     Parameters
@@ -131,15 +180,18 @@ def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int 
         Hull offset of the preview (the full build uses the layer of the root's height).
     extra_obstacles : sequence
         More obstacles, e.g. the face sphere.
+    model : str
+        ``Settings.strand_model``: "paper" (its default) or "shape"
+        (photohair.sketch.infer_strand).
     """
     root, normal, face = locate_root(head, scalp, points_uv)
     obstacles = (head_obstacle(head, offset_m), *extra_obstacles)
     inference = infer_strand(points_uv, root_direction=normal, root_m=root,
-                             obstacles=obstacles, elements=elements)
+                             obstacles=obstacles, elements=elements, model=model)
     params = inference.params
     if overrides:
         # the user's sliders: solve again, in the inference's frame (same clamp, same curl side)
-        params = params.replace(**overrides)
+        params = apply_overrides(params, overrides)
         res = solve_statics(params, root[None], normal[None],
                             inference.report.curl_normal[None], elements=elements,
                             obstacles=obstacles)

@@ -99,14 +99,15 @@ class _InferCache:
         self._infer = infer_strand
         self._memo = {}
 
-    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(), elements=None):
+    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(), elements=None,
+                 model="paper"):
         key = (np.asarray(points, np.float64).tobytes(), np.round(np.asarray(root_m, float), 6).tobytes(),
-               np.round(np.asarray(root_direction, float), 6).tobytes(), elements,
+               np.round(np.asarray(root_direction, float), 6).tobytes(), elements, model,
                tuple((type(o).__name__, round(float(np.mean(getattr(o, "offset_m", 0.0))) * 2000))
                      for o in obstacles))
         if key not in self._memo:
             self._memo[key] = self._infer(points, root_direction=root_direction, root_m=root_m,
-                                          obstacles=obstacles, elements=elements)
+                                          obstacles=obstacles, elements=elements, model=model)
         return self._memo[key]
 
 
@@ -296,7 +297,13 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     ctx = context or load_photo_context(project, mask=mask)
     prob = _Problem(ctx, w_orient, w_prior, guides, strands)
     progress(0.0, "first build (example strands inferred once)")
-    _, hs0 = prob.build(np.zeros(len(prob.names)))
+    try:
+        _, hs0 = prob.build(np.zeros(len(prob.names)))
+    except PhotohairError as exc:
+        if getattr(exc, "point_uv", None) is None:
+            raise
+        from photohair.validate.photo_project import photo_px_error
+        raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
     prob.lengths0 = {e.stroke_id: float(e.params.length_m) for e in hs0.examples}
     iou0, or0, r0 = prob.measure(hs0)
     f0 = (1.0 - iou0) + w_orient * or0 / 90.0
