@@ -3,7 +3,8 @@
 Commands: ``build`` (project -> guides, render strands, exports, summary), ``render``
 (offscreen pictures of a built project), ``report`` (the photo validation report), ``propose``
 (strokes proposed from the photo), ``fit`` (a project fitted to its photo), ``gui`` (the
-desktop app) and ``demo`` (the README's main job: the full pipeline on the bundled photo sample).
+desktop app), ``demo`` (the README's main job: the full pipeline on the bundled photo sample)
+and ``batch`` (many projects on warm workers or a Dask cluster, :mod:`photohair.batch`).
 Errors of the package's own types are printed as one clear line and exit with status 2.
 
 Progress goes to stderr: a live tqdm bar on a terminal, one log line per stage otherwise (a log
@@ -15,7 +16,6 @@ only warnings and errors, ``-v`` / ``--verbose`` adds debug messages (``logging`
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import sys
 import time
@@ -162,21 +162,10 @@ def _overrides_of(args) -> dict:
             if getattr(args, k, None) is not None}
 
 
-def _in_photo_pixels(project, exc):
-    """A build error of a photo project, its places also given in photo pixels."""
-    if getattr(exc, "point_uv", None) is None or project.photo is None or project.photo.registration is None:
-        return exc
-    from photohair.photo import Registration
-    from photohair.validate.photo_project import photo_px_error
-
-    return type(exc)(photo_px_error(exc, Registration.from_dict(project.photo.registration)))
-
-
 def cmd_build(args) -> int:
     from photohair.io import load_project
-    from photohair.io.hairstyle_export import export_frame, export_hairstyle
     from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
-    from photohair.style import build_hairstyle
+    from photohair.io.build import write_build
 
     formats = parse_formats(args.formats)
     if "abc" in formats:
@@ -190,70 +179,25 @@ def cmd_build(args) -> int:
               "up_axis": args.up_axis, "units": args.units}
     with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
                            params=params) as out:
-        progress = Progress(_quiet(args))
-        try:
-            hs = build_hairstyle(project, progress=progress)
-        except PhotohairError as exc:
-            raise _in_photo_pixels(project, exc) from exc
-        t = time.perf_counter()
-        frame = export_frame(hs, args.frame, args.up_axis, args.units,
-                             head_mesh=project.head_mesh)
-        files = []
-        for fmt in formats:
-            written = export_hairstyle(out.file(f"hair.{fmt}"), hs, frame)
-            files += [str(out.final(Path(p).name)) for p in written]
-        if any(f.startswith("usd") for f in formats):
-            from photohair.io.status import annotate_usd_guides
-            for fmt in formats:
-                if fmt.startswith("usd"):
-                    annotate_usd_guides(out.file(f"hair.{fmt}"), hs.guide_converged,
-                                        hs.guide_stable)
-        summary = hs.summary()
-        summary["timings_s"]["export_s"] = time.perf_counter() - t
-        summary["project"] = str(Path(args.project).resolve())
-        summary["frame"] = frame
-        summary["files"] = files
-        ok, problem = convergence_verdict(summary, args.min_converged)
-        summary["ok"] = ok
-        out.meta["ok"] = ok
-        out.file("summary.json").write_text(json.dumps(summary, indent=1))
-        log.debug("timings (s): %s", ", ".join(f"{k} {v:.2f}"
-                                               for k, v in summary["timings_s"].items()))
-        log.debug("frame: %s", json.dumps(frame))
+        built = write_build(project, out, formats=formats, project_path=args.project,
+                            min_converged=args.min_converged, progress=Progress(_quiet(args)),
+                            frame=args.frame, up_axis=args.up_axis, units=args.units)
+    summary, files = built.summary, [str(f) for f in built.files]
+    log.debug("timings (s): %s", ", ".join(f"{k} {v:.2f}" for k, v in summary["timings_s"].items()))
+    log.debug("frame: %s", summary["frame"])
     _say(args, f"built {summary['guides']} guides ({summary['guides_converged']} converged, "
                f"{summary['guides_cut']} cut) and {summary['strands']} strands in "
                f"{summary['timings_s']['total_s']:.1f} s")
     for f in files + [str(out.final("summary.json"))]:
         _say(args, f"  wrote {f}")
-    if problem:  # loud even with --quiet: the outputs are not what was asked for
-        sys.stderr.write(f"photohair build: {'warning' if ok else 'error'}: {problem}\n")
-    return 0 if ok else EXIT_NOT_CONVERGED
+    if built.problem:  # loud even with --quiet: the outputs are not what was asked for
+        sys.stderr.write(f"photohair build: {'warning' if built.ok else 'error'}: "
+                         f"{built.problem}\n")
+    return 0 if built.ok else EXIT_NOT_CONVERGED
 
 
 #: Exit status of a build whose guides mostly did not converge (outputs written, ok = false).
 EXIT_NOT_CONVERGED = 3
-
-
-def convergence_verdict(summary: dict, min_fraction: float) -> tuple[bool, str]:
-    """``(ok, message)`` of a build's guide convergence (the policy, docs/io.md).
-
-    Every guide's status is in the summary (``guide_converged``, ``guide_stable``) and in the
-    USD guides (``primvars:photohair:converged`` / ``:stable``).  Any unconverged guide gives a
-    warning; fewer than ``min_fraction`` converged makes the build fail (exit status 3), its
-    outputs still written for inspection but marked ``"ok": false``.
-    """
-    n = summary["guides"]
-    conv = summary["guides_converged"]
-    if conv == n:
-        return True, ""
-    bad = [i for i, c in enumerate(summary["guide_converged"]) if not c]
-    which = ", ".join(map(str, bad[:8])) + (" ..." if len(bad) > 8 else "")
-    text = (f"{n - conv} of {n} guides did not converge (guides {which}); their shapes are the "
-            f"solver's last iterate, not a rest shape; check the face sphere, volume and cut "
-            f"strokes and the example strokes")
-    if conv < min_fraction * n:
-        return False, text + f" (fewer than {min_fraction:.0%} converged: the build failed)"
-    return True, text
 
 
 #: The four views ``render`` makes without --camera: name -> (azimuth, elevation) in degrees.
@@ -361,9 +305,10 @@ def cmd_render(args) -> int:
     from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
     from photohair.style import build_hairstyle
 
-    if not 16 <= args.size <= 8192:
+    from photohair.render.camera import MAX_IMAGE_SIDE_PX
+    if not 16 <= args.size <= MAX_IMAGE_SIDE_PX:
         from photohair.errors import OutputError
-        raise OutputError(f"--size must be 16..8192 pixels, got {args.size}")
+        raise OutputError(f"--size must be 16..{MAX_IMAGE_SIDE_PX} pixels, got {args.size}")
     views = parse_camera(args.camera)
     check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
@@ -565,6 +510,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", default="out/demo")
     _add_verbosity(p)
     p.set_defaults(func=cmd_demo)
+
+    from photohair.batch.cli import add_parser as add_batch_parser
+
+    add_batch_parser(sub)
     return parser
 
 

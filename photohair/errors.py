@@ -71,3 +71,8 @@ class OutputLockedError(OutputError):
 
 class SaveConflictError(PhotohairError, RuntimeError):
     """The file changed on disk since it was opened; saving would overwrite those changes."""
+
+
+class BatchError(PhotohairError, RuntimeError):
+    """A batch cannot start: no project matches an input, an unknown kind, a Dask cluster that
+    cannot be reached or whose workers do not see the inputs and outputs (shared file system)."""
