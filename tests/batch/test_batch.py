@@ -77,7 +77,8 @@ def test_batch_builds_what_the_library_builds(built):
     hs = build_hairstyle(load_project(rows["curly"]["project"]))
     data = read_hair_file(out / "curly" / "hair.hair")
     pts = np.asarray(data.points).reshape(hs.strands_m.shape)
-    np.testing.assert_allclose(pts, hs.strands_m, rtol=0, atol=1e-6)
+    # exports are in the head mesh file's own frame (issue 13): the centring undone
+    np.testing.assert_allclose(pts, hs.strands_m - hs.head.translation_m, rtol=0, atol=1e-6)
 
 
 def test_csv_json_and_index(built):
