@@ -67,7 +67,7 @@ def test_wheel_ships_the_samples_licence_and_metadata(wheel):
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     assert "License-Expression: MIT" in meta
     assert "Classifier: Programming Language :: Python :: 3.11" in meta
-    assert "Project-URL: " in meta
+    assert "Project-URL: " not in meta  # none until the project has a real public home (no invented URLs)
     assert "Provides-Extra: alembic" in meta
     # compatible ranges, not exact pins (photohair must share an environment with bpy: numpy < 2)
     reqs = [l.split(":", 1)[1].strip() for l in meta.splitlines() if l.startswith("Requires-Dist:")
