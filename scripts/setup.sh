@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Create .venv (Python >= 3.11) and install photohair with its pinned dependencies.
-# Idempotent: a second run only re-checks the install.
+# Create .venv (Python >= 3.11) and install photohair with the exact tested dependency set
+# (constraints.txt; pyproject.toml keeps compatible ranges), with the test tools and the Alembic
+# and Dask extras.  Idempotent: a second run only re-checks the install.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
@@ -9,9 +10,9 @@ if [ ! -x .venv/bin/python ]; then
 fi
 . .venv/bin/activate
 stamp=.venv/.photohair-installed
-if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
   python -m pip install -q --upgrade pip
-  # distributed: the optional Dask extra, so that its batch tests run too
-  python -m pip install -q -e ".[test,distributed]"
+  # alembic and distributed: the optional extras, so that their tests run too
+  python -m pip install -q -c constraints.txt -e ".[test,alembic,distributed]"
   touch "$stamp"
 fi
