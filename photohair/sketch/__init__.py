@@ -7,10 +7,17 @@ read as an *example* of the look the user wants, not fitted point by point:
 * :mod:`~photohair.sketch.segments` Section 2.1, PCA axes, inflection points, half-helical boxes;
 * :mod:`~photohair.sketch.helix`    Section 2.2, half-helix per box -> 3D length, kappa0;
 * :mod:`~photohair.sketch.straight` Section 2.3, straight-stroke tests;
-* :mod:`~photohair.sketch.fit`      Section 2.4, ellipticity, stiffness and mass by span matching;
-* :mod:`~photohair.sketch.hook`     (addition) reading a hook at the tip of a straight stroke.
+* :mod:`~photohair.sketch.fit`      Section 2.4, ellipticity; stiffness and mass by span matching;
 
-``infer_strand(points)`` runs them all and returns the :class:`StrandParams` with a
+then one inverse step, the default ("shape") model:
+
+* :mod:`~photohair.sketch.lift`     the stroke's helix reading lifted to a 3-D target curve;
+* :mod:`~photohair.sketch.inverse`  inverse statics: the target made the stable equilibrium.
+
+The paper's own model ("paper": constant kappa0, E fitted to the drawn span, with a reading of
+tip hooks, :mod:`~photohair.sketch.hook`) is :mod:`~photohair.sketch.paper`.
+
+``infer_strand(points)`` runs them and returns the :class:`StrandParams` with a
 :class:`SketchReport` of everything measured (for the app to show).  Coordinates:
 side-view ``(u, v) = (z, y)`` metres; the strand is solved in the sagittal plane x = 0.
 """
@@ -24,12 +31,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from photohair.errors import ParameterError, StrokeError
-from photohair.sketch.fit import (PENALTY_PER_LOG, SpanFit, embed_side_view, fit_span,
-                                  infer_ellipticity)
-from photohair.sketch.helix import HelixFit, fit_half_helices, tip_curvature_per_m
-from photohair.sketch.hook import describe, fit_hook_grid, mismatch, score
+from photohair.sketch.fit import SpanFit, embed_side_view, fit_span, infer_ellipticity
+from photohair.sketch.helix import HelixFit, fit_half_helices
 from photohair.sketch.inverse import fit_shape
 from photohair.sketch.lift import denoise_straight, side_view
+from photohair.sketch.paper import fit_paper
 from photohair.sketch.segments import Segmentation, segment_stroke
 from photohair.sketch.straight import StraightTest, detect_straight
 from photohair.sketch.stroke import PreparedStroke, prepare_stroke
@@ -44,12 +50,6 @@ __all__ = [
 
 #: Smoothing window (metres) used to measure the length of a stroke found straight.
 STRAIGHT_SMOOTHING_WINDOW_M = 15e-3
-#: Rounds of the tip-hook circle correction, and the hook-curvature agreement that ends it.
-HOOK_CORRECTION_ROUNDS = 3
-HOOK_TOLERANCE = 0.03
-#: Side-view mismatch (photohair.sketch.hook) below which the circle reading is kept without
-#: the grid search (about 100-130 more solves): its box terms are then within a few % of the span.
-HOOK_GOOD_MISMATCH = 0.05
 #: Arc length over which the default root direction (the initial tangent) is measured, metres.
 ROOT_TANGENT_LENGTH_M = 3e-3
 #: RMS distance (m) of a stroke from its smooth low-degree fit below which the shape model
@@ -129,7 +129,7 @@ class SketchReport:
     search_s: float
     final_solve_s: float
     total_s: float
-    hook_reading: str = ""           # tip hooks: "circle" or "grid" (_read_tip_hook)
+    hook_reading: str = ""           # tip hooks: "circle" or "grid" (sketch.paper)
     hook_mismatch: float | None = None  # tip hooks: side-view mismatch (photohair.sketch.hook)
     strand_model: str = "paper"      # "shape" (inverse statics) or "paper" (span fit)
     shape_error: float | None = None  # side-view chamfer / length of the solved strand
@@ -256,55 +256,6 @@ def _root_frame(m: StrokeMeasurement, root_direction) -> tuple[np.ndarray, np.nd
     return d, n / np.linalg.norm(n)
 
 
-def _read_tip_hook(m: StrokeMeasurement, base: StrandParams, fit: SpanFit, root, direction,
-                   normal, span_drawn: float, elements, obstacles):
-    """The two readings of a tip hook; the one whose side view matches the drawing better.
-
-    *Circle*: the circle fitted to a drawn hook averages a curvature that only reaches kappa0 at
-    the free end, so a circle is fitted to the same arc length at the tip of the simulated
-    strand and kappa0 rescaled until the two agree (the bias of the measurement cancels), each
-    round a new span fit.  *Grid*: the most natural strand whose side view looks like the
-    drawing, searched over length, kappa0 and e (photohair.sketch.hook), then the span fit.
-    They are compared by :func:`photohair.sketch.hook.score` (descriptor mismatch plus the
-    penalty on unnatural stiffness); the grid is skipped when the circle reading already
-    matches to ``HOOK_GOOD_MISMATCH``.  Returns (fit, params, reading, mismatch, solves, final_s).
-    """
-    pts = m.stroke.points_m
-    window = m.helix.tip_window_m
-    drawn = describe(pts, window)
-    solves, final_s = 0, 0.0
-    k_drawn = tip_curvature_per_m(pts, window)
-    for _ in range(HOOK_CORRECTION_ROUNDS):
-        k_sim = tip_curvature_per_m(fit.points_m[:, [2, 1]], window)
-        if k_sim <= 0.0 or k_drawn <= 0.0:
-            break
-        ratio = k_drawn / k_sim
-        if abs(ratio - 1.0) < HOOK_TOLERANCE:
-            break
-        ratio = float(np.clip(ratio, 0.5, 2.0))
-        base = base.replace(curvature_per_m=base.curvature_per_m * ratio)
-        fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
-                       obstacles=obstacles)
-        solves += fit.solves
-        final_s += fit.final_s
-    params = base.replace(young_modulus_pa=fit.young_modulus_pa, density_kg_m3=fit.density_kg_m3)
-    mis = mismatch(describe(fit.dense_points_m[:, [2, 1]], window), drawn)
-    if mis <= HOOK_GOOD_MISMATCH:
-        return fit, base, "circle", mis, solves, final_s
-    grid = fit_hook_grid(pts, window, m.stroke.length_m, m.curvature_per_m, root, direction,
-                         normal, obstacles)
-    fit_g = fit_span(grid.params, root, direction, normal, span_drawn, elements=elements,
-                     obstacles=obstacles)
-    solves += grid.solves + fit_g.solves
-    final_s += fit_g.final_s
-    params_g = grid.params.replace(young_modulus_pa=fit_g.young_modulus_pa,
-                                   density_kg_m3=fit_g.density_kg_m3)
-    mis_g = mismatch(describe(fit_g.dense_points_m[:, [2, 1]], window), drawn)
-    if score(mis_g, params_g, PENALTY_PER_LOG) < score(mis, params, PENALTY_PER_LOG):
-        return fit_g, grid.params, "grid", mis_g, solves, final_s
-    return fit, base, "circle", mis, solves, final_s
-
-
 def infer_strand(points, *, root_direction=None, elements: int | None = None, root_m=None,
                  obstacles=(), model: str = "shape") -> SketchInference:
     """Infer a physically-based strand from one stroke drawn over the side view (Section 2).
@@ -374,25 +325,17 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
             denoised = None
         return _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised,
                             t0, t1)
-    fit = fit_span(base, root, direction, normal, span_drawn, elements=elements,
+    pf = fit_paper(m, base, root, direction, normal, span_drawn, elements=elements,
                    obstacles=obstacles)
-    solves, final_s = fit.solves, fit.final_s
-    hook_reading, hook_mis = "", None
-    if m.helix.curvature_source == "tip_hook":
-        fit, base, hook_reading, hook_mis, extra, extra_s = _read_tip_hook(
-            m, base, fit, root, direction, normal, span_drawn, elements, obstacles)
-        solves += extra
-        final_s += extra_s
-    params = base.replace(young_modulus_pa=fit.young_modulus_pa,
-                          density_kg_m3=fit.density_kg_m3)
     t2 = time.perf_counter()
     report = _report(
-        m, params, direction, normal, span_drawn, fit.span_simulated_m, t0, t1, t2,
-        fit_method=fit.method, solves=solves, solver_iterations=fit.iterations,
-        solver_converged=fit.converged, search_s=t2 - t1 - final_s, final_solve_s=final_s,
-        hook_reading=hook_reading, hook_mismatch=hook_mis, elements=len(fit.points_m) - 1)
-    return SketchInference(params=params, report=report, points_m=fit.points_m,
-                           dense_points_m=fit.dense_points_m)
+        m, pf.params, direction, normal, span_drawn, pf.fit.span_simulated_m, t0, t1, t2,
+        fit_method=pf.fit.method, solves=pf.solves, solver_iterations=pf.fit.iterations,
+        solver_converged=pf.fit.converged, search_s=t2 - t1 - pf.final_s,
+        final_solve_s=pf.final_s, hook_reading=pf.hook_reading, hook_mismatch=pf.hook_mismatch,
+        elements=len(pf.fit.points_m) - 1)
+    return SketchInference(params=pf.params, report=report, points_m=pf.fit.points_m,
+                           dense_points_m=pf.fit.dense_points_m)
 
 
 def _report(m, params, direction, normal, span_drawn, span_sim, t0, t1, t2, **extra):

@@ -38,6 +38,10 @@ PUSH_REACH_M = 0.3
 #: acts inside the hull only), metres.
 PUSH_ROUNDS = 8
 HULL_CLEARANCE_M = 2e-4
+#: Half width (arc length, metres) of the smooth envelope of the pushes onto the hull, and how
+#: many times it is refitted after a push of what it left inside.
+ENVELOPE_HALF_WIDTH_M = 0.015
+ENVELOPE_ROUNDS = 3
 #: Polynomial degree of a straight stroke's shape (a sag and a bow).
 STRAIGHT_DEGREE = 3
 
@@ -111,8 +115,9 @@ def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float = -1.0
     """Move target points that lie inside the head's hull out onto it: a point in the hair's
     layer along the distance field's gradient (the hull's normal: up on the crown, where the
     drawing was inside the hair's volume), a point inside the head along the view direction x,
-    which the side view does not see; the shift is smoothed along the curve.  Returns (curve,
-    on_hull (n,) bool)."""
+    which the side view does not see.  The shifts are then replaced by a smooth upper envelope
+    along the curve (:func:`smooth_envelope`), so the curve bends out over a few centimetres
+    instead of kinking at each point that met the hull.  Returns (curve, on_hull (n,) bool)."""
     out = np.array(curve, dtype=np.float64)
     on = np.zeros(len(out), dtype=bool)
     for ob in obstacles:
@@ -124,13 +129,33 @@ def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float = -1.0
         base = out.copy()
         inside = _push(*args, out, hull, float(depth_sign))
         on |= inside
-        if np.any(inside) and len(out) > DEPTH_SMOOTHING_SAMPLES:
-            shift = savgol_filter(out - base, 2 * DEPTH_SMOOTHING_SAMPLES + 1, 2, axis=0,
-                                  mode="interp")
-            shift[0] = 0.0
-            out = base + shift
-            on |= _push(*args, out, hull, float(depth_sign))  # left inside by the smoothing
+        if np.any(inside) and len(out) > 2:
+            half = max(1, int(round(ENVELOPE_HALF_WIDTH_M / max(s[-1] / (len(s) - 1), 1e-9))))
+            for _ in range(ENVELOPE_ROUNDS):
+                shift = smooth_envelope(out - base, half)
+                shift[0] = 0.0
+                out = base + shift
+                if not np.any(_push(*args, out, hull, float(depth_sign))):
+                    break  # what the smoothing left inside is pushed once more
     return out, on
+
+
+def smooth_envelope(shift: np.ndarray, half: int) -> np.ndarray:
+    """A smooth curve of shifts (n, 3) at least as large as ``shift`` along each axis and
+    sign: each signed part is dilated over ``half`` samples (running maximum), then averaged
+    with a Hann window of the same half width, which keeps it above the original (every
+    sample of the window lies within the dilation)."""
+    from scipy.ndimage import convolve1d, maximum_filter1d
+
+    w = np.hanning(2 * half + 3)[1:-1]
+    w /= w.sum()
+    out = np.zeros_like(shift)
+    for sign in (1.0, -1.0):
+        part = np.maximum(sign * shift, 0.0)
+        if np.any(part > 0):
+            wide = maximum_filter1d(part, size=2 * half + 1, axis=0, mode="nearest")
+            out += sign * convolve1d(wide, w, axis=0, mode="nearest")
+    return out
 
 
 @njit(cache=True)

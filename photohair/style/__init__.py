@@ -1,9 +1,12 @@
 """photohair.style: the full head of hair from a sketch (paper Section 3).
 
 * :mod:`~photohair.style.examples`    example strokes -> rooted, solved example strands
+* :mod:`~photohair.style.clamps`      clamp directions, curl sides and head frames at the roots
 * :mod:`~photohair.style.interpolate` Section 3.4, example parameters over the guides
 * :mod:`~photohair.style.volume`      Section 3.5, layered-hull volume and cutting
+* :mod:`~photohair.style.shape_model` the shape model's guides: blended drawn shapes held
 * :mod:`~photohair.style.strands`     render strands interpolated from the guides
+* :mod:`~photohair.style.project_head` the project's head, scalp and colour, cached
 * :mod:`~photohair.style.hairstyle`   ``build_hairstyle(project) -> Hairstyle``
 """
 

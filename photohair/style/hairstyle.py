@@ -11,20 +11,19 @@ this same function; ``progress(stage, fraction)`` lets both show progress.
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from photohair.errors import ProjectFileError, ScalpError, StrokeError
-from photohair.head import Head, load_head, scalp_from_hairline, spread_roots
+from photohair.errors import ScalpError, StrokeError
+from photohair.head import Head, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
-from photohair.strand.statics import default_normals
+from photohair.style.clamps import curl_normals, drawn_direction, tilted_directions
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
+from photohair.style.project_head import hair_colour, load_project_head, project_scalp
 from photohair.style.shape_model import (SHAPE_MIN_TILT_DEG, cut_params, example_points,
                                          hold_blended_shapes, shape_feedback)
 from photohair.style.interpolate import blend_params, interpolation_weights
@@ -43,8 +42,6 @@ SHAPE_POINTS_PER_STRAND = 64
 GUIDE_TOLERANCE = 1e-5
 #: Rounds of cut-and-re-solve before what still crosses a cut is trimmed geometrically.
 CUT_ROUNDS = 3
-#: Default hair colour (sRGB 0..1): a medium brown.
-DEFAULT_HAIR_COLOUR = (0.36, 0.23, 0.14)
 
 Progress = Callable[[str, float], None]
 
@@ -140,92 +137,6 @@ def _noop(stage: str, fraction: float) -> None:
     return None
 
 
-def drawn_direction(points_uv, length_m: float = 0.005) -> np.ndarray:
-    """(3,) unit world direction of a stroke's first ``length_m``, on the sagittal plane."""
-    p = np.asarray(points_uv, dtype=np.float64)
-    d = np.linalg.norm(p - p[0], axis=1)
-    j = int(np.argmax(d > length_m)) if np.any(d > length_m) else len(p) - 1
-    v = np.array([0.0, p[j, 1] - p[0, 1], p[j, 0] - p[0, 0]])
-    n = np.linalg.norm(v)
-    return v / n if n > 0 else v
-
-
-def tilted_directions(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
-    """Clamp directions tilted by ``tilt_rad`` from the normals toward the flows projected on
-    the tangent planes (unchanged where the flow is along the normal or the tilt is 0)."""
-    n = np.asarray(normals, dtype=np.float64)
-    if tilt_rad <= 0.0:
-        return n.copy()
-    f = flows - np.sum(flows * n, axis=1, keepdims=True) * n
-    fn = np.linalg.norm(f, axis=1, keepdims=True)
-    ok = fn[:, 0] > 1e-6
-    out = n.copy()
-    out[ok] = np.cos(tilt_rad) * n[ok] + np.sin(tilt_rad) * f[ok] / fn[ok]
-    return out / np.linalg.norm(out, axis=1, keepdims=True)
-
-
-#: Heads and scalps of recent builds, so that repeated builds of one project (the app's
-#: updates, benchmarks, reports) skip re-reading the mesh and re-walking the hairline.
-_HEADS: "OrderedDict[tuple, Head]" = OrderedDict()
-_SCALPS: "OrderedDict[tuple, Scalp]" = OrderedDict()
-_CACHE_SIZE = 4
-
-
-def curl_normals(directions: np.ndarray, curls: np.ndarray) -> np.ndarray:
-    """Where each clamped strand's natural curl first turns: ``curls`` (S, 3), e.g. the
-    examples' fitted curl sides blended like their parameters, made perpendicular to the clamp
-    ``directions`` (S, 3); toward gravity where that leaves (almost) nothing."""
-    d = np.asarray(directions, dtype=np.float64)
-    n = np.asarray(curls, dtype=np.float64)
-    n = n - np.sum(n * d, axis=1, keepdims=True) * d
-    norm = np.linalg.norm(n, axis=1)
-    out = default_normals(d, np.array([0.0, -9.81, 0.0]))
-    ok = norm > 0.2
-    out[ok] = n[ok] / norm[ok, None]
-    return out
-
-
-def _remember(cache: OrderedDict, key, make):
-    if key in cache:
-        cache.move_to_end(key)
-        return cache[key]
-    value = make()
-    cache[key] = value
-    while len(cache) > _CACHE_SIZE:
-        cache.popitem(last=False)
-    return value
-
-
-def load_project_head(project) -> Head:
-    """The project's head mesh, loaded and centred (photohair.head.load_head); cached by
-    path, size and modification time."""
-    path = Path(project.head_mesh)
-    if not path.exists():
-        raise ProjectFileError(f"$.head.mesh: head mesh file not found: {path}")
-    st = path.stat()
-    return _remember(_HEADS, (str(path.resolve()), st.st_size, st.st_mtime_ns),
-                     lambda: load_head(path))
-
-
-def project_scalp(head: Head, hairline_uv: np.ndarray) -> Scalp:
-    """The scalp of a hairline on a head (Section 3.2), cached by mesh and stroke."""
-    uv = np.ascontiguousarray(hairline_uv, dtype=np.float64)
-    return _remember(_SCALPS, (head.mesh_hash, uv.tobytes()),
-                     lambda: scalp_from_hairline(head, uv))
-
-
-def hair_colour(project) -> tuple:
-    """Base colour: the manual setting, else the photo's sampled colour, else the default."""
-    if project.settings.hair_colour is not None:
-        return tuple(float(c) for c in project.settings.hair_colour)
-    photo = project.photo
-    if photo is not None and photo.hair_colour:
-        base = photo.hair_colour.get("base") if isinstance(photo.hair_colour, dict) else None
-        if base is not None:
-            return tuple(float(c) for c in base)
-    return DEFAULT_HAIR_COLOUR
-
-
 def build_hairstyle(project, *, head: Head | None = None, progress: Progress | None = None,
                     scalp: Scalp | None = None, overrides: dict | None = None,
                     infer: Callable | None = None) -> Hairstyle:
@@ -314,6 +225,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     shape = settings.strand_model == "shape"
 
     ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
+    ex_normals = []
     ex_flows, ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], [], []
     for i, st in enumerate(strokes):
         label = f"strand stroke {i + 1} (id {st.id})"
@@ -331,6 +243,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         except StrokeError as exc:
             raise StrokeError(f"{label}: {exc}") from None
         ex_roots.append(root)
+        ex_normals.append(normal)
         ex_dirs.append(clamp)
         ex_obstacles.append(obstacles)
         ex_faces.append(face)
@@ -372,14 +285,34 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     weights = interpolation_weights(ex_roots[:, [2, 1]], roots.positions_m[:, [2, 1]])
     guide_params = blend_params(weights, ex_params)
     G = len(guide_params)
+    # per-strand seeds: Python ints reduced mod 2**63 (int64 overflowed for seeds > ~9.2e13)
+    seeds = np.array([(settings.seed * 100003 + k) % 2 ** 63 for k in range(G + len(strokes))],
+                     dtype=np.int64)
+    # the shape model's profiles set the resolution (their curls would average out on fewer)
+    n_el = settings.elements
+    if shape:
+        n_el = max([n_el, *(len(p.rest_curvature) for p in ex_params
+                            if p.rest_curvature is not None)])
+
+    def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0)):
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
+        obstacles += obstacles_extra
+        return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
+                             obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)
+
     guide_dirs = roots.normals
     if tilt > 0:  # the drawn flow is interpolated like the parameters
         guide_dirs = tilted_directions(roots.normals, weights @ np.array(ex_flows), tilt)
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     if shape:
-        guide_params = hold_blended_shapes(guide_params, weights, ex_params, ex_reports,
-                                            ex_inferred, roots.positions_m, guide_dirs,
-                                            guide_curls)
+        def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
+            return solve(params, roots.positions_m, guide_dirs, curls, offsets, seeds[:G],
+                         gravity=(0.0, 0.0, 0.0)).curvatures
+
+        guide_params, guide_curls = hold_blended_shapes(
+            guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
+            np.array(ex_normals), ex_dirs, np.array(ex_curls), roots.positions_m,
+            roots.normals, guide_dirs, lay_on_head)
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------
@@ -390,21 +323,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     all_dirs = np.r_[guide_dirs, ex_dirs]
     all_curls = np.r_[guide_curls, curl_normals(ex_dirs, np.array(ex_curls))]
     all_offsets = np.r_[offsets, ex_offsets]
-    # per-strand seeds: Python ints reduced mod 2**63 (int64 overflowed for seeds > ~9.2e13)
-    seeds = np.array([(settings.seed * 100003 + k) % 2 ** 63 for k in range(len(all_params))],
-                     dtype=np.int64)
-
-    def solve(params, roots_m, dirs, curls, offs, sds):
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
-        obstacles += obstacles_extra
-        return solve_statics(params, roots_m, dirs, curls, elements=n_el,
-                             obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)
-
-    # the shape model's profiles set the resolution (their curls would average out on fewer)
-    n_el = settings.elements
-    if shape:
-        n_el = max([n_el, *(len(p.rest_curvature) for p in all_params
-                            if p.rest_curvature is not None)])
     res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds)
     dense = helix_points(res, per_element=2)
     lengths = np.array([p.length_m for p in all_params])

@@ -9,9 +9,11 @@ the build summary carries the inverse step's numbers.  See docs/sketch.md, "The 
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvature
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, clip_profile, resample_profile
+from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
 
 #: The shape model clamps each root at least this far from the normal toward the drawn flow
@@ -37,30 +39,74 @@ def shape_feedback(report) -> dict:
     return out
 
 
-def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, roots_m,
-                         dirs, curls):
-    """The shape model's guides: the examples' drawn shapes (their q*, in the material frame
-    over normalised arc length, the curl slider applied) blended with the interpolation
-    weights, each made the equilibrium of its guide, at its own root, clamp and weight, by
-    inverse statics.  (Blending the examples' rest curvatures instead would carry each
-    example's compensation of its own weight and orientation to roots where it is wrong.)"""
+def in_head_frame(q, direction, curl, head_d1) -> np.ndarray:
+    """Material curvatures q (N, 3) given in the frame whose d1 at the clamp is ``curl``,
+    re-expressed in the frame whose d1 is ``head_d1`` (both perpendicular to the clamp
+    ``direction``).  Frames transported along one centreline stay a constant rotation apart
+    about the tangent, so one 2x2 rotation of (k1, k2) does it; the twist is unchanged."""
+    d = np.asarray(direction, dtype=np.float64)
+    c1 = np.asarray(curl, dtype=np.float64)
+    h1 = np.asarray(head_d1, dtype=np.float64)
+    c2, h2 = np.cross(d, c1), np.cross(d, h1)
+    rot = np.array([[c1 @ h1, c2 @ h1], [c1 @ h2, c2 @ h2]])
+    out = np.array(q, dtype=np.float64)
+    out[:, :2] = q[:, :2] @ rot.T
+    return out
+
+
+def mirrored(q) -> np.ndarray:
+    """Head-frame curvatures (N, 3) of the mirror image through the sagittal plane x = 0:
+    sideways bending and twist change sign, bending toward or away from the head stays."""
+    out = np.array(q, dtype=np.float64)
+    out[:, 0] *= -1.0
+    out[:, 2] *= -1.0
+    return out
+
+
+def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
+                         ex_normals, ex_dirs, ex_curls, roots_m, normals, dirs, lay_on_head):
+    """The shape model's guides: the examples' drawn shapes (their q*, the curl slider
+    applied) blended with the interpolation weights over normalised arc length, each made the
+    equilibrium of its guide, at its own root, clamp and weight, by inverse statics.  Returns
+    (params, curl normals) of the guides.
+
+    The shapes are blended in the *head frame* (:func:`head_frames`): each example's q* is
+    re-expressed with d1 the scalp normal (bending toward the head, away from it, along it), so
+    that a guide bends around the head where its example did, whatever side each example's
+    curl was read on; on the other half of the head (x of the other sign) a guide takes the
+    examples' mirror images (the hairline is mirrored, so is the style).  (Blending the
+    examples' rest curvatures instead would carry each example's compensation of its own weight
+    and orientation to roots where it is wrong.)"""
     m = len(guide_params[0].rest_curvature)
+    ex_h = head_frames(ex_normals, ex_dirs)
     targets = []
-    for p, rep, inferred in zip(ex_params, ex_reports, ex_inferred):
+    for k, (p, rep, inferred) in enumerate(zip(ex_params, ex_reports, ex_inferred)):
         q = getattr(rep, "target_curvature", None)
         q = p.rest_profile(m) if q is None else resample_profile(np.asarray(q), m)
         if p.curvature_per_m != inferred.curvature_per_m:  # the curl slider
             q = scale_curl(q, inferred.curvature_per_m, p.curvature_per_m)
-        targets.append(q)
-    blended = np.einsum("ge,emc->gmc", np.asarray(weights), np.stack(targets))
+        targets.append(in_head_frame(q, ex_dirs[k], ex_curls[k], ex_h[k]))
+    targets = np.stack(targets)
+    mirror = np.stack([mirrored(q) for q in targets])
+    side_ex = np.where(np.asarray(ex_roots)[:, 0] > 0.0, 1.0, -1.0)
+    side_g = np.where(np.asarray(roots_m)[:, 0] > 0.0, 1.0, -1.0)
+    same = side_g[:, None] == side_ex[None, :]  # (G, E)
+    W = np.asarray(weights)
+    blended = (np.einsum("ge,emc->gmc", W * same, targets)
+               + np.einsum("ge,emc->gmc", W * ~same, mirror))
+    curls = head_frames(normals, dirs)
+    # stiffness: the examples' factors blended geometrically (a 100x and a 1x example give 10x)
+    log_e = W @ np.log([p.young_modulus_pa for p in ex_params])
+    guide_params = [p.replace(young_modulus_pa=float(np.exp(log_e[g])))
+                    for g, p in enumerate(guide_params)]
+    blended = lay_on_head([p.replace(rest_curvature=clip_profile(blended[g]))
+                           for g, p in enumerate(guide_params)], curls)
     out = []
     for g, p in enumerate(guide_params):
-        p = p.replace(young_modulus_pa=min(p.young_modulus_pa,
-                                           GUIDE_MAX_STIFFNESS * NATURAL_YOUNG_MODULUS_PA))
         inv = inverse_rest_curvature(p, roots_m[g], dirs[g], blended[g], curls[g],
                                      check_stability=False)
         out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature)))
-    return out
+    return out, curls
 
 
 def example_points(batch, inferred, shape: bool, overridden: bool):
@@ -72,14 +118,37 @@ def example_points(batch, inferred, shape: bool, overridden: bool):
 
 def cut_params(params, length_m, curvatures, root, direction, curl, shape):
     """A guide cut to ``length_m``.  The paper model: the same parameters, shorter.  The shape
-    model: the part of the solved (uncut) guide that remains is made the equilibrium of the
-    shorter, lighter strand by inverse statics, so a cut does not make the hair spring up."""
+    model: the part of the solved (uncut) guide that remains (:func:`truncated_curvatures`) is
+    made the equilibrium of the shorter, lighter strand by inverse statics, so a cut does not
+    make the hair spring up."""
     cut = params.truncated(length_m)
     if not shape or params.rest_curvature is None or length_m >= params.length_m:
         return cut
     q = np.asarray(curvatures)
-    n = len(q)
-    u = (length_m / params.length_m) * (np.arange(n) + 0.5) / n
-    q_cut = q[np.minimum((u * n).astype(int), n - 1)]
+    q_cut = truncated_curvatures(q, params.length_m, length_m, len(q))
     inv = inverse_rest_curvature(cut, root, direction, q_cut, curl, check_stability=False)
     return cut.replace(rest_curvature=clip_profile(inv.rest_curvature))
+
+
+def truncated_curvatures(q, length_m: float, cut_m: float, elements: int) -> np.ndarray:
+    """The first ``cut_m`` of a super-helix chain (curvatures q (N, 3) over ``length_m``) as
+    ``elements`` equal elements: each new element turns its frame exactly as the stretch of
+    the old chain it covers does (the rotations of the overlapped pieces composed, then its
+    log), so the frames at the new nodes are the old chain's and no turning is lost; sampling
+    the rows instead put a cut wavy guide a quarter of its length off its shape."""
+    q = np.asarray(q, dtype=np.float64)
+    n = len(q)
+    l_old, l_new = length_m / n, cut_m / elements
+    edges = np.arange(n + 1) * l_old
+    out = np.zeros((elements, 3))
+    for k in range(elements):
+        a, b = k * l_new, (k + 1) * l_new
+        j0 = min(int(a // l_old), n - 1)
+        j1 = min(int(np.ceil(b / l_old)), n)
+        rot = Rotation.identity()
+        for j in range(j0, max(j1, j0 + 1)):
+            span = min(b, edges[j + 1]) - max(a, edges[j])
+            if span > 0:
+                rot = rot * Rotation.from_rotvec(span * q[j])
+        out[k] = rot.as_rotvec() / l_new
+    return out

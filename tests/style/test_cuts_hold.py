@@ -59,10 +59,6 @@ def test_cut_strands_reach_the_cut_line(bob_cut):
     project, line, hs = bob_cut
     dg = _depth_past_line(hs.guides_m[hs.cut], *line)
     lengths = np.linalg.norm(np.diff(hs.guides_m, axis=1), axis=2).sum(axis=1)
-    if project.settings.strand_model == "shape":
-        pytest.xfail(f"shape model (not the default): cut guides end "
-                     f"{-1e3 * np.median(dg):.1f} mm short of the line (median) and kinks cut "
-                     f"the polyline length; known gap (issue 11 report)")
     np.testing.assert_allclose(lengths, [p.length_m for p in hs.guide_params], rtol=0.02)
     # the tip of a cut guide lies on the cut line, within 2 mm
     assert np.median(dg) > -0.002
