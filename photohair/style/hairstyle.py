@@ -11,6 +11,7 @@ this same function; ``progress(stage, fraction)`` lets both show progress.
 from __future__ import annotations
 
 import time
+import zlib
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -135,6 +136,16 @@ class Hairstyle:
 
 def _noop(stage: str, fraction: float) -> None:
     return None
+
+
+def root_seeds(seed: int, roots_m: np.ndarray) -> np.ndarray:
+    """(S,) int64 solver seeds, one per strand, from the project seed and the root position
+    (to the micrometre): a guide rooted where an example is gets the example's seed, so the
+    same strand settles the same way.  Python ints reduced mod 2**63 (int64 overflowed for
+    seeds > ~9.2e13)."""
+    keys = np.round(np.asarray(roots_m, dtype=np.float64) * 1e6).astype(np.int64)
+    return np.array([(int(seed) * 100003 + zlib.crc32(k.tobytes())) % 2 ** 63 for k in keys],
+                    dtype=np.int64)
 
 
 def build_hairstyle(project, *, head: Head | None = None, progress: Progress | None = None,
@@ -285,9 +296,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     weights = interpolation_weights(ex_roots[:, [2, 1]], roots.positions_m[:, [2, 1]])
     guide_params = blend_params(weights, ex_params)
     G = len(guide_params)
-    # per-strand seeds: Python ints reduced mod 2**63 (int64 overflowed for seeds > ~9.2e13)
-    seeds = np.array([(settings.seed * 100003 + k) % 2 ** 63 for k in range(G + len(strokes))],
-                     dtype=np.int64)
+    seeds = root_seeds(settings.seed, np.r_[roots.positions_m, ex_roots])
     # the shape model's profiles set the resolution (their curls would average out on fewer)
     n_el = settings.elements
     if shape:
@@ -312,7 +321,9 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         guide_params, guide_curls = hold_blended_shapes(
             guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
             np.array(ex_normals), ex_dirs, np.array(ex_curls), roots.positions_m,
-            roots.normals, guide_dirs, lay_on_head)
+            roots.normals, guide_dirs, lay_on_head,
+            lambda g: [SignedDistanceObstacle.from_field(dist, offset_m=float(offsets[g]),
+                                                         ramp=hull_ramp), *obstacles_extra])
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------

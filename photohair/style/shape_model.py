@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvature
-from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, clip_profile, resample_profile
+from photohair.strand.params import clip_profile, resample_profile
 from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
 
@@ -20,9 +20,6 @@ from photohair.style.examples import scale_curl
 #: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
 #: asks the first centimetre for a hairpin the forward solve does not follow.
 SHAPE_MIN_TILT_DEG = 70.0
-#: Largest stiffness (times natural hair's) a guide of the shape model takes from its examples:
-#: a shape held by a stiffer strand at one root sticks out rigidly from another.
-GUIDE_MAX_STIFFNESS = 1.0
 
 
 def shape_feedback(report) -> dict:
@@ -64,7 +61,8 @@ def mirrored(q) -> np.ndarray:
 
 
 def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
-                         ex_normals, ex_dirs, ex_curls, roots_m, normals, dirs, lay_on_head):
+                         ex_normals, ex_dirs, ex_curls, roots_m, normals, dirs, lay_on_head,
+                         obstacles_of=lambda g: ()):
     """The shape model's guides: the examples' drawn shapes (their q*, the curl slider
     applied) blended with the interpolation weights over normalised arc length, each made the
     equilibrium of its guide, at its own root, clamp and weight, by inverse statics.  Returns
@@ -76,7 +74,15 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     curl was read on; on the other half of the head (x of the other sign) a guide takes the
     examples' mirror images (the hairline is mirrored, so is the style).  (Blending the
     examples' rest curvatures instead would carry each example's compensation of its own weight
-    and orientation to roots where it is wrong.)"""
+    and orientation to roots where it is wrong.)
+
+    The blended shape is first laid on the guide's hull (``lay_on_head(params, curls)``: the
+    curvatures of the guides solved weightless with the blended shape as their rest shape, so
+    that where a shape blended from other roots would pass through the head it bends around
+    it), then held under gravity with the pushes of ``obstacles_of(g)`` where it lies on them,
+    as the examples' shapes are.  Stiffness: the examples' blended geometrically (a 100x and a
+    1x natural example give 10x); the inverse step uses the inferred stiffness, the guide the
+    slider's, so a softer slider makes the guides sag as it makes the example sag."""
     m = len(guide_params[0].rest_curvature)
     ex_h = head_frames(ex_normals, ex_dirs)
     targets = []
@@ -95,17 +101,18 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     blended = (np.einsum("ge,emc->gmc", W * same, targets)
                + np.einsum("ge,emc->gmc", W * ~same, mirror))
     curls = head_frames(normals, dirs)
-    # stiffness: the examples' factors blended geometrically (a 100x and a 1x example give 10x)
-    log_e = W @ np.log([p.young_modulus_pa for p in ex_params])
-    guide_params = [p.replace(young_modulus_pa=float(np.exp(log_e[g])))
+    e_inferred = np.exp(W @ np.log([p.young_modulus_pa for p in ex_inferred]))
+    e_slider = np.exp(W @ np.log([p.young_modulus_pa for p in ex_params]))
+    guide_params = [p.replace(young_modulus_pa=float(e_inferred[g]))
                     for g, p in enumerate(guide_params)]
     blended = lay_on_head([p.replace(rest_curvature=clip_profile(blended[g]))
                            for g, p in enumerate(guide_params)], curls)
     out = []
     for g, p in enumerate(guide_params):
         inv = inverse_rest_curvature(p, roots_m[g], dirs[g], blended[g], curls[g],
-                                     check_stability=False)
-        out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature)))
+                                     obstacles=obstacles_of(g), check_stability=False)
+        out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature),
+                             young_modulus_pa=float(e_slider[g])))
     return out, curls
 
 

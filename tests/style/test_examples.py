@@ -94,9 +94,15 @@ def test_shape_model_on_the_head_keeps_the_drawn_waves():
     # (on the head the strokes are moved onto the hair volume's hull: above the 0.01 of a free
     # strand, docs/sketch.md)
     assert np.median(errs) < 0.03, errs
-    curl = lambda g: np.mean([curliness_by_quarter(x[:, [2, 1]]).mean() for x in g])  # noqa
+    # waves where they were drawn: per quarter of the length, the guides' median curliness
+    # (1 - chord / arc, side view) is the drawn strokes' (the paper's guides hang straight in
+    # the middle and gather their curl at the tip)
+    drawn = np.median([curliness_by_quarter(st.points) for st in project.strand_strokes], axis=0)
+    curl = lambda g: np.median([curliness_by_quarter(x[:, [2, 1]]) for x in g], axis=0)  # noqa
     paper = build_hairstyle(project.with_settings(strand_model="paper"))
-    assert curl(hs.guides_m) > 2 * curl(paper.guides_m)
+    assert np.all(drawn[1:3] > 0.03), drawn  # the sample is wavy along its whole length
+    assert np.abs(curl(hs.guides_m) - drawn).max() < 0.04, (curl(hs.guides_m), drawn)
+    assert np.abs(curl(paper.guides_m) - drawn).max() > 0.1, (curl(paper.guides_m), drawn)
     assert hs.guide_converged.mean() > 0.9
     dist = hs.head.distance_field
     assert dist.sample(hs.guides_m[:, 2:].reshape(-1, 3)).min() > -0.003

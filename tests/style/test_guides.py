@@ -25,6 +25,13 @@ def _length(p):
     return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
 
 
+def _at_arc(p, n):
+    """n points of polyline p evenly spaced by arc length."""
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+    t = np.linspace(0.0, s[-1], n)
+    return np.stack([np.interp(t, s, p[:, a]) for a in range(3)], axis=1)
+
+
 def _with_guides_at_example_roots(monkeypatch, project):
     """Make the build's first guides sit exactly at the examples' roots (same position,
     normal and face as the example's), the other guides where the build spreads them."""
@@ -45,7 +52,10 @@ def _with_guides_at_example_roots(monkeypatch, project):
 
 @pytest.mark.parametrize("model", ["shape", "paper"])
 def test_a_guide_rooted_at_an_example_root_reproduces_that_example(monkeypatch, model):
-    project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
+    # no volume stroke: its cut would shorten the guides and not the examples
+    full = load_project(SAMPLES / "long_wavy.project.json")
+    project = Project(full.head_mesh, settings=full.settings, strokes=tuple(
+        st for st in full.strokes if st.kind != "volume")).with_settings(
         guides=40, strands=50, strand_model=model)
     _with_guides_at_example_roots(monkeypatch, project)
     hs = build_hairstyle(project)
@@ -55,20 +65,22 @@ def test_a_guide_rooted_at_an_example_root_reproduces_that_example(monkeypatch, 
         L = ex.params.length_m
         assert hs.guide_params[k].length_m == pytest.approx(L, rel=1e-9)
         assert _length(guide) == pytest.approx(_length(shown), rel=0.03), ex.stroke_id
-        # the same strand: side view and 3-D, and the same tip
+        # the same strand: in the side view (what was drawn) and in 3-D (the depth the side
+        # view hides: mean distance at the same arc length)
         side = chamfer_over_length(guide[:, [2, 1]], shown[:, [2, 1]], L)
-        tip = np.linalg.norm(guide[-1] - shown[-1]) / L
-        assert side < 0.01 and tip < 0.03, (ex.stroke_id, side, tip)
+        depth = np.mean(np.linalg.norm(_at_arc(guide, 65) - _at_arc(shown, 65), axis=1)) / L
+        assert side < 0.01 and depth < 0.02, (ex.stroke_id, side, depth)
 
 
 def _comb_project():
     """The bundled head and hairline with two examples: a fringe combed back over the crown
     (root at the front of the scalp) and a strand hanging straight down (root at the back)."""
-    base = load_project(SAMPLES / "short_straight.project.json")
+    base = load_project(SAMPLES / "long_wavy.project.json")
     head = load_project_head(base)
     v = head.mesh.vertices
-    us = np.linspace(0.06, -0.11, 120)
+    us = np.linspace(0.06, -0.095, 120)
     top = np.array([v[np.abs(v[:, 2] - u) < 0.006, 1].max() for u in us])  # the silhouette
+    top = np.polyval(np.polyfit(us, top, 4), us)  # as smooth as a hand draws it
     comb = np.column_stack([us, top + 0.004])
     comb[:6, 1] = top[:6] - np.linspace(0.006, 0.0, 6)  # the root on the scalp
     back_root = np.array([-0.085, 0.045])
@@ -86,14 +98,15 @@ def test_guides_between_a_combed_back_fringe_and_a_hanging_strand_comb_back_part
     a, b = comb.root_uv, hang.root_uv
     ab = b - a
 
-    def back(p):  # how far back (-z) the strand reaches, per metre of strand
-        return float((p[0, 2] - p[:, 2].min()) / _length(p))
+    def back(p):  # side-view angle of the root-to-tip chord: 0 hanging down, 90 degrees back
+        d = p[-1] - p[0]
+        return float(np.degrees(np.arctan2(-d[2], -d[1])))
 
     def t_of(root):  # position between the examples: 0 at the fringe, 1 at the hanging one
         return float(np.clip((root[[2, 1]] - a) @ ab / (ab @ ab), 0.0, 1.0))
 
     b_comb, b_hang = back(comb.points_m), back(hang.points_m)
-    assert b_comb > b_hang + 0.3, (b_comb, b_hang)  # the two examples differ as drawn
+    assert b_comb > b_hang + 45.0, (b_comb, b_hang)  # the two examples differ as drawn
     t = np.array([t_of(r) for r in hs.roots.positions_m])
     reach = np.array([back(g) for g in hs.guides_m])
     mid = (t > 0.3) & (t < 0.7)
@@ -128,10 +141,9 @@ def test_sliders_act_on_the_guides(model):
 
     # curl: twice the curl reads curlier on the guides' side views
     assert curliness(curlier) > 1.3 * curliness(base), (curliness(curlier), curliness(base))
-    if model == "shape":  # the profile's deviation from straight, doubled, on every guide
-        for p0, p1 in zip(base.guide_params, curlier.guide_params):
-            q0, q1 = np.array(p0.rest_curvature), np.array(p1.rest_curvature)
-            assert np.linalg.norm(q1) > 1.2 * np.linalg.norm(q0)
+    each = [curliness_by_quarter(g1[:, [2, 1]]).mean() > curliness_by_quarter(g0[:, [2, 1]]).mean()
+            for g0, g1 in zip(base.guides_m, curlier.guides_m)]
+    assert np.mean(each) > 0.8, np.mean(each)  # on (almost) every guide
     # stiffness: softer hair sags, its guides' mean height drops
     assert softer.guides_m[..., 1].mean() < base.guides_m[..., 1].mean() - 0.003
     # length: 20 % longer examples, 20 % longer uncut guides
