@@ -35,16 +35,16 @@ def tilted_directions(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -
     return out / np.linalg.norm(out, axis=1, keepdims=True)
 
 
-def curl_normals(directions: np.ndarray, curls: np.ndarray) -> np.ndarray:
+def curl_normals(directions: np.ndarray, curls: np.ndarray, min_norm: float = 0.2) -> np.ndarray:
     """Where each clamped strand's natural curl first turns: ``curls`` (S, 3), e.g. the
     examples' fitted curl sides blended like their parameters, made perpendicular to the clamp
-    ``directions`` (S, 3); toward gravity where that leaves (almost) nothing."""
+    ``directions`` (S, 3); toward gravity where that leaves less than ``min_norm``."""
     d = np.asarray(directions, dtype=np.float64)
     n = np.asarray(curls, dtype=np.float64)
     n = n - np.sum(n * d, axis=1, keepdims=True) * d
     norm = np.linalg.norm(n, axis=1)
     out = default_normals(d, np.array([0.0, -9.81, 0.0]))
-    ok = norm > 0.2
+    ok = norm > min_norm
     out[ok] = n[ok] / norm[ok, None]
     return out
 
@@ -54,11 +54,4 @@ def head_frames(normals, directions) -> np.ndarray:
     perpendicular to its clamp direction (bending toward d1 is away from the head, toward
     d2 = d3 x d1 along the scalp, sideways).  Where the clamp is along the normal: toward
     gravity."""
-    d = np.asarray(directions, dtype=np.float64)
-    n = np.asarray(normals, dtype=np.float64)
-    h = n - np.sum(n * d, axis=1, keepdims=True) * d
-    norm = np.linalg.norm(h, axis=1)
-    out = default_normals(d, np.array([0.0, -9.81, 0.0]))
-    ok = norm > 0.05
-    out[ok] = h[ok] / norm[ok, None]
-    return out
+    return curl_normals(directions, normals, min_norm=0.05)
