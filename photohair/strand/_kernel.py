@@ -16,6 +16,7 @@ The clamp and inextensibility hold by construction.  Energy (joules):
         - sum_j m_j g . x_j                                          gravity, lumped at the nodes
         + sum_j kp/2 max(0, h_j - phi(x_j))^2                        head hull (signed distance)
         + sum_j sum_sph kp/2 max(0, r - |x_j - c|)^2                 spheres
+        + ka/2 max(0, |x_a - c_a| - r_a)^2                           a tie holding node a
 
 The gradient is one O(N) backward sweep (the discrete moment balance): with F_j the force on node
 j, Fs the sum of the forces beyond element k and M their moment about x_{k+1},
@@ -130,11 +131,13 @@ def _sdf_lookup(sdf, origin, inv_h, p0, p1, p2, reach):
 
 @njit(cache=True)
 def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                       hull, kpen, spheres, X, R, DH, AM, grad, want_grad):
+                       hull, kpen, spheres, X, R, DH, AM, grad, want_grad, anchor=None):
     """Energy of one strand at Darboux vectors ``om`` (N, 3) with rest Darboux vectors ``om0``
     (N, 3) per element; fills X (N+1, 3), R (N+1, 3, 3)
     and, when ``want_grad``, ``grad`` (N, 3).  ``hull`` (N+1,) is the hull offset per node (m),
-    ``spheres`` (ns, 4) rows (cx, cy, cz, radius), ``kpen`` the penalty stiffness (N/m)."""
+    ``spheres`` (ns, 4) rows (cx, cy, cz, radius), ``kpen`` the penalty stiffness (N/m).
+    ``anchor`` (6,) is the strand's tie: (node j, cx, cy, cz, radius, stiffness); node j is
+    held in the ball by ``stiffness/2 max(0, |x_j - c| - radius)^2``; j = 0 or None: no tie."""
     n_el = om.shape[0]
     for a in range(3):
         X[0, a] = x0[a]
@@ -249,6 +252,18 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         F[j, 0] = f0
         F[j, 1] = f1
         F[j, 2] = f2
+    ja = 0 if anchor is None else int(anchor[0])
+    if ja > 0:  # the tie: a bilateral pull of node ja back into its ball
+        v0 = X[ja, 0] - anchor[1]
+        v1 = X[ja, 1] - anchor[2]
+        v2 = X[ja, 2] - anchor[3]
+        dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+        pen = dist - anchor[4]
+        if pen > 0.0:
+            e_ext += 0.5 * anchor[5] * pen * pen
+            F[ja, 0] -= anchor[5] * pen * v0 / dist
+            F[ja, 1] -= anchor[5] * pen * v1 / dist
+            F[ja, 2] -= anchor[5] * pen * v2 / dist
     if want_grad:
         fs0 = 0.0
         fs1 = 0.0
@@ -330,7 +345,8 @@ def precond_apply(kdiag, l, cp, den, v, out):
 
 
 @njit(cache=True)
-def _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, l, tension, out):
+def _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor, l, tension,
+                     out):
     """Tension plus the contact stiffness beyond each element, for the chain preconditioner:
     a node in contact with penalty stiffness k resists the turning of every element before it
     like a tension of k l / 2 (the diagonal of that dense coupling in absolute angles)."""
@@ -352,12 +368,14 @@ def _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, l, tens
             if v0 * v0 + v1 * v1 + v2 * v2 < spheres[q, 3] * spheres[q, 3]:
                 active += 1.0
         acc += active * kpen
+        if j == int(anchor[0]):  # the tie's spring acts like a contact (always on)
+            acc += anchor[5]
         out[k] = tension[k] + 0.5 * l * acc
 
 
 @njit(cache=True)
 def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull, kpen,
-           spheres, tension, gtol, max_iter, max_step, X, R, DH, AM, min_steps=0):
+           spheres, anchor, tension, gtol, max_iter, max_step, X, R, DH, AM, min_steps=0):
     """Minimise one strand's energy from ``om`` (modified in place) by L-BFGS whose initial
     inverse Hessian is the chain preconditioner (``precond_factor``) and a backtracking
     Armijo line search.  Converged when the preconditioned step M^-1 g, an estimate of the
@@ -369,7 +387,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
     cp = np.zeros((3, n_el))
     den = np.zeros((3, n_el))
     t_eff = np.zeros(n_el)
-    contact = sdf.shape[0] > 1 or spheres.shape[0] > 0
+    contact = sdf.shape[0] > 1 or spheres.shape[0] > 0 or anchor[0] > 0
     S = np.zeros((mem, n))
     Y = np.zeros((mem, n))
     rho = np.zeros(mem)
@@ -385,7 +403,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
     tmp = np.zeros(n)
     mg = np.zeros(n)
     f = strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                           hull, kpen, spheres, X, R, DH, AM, g, True)
+                           hull, kpen, spheres, X, R, DH, AM, g, True, anchor)
     count = 0
     start = 0
     it = 0
@@ -394,8 +412,8 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
         if it % PRECOND_REFRESH == 0 and (contact or it == 0):
             # refresh the preconditioner with the contacts of the current shape
             if contact:
-                _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, l,
-                                 tension, t_eff)
+                _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor,
+                                 l, tension, t_eff)
             else:
                 t_eff[:] = tension
             precond_factor(l, kdiag, t_eff, cp, den)
@@ -464,8 +482,8 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
             for i in range(n):
                 tf[i] = q[i] + step * d[i]
             f_new = strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf,
-                                       sdf_origin, sdf_inv_h, hull, kpen, spheres, X, R, DH,
-                                       AM, g_new, True)
+                                       sdf_origin, sdf_inv_h, hull, kpen, spheres, X,
+                                       R, DH, AM, g_new, True, anchor)
             if f_new <= f + 1e-4 * step * gd:
                 ok = True
                 break
@@ -506,13 +524,13 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
         f = f_new
     # leave X, R consistent with om
     f = strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                           hull, kpen, spheres, X, R, DH, AM, g, True)
+                           hull, kpen, spheres, X, R, DH, AM, g, True, anchor)
     return f, it, converged
 
 
 @njit(cache=True)
 def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull,
-                   kpen, spheres, pdiag, n_lanczos, seed, X, R, DH, AM, vec_out):
+                   kpen, spheres, anchor, pdiag, n_lanczos, seed, X, R, DH, AM, vec_out):
     """Smallest eigenvalue of the preconditioned Hessian P^-1/2 H P^-1/2 at ``om`` by Lanczos
     with full re-orthogonalisation, Hessian-vector products from central differences of the
     exact gradient.  Writes the Ritz vector (in om units) to ``vec_out``; returns the value."""
@@ -543,11 +561,11 @@ def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_i
         for i in range(n):
             tf[i] = base[i] + h * V[k, i] / sq[i]
         strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gp, True)
+                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gp, True, anchor)
         for i in range(n):
             tf[i] = base[i] - h * V[k, i] / sq[i]
         strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gm, True)
+                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gm, True, anchor)
         w = (gp.reshape(n) - gm.reshape(n)) / (2.0 * h) / sq
         a = (w * V[k]).sum()
         alpha[k] = a
@@ -577,19 +595,20 @@ def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_i
         out[i] = s / sq[i]
     # restore X, R at the base point
     strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                       hull, kpen, spheres, X, R, DH, AM, gp, False)
+                       hull, kpen, spheres, X, R, DH, AM, gp, False, anchor)
     return vals[0]
 
 
 def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                hull, kpen, spheres, ramp, gtol, max_iter, check_stability, n_lanczos,
+                hull, kpen, spheres, anchors, ramp, gtol, max_iter, check_stability, n_lanczos,
                 seeds, out_X, out_R, out_energy, out_iters, out_conv, out_mincurv, out_om):
     """Solve S strands in parallel.  Per strand s: ``om_init[s]`` (N, 3) start (the natural
     shape plus a tiny perturbation), ``om0[s]`` (N, 3) rest Darboux vector per element,
     ``kdiag[s]``
     stiffnesses (N m^2), ``lengths[s]`` element length l (m), ``R0[s]`` clamp frame,
     ``x0[s]`` root, ``mass[s]`` (N+1,) lumped node masses (kg), ``hull[s]`` (N+1,) offsets,
-    ``kpen[s]`` penalty stiffness.  ``ramp`` gravity factors (last = 1).  Outputs are filled
+    ``kpen[s]`` penalty stiffness, ``anchors[s]`` (6,) the tie (see ``strand_energy_grad``).
+    ``ramp`` gravity factors (last = 1).  Outputs are filled
     in place: nodes, frames, energy, iterations, converged flag, smallest preconditioned
     Hessian eigenvalue (nan when not checked)."""
     n_str = om_init.shape[0]
@@ -639,8 +658,8 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
             min_steps = 1 if last and its == 0 else 0
             energy, it_r, conv_r = _lbfgs(om, om0[s], kdiag[s], l, R0[s], x0[s], mass[s], g_r,
                                           sdf, sdf_origin, sdf_inv_h, hull[s], kpen[s],
-                                          spheres, ramp[r] * tension, tol, max_iter, 0.5, X, R,
-                                          DH, AM, min_steps)
+                                          spheres, anchors[s], ramp[r] * tension, tol,
+                                          max_iter, 0.5, X, R, DH, AM, min_steps)
             its += it_r
             if last:
                 conv = conv_r
@@ -650,8 +669,8 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
             for attempt in range(3):
                 mincurv = _min_curvature(om, om0[s], kdiag[s], l, R0[s], x0[s], mass[s], gvec,
                                          sdf, sdf_origin, sdf_inv_h, hull[s], kpen[s], spheres,
-                                         pflat, n_lanczos, seeds[s] + attempt, X, R, DH, AM,
-                                         vec)
+                                         anchors[s], pflat, n_lanczos, seeds[s] + attempt, X,
+                                         R, DH, AM, vec)
                 if mincurv > -1e-6:
                     break
                 # a saddle: step along the direction of negative curvature and minimise again
@@ -665,8 +684,8 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
                         om[k, a] += step * vec[k, a]
                 energy, it_r, conv = _lbfgs(om, om0[s], kdiag[s], l, R0[s], x0[s], mass[s],
                                             gvec, sdf, sdf_origin, sdf_inv_h, hull[s], kpen[s],
-                                            spheres, tension, gtol * kscale, max_iter, 0.5, X,
-                                            R, DH, AM, 1)
+                                            spheres, anchors[s], tension, gtol * kscale,
+                                            max_iter, 0.5, X, R, DH, AM, 1)
                 its += it_r
         out_X[s] = X
         out_R[s] = R

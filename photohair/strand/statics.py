@@ -22,6 +22,7 @@ from photohair.errors import ParameterError
 from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
 from photohair.strand.params import StrandParams
+from photohair.strand.tie import anchor_rows
 
 #: Relative curvature residual at which a strand counts as converged.
 GRADIENT_TOL = 1e-7
@@ -225,9 +226,11 @@ class _Problem:
     kpen: np.ndarray
     spheres: np.ndarray
     total_len: np.ndarray
+    anchors: np.ndarray
 
 
-def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -> _Problem:
+def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
+             ties=None) -> _Problem:
     plist = _as_params(params)
     S = len(plist)
     roots = _as_vectors("roots", roots, S, unit=False)
@@ -303,21 +306,23 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -
     s_nodes = np.arange(n_el + 1)[None, :] * lengths[:, None]
     hull = np.minimum(offsets[:, None], ramp_h * s_nodes)
     total_len = lengths * n_el
+    load = lin_mass * float(np.linalg.norm(gvec)) * total_len
+    load += kdiag[:, 1] * (k0max + 1.0 / total_len) / total_len
     if kpen_user is not None:
         kpen = np.full(S, float(kpen_user))
     else:
-        load = lin_mass * float(np.linalg.norm(gvec)) * total_len
-        load += kdiag[:, 1] * (k0max + 1.0 / total_len) / total_len
         kpen = load / PENALTY_DEPTH_M
+    anchors = anchor_rows(ties, S, n_el, load)
 
     return _Problem(S, n_el, plist, gvec, lengths, kdiag, om0, mass, R0, roots, sdf,
-                    sdf_origin, sdf_inv_h, hull, kpen, spheres, total_len)
+                    sdf_origin, sdf_inv_h, hull, kpen, spheres, total_len, anchors)
 
 
 def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.81, 0.0),
                   elements: int | None = None, obstacles=(), check_stability: bool = True,
                   max_iterations: int = 3000, seed: int = 0,
-                  perturbation: float = 1e-6, tolerance: float | None = None) -> StaticsResult:
+                  perturbation: float = 1e-6, tolerance: float | None = None,
+                  ties=None, initial=None) -> StaticsResult:
     """Static rest shapes of S strands clamped at their roots.
 
     Parameters
@@ -353,6 +358,12 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     perturbation : float
         Relative size of that perturbation of the natural curvatures (0: none, which keeps
         symmetric set-ups on their symmetric, possibly unstable, branch).
+    ties : sequence of S (photohair.strand.tie.Tie or None), optional
+        A tie per strand: one node (default the tip) held inside a ball, a bilateral
+        constraint imposed as a penalty (a ponytail's guides; ``photohair.style.ponytail``).
+    initial : (S, elements, 3) array, optional
+        Where the minimisation starts instead of the natural shape (e.g. a tied guide's path
+        over the head, ``photohair.strand.shape.fit_curve``); the perturbation is added.
 
     Returns
     -------
@@ -362,7 +373,7 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     """
     max_iterations, perturbation, tolerance = _check_options(
         max_iterations, perturbation, tolerance, check_stability)
-    pb = _prepare(params, roots, directions, normals, gravity, elements, obstacles)
+    pb = _prepare(params, roots, directions, normals, gravity, elements, obstacles, ties)
     S, n_el, om0, total_len = pb.S, pb.n_el, pb.om0, pb.total_len
     # start: natural shape plus a tiny smooth perturbation (breaks symmetric saddles); a
     # function of arc length s / L and of the strand's seed only, so a strand gets the same
@@ -373,7 +384,13 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     freq = np.array([2.0, 3.0, 5.0]) * np.pi
     wiggle = np.sin(u[None, :, None] * freq[None, None, :] + phases[:, None, :])
     kscale = np.maximum(np.max(np.linalg.norm(om0, axis=2), axis=1), 1.0 / total_len)
-    om_init = np.ascontiguousarray(om0 + perturbation * kscale[:, None, None] * wiggle)
+    start = om0
+    if initial is not None:
+        start = np.asarray(initial, dtype=np.float64)
+        if start.shape != om0.shape or not np.all(np.isfinite(start)):
+            raise ParameterError(f"initial must be {om0.shape} finite numbers, got "
+                                 f"shape {start.shape}")
+    om_init = np.ascontiguousarray(start + perturbation * kscale[:, None, None] * wiggle)
     ramp = gravity_ramp(pb.plist, pb.gvec)
 
     out_X = np.zeros((S, n_el + 1, 3))
@@ -386,7 +403,7 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     seeds = np.ascontiguousarray(seeds % (2 ** 31 - 1))
     solver = _kernel.solve_batch_parallel if S >= PARALLEL_MIN_STRANDS else _kernel.solve_batch_serial
     solver(om_init, om0, pb.kdiag, pb.lengths, pb.R0, pb.roots, pb.mass, pb.gvec, pb.sdf,
-           pb.sdf_origin, pb.sdf_inv_h, pb.hull, pb.kpen, pb.spheres, ramp,
+           pb.sdf_origin, pb.sdf_inv_h, pb.hull, pb.kpen, pb.spheres, pb.anchors, ramp,
            GRADIENT_TOL if tolerance is None else tolerance, max_iterations,
            bool(check_stability), 24, seeds, out_X, out_R, out_e, out_it, out_conv, out_min,
            out_om)
@@ -396,7 +413,8 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
 
 
 def strand_energies(params, roots, directions, curvatures, normals=None, *,
-                    gravity=(0.0, -9.81, 0.0), obstacles=()) -> tuple[np.ndarray, np.ndarray]:
+                    gravity=(0.0, -9.81, 0.0), obstacles=(),
+                    ties=None) -> tuple[np.ndarray, np.ndarray]:
     """Energy (J) and node positions of S strands with given super-helix curvatures.
 
     ``curvatures`` is (S, N, 3), (k1, k2, tau) per element in 1/m (e.g.
@@ -406,7 +424,7 @@ def strand_energies(params, roots, directions, curvatures, normals=None, *,
     om = np.ascontiguousarray(curvatures, dtype=np.float64)
     if om.ndim != 3 or om.shape[2] != 3:
         raise ParameterError(f"curvatures must have shape (S, N, 3), got {om.shape}")
-    pb = _prepare(params, roots, directions, normals, gravity, om.shape[1], obstacles)
+    pb = _prepare(params, roots, directions, normals, gravity, om.shape[1], obstacles, ties)
     if om.shape[0] != pb.S:
         raise ParameterError(f"curvatures has {om.shape[0]} strands, params {pb.S}")
     energy = np.zeros(pb.S)
@@ -419,7 +437,7 @@ def strand_energies(params, roots, directions, curvatures, normals=None, *,
         energy[s] = _kernel.strand_energy_grad(
             om[s], pb.om0[s], pb.kdiag[s], pb.lengths[s], pb.R0[s], pb.roots[s], pb.mass[s],
             pb.gvec, pb.sdf, pb.sdf_origin, pb.sdf_inv_h, pb.hull[s], pb.kpen[s], pb.spheres,
-            points[s], R, DH, AM, grad, False)
+            points[s], R, DH, AM, grad, False, pb.anchors[s])
     return energy, points
 
 

@@ -89,6 +89,8 @@ class Hairstyle:
         The layered hulls' maximum offset.
     timings : dict
         Seconds per stage.
+    updo : photohair.style.updo.Updo or None
+        The ties, tails and braids of a tied or braided style (issue 16), else None.
     """
 
     head: Head
@@ -106,6 +108,7 @@ class Hairstyle:
     examples: tuple
     max_offset_m: float
     timings: dict = field(default_factory=dict)
+    updo: object = None
 
     def summary(self) -> dict:
         """JSON-able numbers about the build (what the CLI writes as summary.json)."""
@@ -139,6 +142,7 @@ class Hairstyle:
                  **_shape_feedback(e.report)}
                 for e in self.examples],
             "timings_s": {k: float(v) for k, v in self.timings.items()},
+            **({} if self.updo is None else self.updo.summary()),
         }
 
 
@@ -325,6 +329,11 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     ScalpError, StrokeError
         With a message naming the stroke and the problem; nothing is modified.
     """
+    from photohair.style.updo import build_updo, has_updo
+
+    if has_updo(project):  # ties and braids (issue 16): the loose hair is built below
+        return build_updo(project, head=head, progress=progress, scalp=scalp,
+                          overrides=overrides, infer=infer)
     progress = progress or _noop
     timings: dict[str, float] = {}
     t_all = time.perf_counter()

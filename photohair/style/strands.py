@@ -70,7 +70,7 @@ def snap_to_skin(points: np.ndarray, distance_field, iterations: int = 3) -> np.
 
 def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangles: np.ndarray,
                         n_strands: int, *, distance_field=None, seed: int = 0,
-                        variation: float = 0.05, clumping: float = 0.0) -> np.ndarray:
+                        variation: float = 0.05, clumping: float = 0.0, groups=None):
     """Render strands (N, m, 3) from guides (G, m, 3) over the root triangulation (T, 3).
 
     Parameters
@@ -92,10 +92,15 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         offset of up to this fraction of the local guide spacing, growing toward the tip.
     clumping : float
         0..1, how far each strand moves toward its nearest guide along its length.
+    groups : (G,) int array, optional
+        Guides that must not be blended across (e.g. those a ponytail's tie holds and the
+        others): a strand takes the group of its triangle's vertex of largest weight and blends
+        only that group's guides.  Given, the result is ``(strands, strand_groups (N,))``.
     """
     G, m, _ = guides_m.shape
     if n_strands <= 0:
-        return np.zeros((0, m, 3))
+        empty = np.zeros((0, m, 3))
+        return empty if groups is None else (empty, np.zeros(0, dtype=np.int64))
     rng = np.random.default_rng(seed)
     tri = np.asarray(triangles, dtype=np.int64)
     if len(tri) == 0:
@@ -113,6 +118,12 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         s = np.sqrt(r1)
         w = np.stack([1.0 - s, s * (1.0 - r2), s * r2], axis=1)  # uniform on the triangle
         verts = tri[pick]
+    strand_groups = None
+    if groups is not None:
+        groups = np.asarray(groups)
+        strand_groups = groups[verts[np.arange(n_strands), np.argmax(w, axis=1)]]
+        w = np.where(groups[verts] == strand_groups[:, None], w, 0.0)
+        w /= w.sum(axis=1, keepdims=True)
     shapes = guides_m - guide_roots_m[:, None, :]  # (G, m, 3) relative shapes
     root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])
     if distance_field is not None:
@@ -140,4 +151,4 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         strands = strands[rows, i0] * (1 - f) + strands[rows, i0 + 1] * f
     if distance_field is not None:
         strands[:, 1:] = push_out_of_head(strands[:, 1:], distance_field)
-    return strands
+    return strands if groups is None else (strands, strand_groups)

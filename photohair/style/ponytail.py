@@ -1,0 +1,273 @@
+"""Ponytails: a tie gathers the guides of a scalp region, and a tail hangs from it.
+
+The paper's future work (Section 6: "hair styles with some partings and constraints (ponytails,
+braids, etc.)").  A tie is a point with a radius on or near the head (a tie stroke of the
+project).  Every guide rooted in the tie's scalp region must pass through it: in the static
+solve the guide's last node is held inside the tie's ball by a bilateral penalty
+(:class:`photohair.strand.tie.Tie`) while the head's hull keeps acting, so the guide lies tight
+on the head between its root and the tie.  Each such guide is as long as its path over the
+head's thin hull to the tie (:func:`taut_paths`), and its solve starts on that path.
+
+Beyond the tie the hair is the *tail*: a bundle of guides rooted on the tie's disc, across the
+tail's direction, which hang physically from it (clamped, with the head as obstacle) and are
+shaped by the tail's own example strokes (strand strokes whose ``tie_id`` names the tie), whose
+parameters are blended across the bundle in the order the strokes leave the tie.  Render strands
+of the tied region are interpolated from the tied guides only, and each continues into the tail
+from the point of the disc where it reaches the tie (:func:`continue_strands`).
+
+Coordinates: metres, +Y up, the face toward +Z; side view (u, v) = (z, y), top view
+(u, v) = (x, -z) (docs/conventions.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from photohair.errors import StrokeError
+from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
+from photohair.strand.shape import fit_curve
+from photohair.strand.tie import Tie
+from photohair.style.tail import cut_polyline
+
+#: Tied guides are held within this fraction of the tie's radius (the penalty lets the load
+#: pull them a little further, never past the radius).
+TIE_HOLD_FRACTION = 0.6
+#: A tied guide is this fraction of the tie's radius shorter than its path to the centre: lying
+#: on the path its tip is just inside the held ball, so it reaches the tie only lying tight on
+#: the head (a longer guide would have slack to stand off the head, a shorter could not reach).
+TIE_SLACK_FRACTION = 0.5
+#: Hull offset of the tied guides (m): tight on the head.
+TIED_OFFSET_M = 0.002
+#: Clamp tilt (rad from the normal) of tied guides toward their path: combed flat.
+TIED_TILT_RAD = np.deg2rad(75.0)
+#: A tie whose centre is farther than this from the skin is refused (m).
+MAX_TIE_DISTANCE_M = 0.06
+#: Points of the paths over the head.
+PATH_POINTS = 40
+
+
+@dataclass(frozen=True, eq=False)
+class TiePlacement:
+    """A tie stroke placed in 3-D.
+
+    Attributes
+    ----------
+    stroke_id : str
+    center_m : (3,) ndarray
+        Centre, world metres.
+    radius_m : float
+    region_uv : (k, 2) ndarray or None
+        The scalp region (polygon in ``view`` coordinates) whose roots go to this tie; None:
+        the whole scalp (shared with the other region-less ties by nearest tie).
+    view : str
+        "side" or "top".
+    """
+
+    stroke_id: str
+    center_m: np.ndarray
+    radius_m: float
+    region_uv: np.ndarray | None
+    view: str = "side"
+
+
+def _params(stroke) -> dict:
+    return dict(getattr(stroke, "params", None) or {})
+
+
+def view_uv(points_m: np.ndarray, view: str) -> np.ndarray:
+    """(n, 2) view-plane coordinates of world points (n, 3): side (z, y), top (x, -z)."""
+    p = np.asarray(points_m, dtype=np.float64).reshape(-1, 3)
+    if view == "top":
+        return np.stack([p[:, 0], -p[:, 2]], axis=1)
+    return p[:, [2, 1]].copy()
+
+
+def place_tie(stroke, head) -> TiePlacement:
+    """The 3-D tie of a tie stroke: its one point in its view, at the stroke's depth (side view:
+    x, default the sagittal plane; top view: y, default on the head's top surface).
+
+    Raises
+    ------
+    StrokeError
+        The centre is inside the head, or too far from it to hold hair.
+    """
+    p = _params(stroke)
+    view = getattr(stroke, "view", "side") or "side"
+    uv = np.asarray(stroke.points, dtype=np.float64)[0]
+    radius = float(p.get("radius_m", 0.015))
+    depth = p.get("depth_m")
+    label = f"tie (id {stroke.id})"
+    if view == "top":
+        x, z = float(uv[0]), -float(uv[1])
+        if depth is None:
+            top = _top_surface_y(head, x, z)
+            if top is None:
+                raise StrokeError(f"{label}: at (u, v) = ({uv[0]:.3f}, {uv[1]:.3f}) m the top view "
+                                  f"shows no head below it: place the tie over the head")
+            depth = top + radius
+        centre = np.array([x, float(depth), z])
+    else:
+        centre = np.array([0.0 if depth is None else float(depth), float(uv[1]), float(uv[0])])
+    d = float(head.distance_field.sample(centre[None])[0])
+    if not np.isfinite(d) or d > MAX_TIE_DISTANCE_M:
+        raise StrokeError(f"{label}: its centre is {'far' if not np.isfinite(d) else f'{100 * d:.1f} cm'}"
+                          f" from the head; a tie holds hair on or near the head: place it within "
+                          f"{100 * MAX_TIE_DISTANCE_M:.0f} cm of the scalp")
+    if d < 0.0:
+        raise StrokeError(f"{label}: its centre is {1000 * -d:.0f} mm inside the head; place the "
+                          f"tie on the head's outline or just outside it (a ponytail's tie sits on "
+                          f"the hair, outside the skin)")
+    region = p.get("region")
+    region = None if region is None else np.asarray(region, dtype=np.float64).reshape(-1, 2)
+    return TiePlacement(stroke.id, centre, radius, region, view)
+
+
+def _top_surface_y(head, x: float, z: float) -> float | None:
+    """Height (m) of the head's top surface over (x, z), by a ray cast downward."""
+    top = float(head.mesh.bounds[1, 1]) + 0.1
+    locs, _, _ = head.mesh.ray.intersects_location(np.array([[x, top, z]]),
+                                                  np.array([[0.0, -1.0, 0.0]]))
+    return float(locs[:, 1].max()) if len(locs) else None
+
+
+def _inside_polygon(points_uv: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    from skimage.measure import points_in_poly
+
+    return points_in_poly(points_uv, poly)
+
+
+def assign_roots(roots_m: np.ndarray, ties) -> np.ndarray:
+    """(G,) int: index of the tie each root goes to, -1 for none.  A root inside a tie's region
+    goes to the first such tie; region-less ties share the other roots, each the nearest."""
+    roots_m = np.asarray(roots_m, dtype=np.float64)
+    group = np.full(len(roots_m), -1, dtype=np.int64)
+    for t, tie in enumerate(ties):
+        if tie.region_uv is not None:
+            inside = _inside_polygon(view_uv(roots_m, tie.view), tie.region_uv)
+            group[(group < 0) & inside] = t
+    open_ties = [t for t, tie in enumerate(ties) if tie.region_uv is None]
+    if open_ties:
+        free = group < 0
+        d = np.stack([np.linalg.norm(roots_m[free] - ties[t].center_m, axis=1) for t in open_ties])
+        group[free] = np.array(open_ties)[np.argmin(d, axis=0)]
+    return group
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.maximum(n, 1e-12)
+
+
+def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, distance_field,
+               offset_m: float = TIED_OFFSET_M, points: int = PATH_POINTS,
+               iterations: int = 40) -> tuple[np.ndarray, np.ndarray]:
+    """Paths over the head from each root to a tie, lying on the hull of ``offset_m``.
+
+    Start: the arc around ``hub_m`` (the head's centre) from the root to the tie, snapped onto
+    the hull; then ``iterations`` rounds of shortening (each point toward the mean of its
+    neighbours) and snapping back out of the hull: a taut string over the head.
+    Returns (paths (G, points, 3), lengths (G,)) in metres."""
+    roots = np.asarray(roots_m, dtype=np.float64)
+    a = roots - hub_m
+    b = np.broadcast_to(np.asarray(center_m, dtype=np.float64) - hub_m, a.shape)
+    ra, rb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
+    ua, ub = a / ra[:, None], b / rb[:, None]
+    cos = np.clip(np.sum(ua * ub, axis=1), -1.0, 1.0)
+    ang = np.arccos(cos)
+    t = np.linspace(0.0, 1.0, points)[None, :]
+    sin = np.maximum(np.sin(ang), 1e-6)[:, None]
+    wa = np.where(ang[:, None] > 1e-4, np.sin((1.0 - t) * ang[:, None]) / sin, 1.0 - t)
+    wb = np.where(ang[:, None] > 1e-4, np.sin(t * ang[:, None]) / sin, t)
+    dirs = _unit(wa[..., None] * ua[:, None] + wb[..., None] * ub[:, None])
+    rad = (1.0 - t) * ra[:, None] + t * rb[:, None]
+    P = hub_m + dirs * rad[..., None]
+    P[:, 0], P[:, -1] = roots, center_m
+
+    def snap(Q, both):
+        flat = Q[:, 1:-1].reshape(-1, 3)
+        for _ in range(3):
+            d = distance_field.sample(flat)
+            move = np.isfinite(d) & ((d < offset_m) | (both & (d > offset_m)))
+            if not np.any(move):
+                break
+            g = _unit(distance_field.gradient(flat[move]))
+            flat[move] += (offset_m - d[move])[:, None] * g
+        Q[:, 1:-1] = flat.reshape(Q[:, 1:-1].shape)
+
+    snap(P, True)  # the arc onto the hull
+    for _ in range(iterations):
+        P[:, 1:-1] = 0.5 * P[:, 1:-1] + 0.25 * (P[:, :-2] + P[:, 2:])
+        snap(P, False)
+    lengths = np.linalg.norm(np.diff(P, axis=1), axis=2).sum(axis=1)
+    return P, lengths
+
+
+def _tilted_toward(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
+    f = flows - np.sum(flows * normals, axis=1, keepdims=True) * normals
+    ok = np.linalg.norm(f, axis=1) > 1e-9
+    out = normals.copy()
+    out[ok] = np.cos(tilt_rad) * normals[ok] + np.sin(tilt_rad) * _unit(f[ok])
+    return _unit(out)
+
+
+@dataclass(frozen=True, eq=False)
+class TiedGuides:
+    """Guides held by one tie.
+
+    Attributes
+    ----------
+    index : (g,) int ndarray
+        Which of the hairstyle's guides.
+    polylines : list of (n, 3) ndarray
+        Solved shapes, root first, metres.
+    params : list of StrandParams
+    converged, stable : (g,) bool ndarray
+    tip_distance_m : (g,) ndarray
+        Distance of each guide's last node to the tie's centre.
+    """
+
+    index: np.ndarray
+    polylines: list
+    params: list
+    converged: np.ndarray
+    stable: np.ndarray
+    tip_distance_m: np.ndarray
+
+
+def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, *,
+                      elements: int, seed: int = 0, tolerance: float | None = 1e-5,
+                      obstacles_extra=()) -> TiedGuides:
+    """Solve the guides ``index`` (their ``params``, ``roots_m`` (g, 3), scalp ``normals``
+    (g, 3)) held by ``tie``: each as long as its taut path over the head to the tie less a
+    little slack, clamped tilted toward the path, started on the path, its tip held in the
+    tie's ball (``TIE_HOLD_FRACTION`` of the radius) and the head's thin hull acting."""
+    dist = head.distance_field
+    hub = np.asarray(head.mesh.bounds.mean(axis=0))
+    paths, lengths = taut_paths(roots_m, tie.center_m, hub, dist)
+    L = np.maximum(lengths - TIE_SLACK_FRACTION * tie.radius_m, 0.01)
+    k5 = max(1, int(round(0.005 / np.maximum(lengths.mean(), 1e-3) * (paths.shape[1] - 1))))
+    flows = paths[:, min(k5, paths.shape[1] - 1)] - paths[:, 0]
+    clamps = _tilted_toward(np.asarray(normals, np.float64), flows, TIED_TILT_RAD)
+    curls = _unit(np.cross(clamps, np.cross(-np.asarray(normals, np.float64), clamps)))
+    bad = np.linalg.norm(np.cross(clamps, -np.asarray(normals)), axis=1) < 1e-6
+    curls[bad] = _unit(np.cross(clamps[bad], [1.0, 0.0, 0.0]))
+    plist = [p.replace(length_m=float(L[i]), rest_curvature=None) for i, p in enumerate(params)]
+    init = np.stack([fit_curve(cut_polyline(paths[i], L[i]), clamps[i], curls[i], elements).curvatures
+                     for i in range(len(plist))])
+    ramp = min(0.8, 0.9 * float(np.cos(TIED_TILT_RAD)))
+    obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=TIED_OFFSET_M, ramp=ramp),
+                 *obstacles_extra]
+    hold = Tie(tie.center_m, TIE_HOLD_FRACTION * tie.radius_m)
+    res = solve_statics(plist, roots_m, clamps, curls, elements=elements, obstacles=obstacles,
+                        seed=seed, tolerance=tolerance, ties=[hold] * len(plist),
+                        initial=init)
+    dense = helix_points(res, per_element=2)
+    tip = np.linalg.norm(res.points[:, -1] - tie.center_m, axis=1)
+    return TiedGuides(np.asarray(index), [d for d in dense], plist, res.converged.copy(),
+                      res.stable.copy(), tip)
+
+
+__all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
+           "solve_tied_guides", "view_uv"]

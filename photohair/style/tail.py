@@ -1,0 +1,324 @@
+"""A ponytail's tail: a bundle of guides rooted on the tie's disc, hanging physically from it.
+
+The tail's example strokes (strand strokes whose ``tie_id`` names the tie) are read like any
+example (paper Section 2: ``photohair.sketch.infer_strand``), rooted where they leave the tie
+and clamped along their drawn direction.  The bundle's guides are spread evenly over the disc
+of the tie's radius across the tail's direction (a sunflower pattern, triangulated for the render
+strands); their parameters (and, in the shape model, drawn shapes) are blended from the
+examples across the bundle, in the order the strokes leave the tie (one example: everywhere; the
+front-most stroke gives the front of the tail), and each is solved clamped at its root with the
+head and neck as obstacle (Section 3.5), splayed a little at the rim as a bundle leaves a tie.
+
+Render strands do not start here: a tied render strand reaches the tie over the head and
+continues into the tail from the point of the disc where it arrives (:func:`continue_strands`),
+so each hair is one curve from the scalp to the tail's end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import Delaunay
+
+from photohair.errors import StrokeError
+from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
+from photohair.style.examples import ExampleStrand, apply_overrides
+from photohair.style.interpolate import blend_params
+from photohair.style.strands import push_out_of_head
+
+#: Hull offset (m) of the tail's guides against the head and neck.
+TAIL_OFFSET_M = 0.004
+#: Tail strokes must start within this many tie radii of the tie's centre (in the side view).
+TAIL_START_RADII = 2.0
+#: Splay (rad) of the guides at the disc's rim.
+TAIL_SPLAY_RAD = np.deg2rad(12.0)
+#: Samples of the examples' shapes blended by the shape model.
+SHAPE_SAMPLES = 64
+#: The golden angle, for the sunflower spread of roots on the disc.
+GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
+
+
+@dataclass(frozen=True, eq=False)
+class Tail:
+    """The solved tail of one tie.
+
+    Attributes
+    ----------
+    tie : TiePlacement
+    roots_m : (T, 3) ndarray
+        Guide roots on the disc.
+    disc_uv : (T, 2) ndarray
+        The roots in the disc's frame, units of the tie radius.
+    triangles : (K, 3) int ndarray
+        Delaunay triangulation of ``disc_uv``.
+    frame : (3, 3) ndarray
+        Columns: across (in the side view), lateral, the tail's axis.
+    guides : list of (n, 3) ndarray
+        Solved guide polylines, root first.
+    params : list of StrandParams
+    converged, stable : (T,) bool ndarray
+    examples : tuple of ExampleStrand
+        The tail strokes' own strands, in stroke order.
+    """
+
+    tie: object
+    roots_m: np.ndarray
+    disc_uv: np.ndarray
+    triangles: np.ndarray
+    frame: np.ndarray
+    guides: list
+    params: list
+    converged: np.ndarray
+    stable: np.ndarray
+    examples: tuple
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
+
+
+def disc_frame(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) columns (across, lateral, axis): across lies in the sagittal plane (what the side
+    view shows of the disc), lateral along x (or any perpendicular for an axis along x)."""
+    a = _unit(axis)
+    across = np.cross(a, [1.0, 0.0, 0.0])
+    if np.linalg.norm(across) < 1e-6:
+        across = np.cross(a, [0.0, 1.0, 0.0])
+    across = _unit(across)
+    return np.stack([across, np.cross(a, across), a], axis=1)
+
+
+def sunflower(n: int) -> np.ndarray:
+    """(n, 2) points spread evenly over the unit disc (Vogel's spiral)."""
+    i = np.arange(n) + 0.5
+    r = np.sqrt(i / n)
+    th = i * GOLDEN_ANGLE
+    return np.stack([r * np.cos(th), r * np.sin(th)], axis=1)
+
+
+def rank_weights(example_across: np.ndarray, across: np.ndarray) -> np.ndarray:
+    """(T, E) weights: the E examples, sorted by where they leave the tie across it, stand at
+    even places from -1 to 1; each point's across coordinate (-1..1) is interpolated linearly
+    between its two neighbours (one example: 1 everywhere)."""
+    E = len(example_across)
+    W = np.zeros((len(across), E))
+    if E == 1:
+        W[:, 0] = 1.0
+        return W
+    order = np.argsort(np.asarray(example_across), kind="stable")
+    pos = np.linspace(-1.0, 1.0, E)
+    t = np.clip(np.asarray(across), -1.0, 1.0)
+    k = np.clip(np.searchsorted(pos, t, side="right") - 1, 0, E - 2)
+    frac = (t - pos[k]) / (pos[k + 1] - pos[k])
+    rows = np.arange(len(t))
+    W[rows, order[k]] += 1.0 - frac
+    W[rows, order[k + 1]] += frac
+    return W
+
+
+def tail_root(tie, points_uv, label: str) -> np.ndarray:
+    """(3,) the root of a tail stroke: its first point on the tie's sagittal slice (x of the
+    tie), within the tie's radius of the centre.  StrokeError when it starts far from the tie."""
+    uv0 = np.asarray(points_uv, dtype=np.float64)[0]
+    c = tie.center_m
+    off = np.array([0.0, uv0[1] - c[1], uv0[0] - c[2]])
+    d = float(np.linalg.norm(off))
+    if d > TAIL_START_RADII * tie.radius_m:
+        raise StrokeError(
+            f"{label} belongs to the tail of tie {tie.stroke_id} but starts {100 * d:.1f} cm from "
+            f"the tie's centre (its radius is {100 * tie.radius_m:.1f} cm): start tail strokes "
+            f"at the tie")
+    if d > tie.radius_m:
+        off *= tie.radius_m / d
+    return c + off
+
+
+def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, seed: int = 0,
+               tolerance: float | None = 1e-5, overrides: dict | None = None, infer=None,
+               obstacles_extra=()) -> Tail:
+    """Solve the tail of ``tie`` from its example ``strokes`` (at least one): ``guides`` guides
+    on the tie's disc, with ``model`` ("shape" or "paper") and ``elements`` per guide."""
+    from photohair.sketch import infer_strand as _infer
+    from photohair.style.hairstyle import curl_normals, drawn_direction
+
+    infer = infer or _infer
+    dist = head.distance_field
+    obstacle = SignedDistanceObstacle.from_field(dist, offset_m=TAIL_OFFSET_M)
+    obstacles = [obstacle, *obstacles_extra]
+    ex_roots, ex_dirs, ex_params, ex_inferred, ex_reports, ex_curls = [], [], [], [], [], []
+    ex_shapes = []
+    for st in strokes:
+        label = f"strand stroke (id {st.id})"
+        root = tail_root(tie, st.points, label)
+        flow = drawn_direction(st.points)
+        try:
+            inf = infer(st.points, root_direction=flow, root_m=root, obstacles=obstacles,
+                        model=model, elements=elements)
+        except StrokeError as exc:
+            raise StrokeError(f"{label}: {exc}") from None
+        params = inf.params
+        if overrides and overrides.get(st.id):
+            params = apply_overrides(params, overrides[st.id])
+        ex_roots.append(root)
+        ex_dirs.append(flow)
+        ex_params.append(params)
+        ex_inferred.append(inf.params)
+        ex_reports.append(inf.report)
+        ex_curls.append(inf.report.curl_normal)
+        shape = inf.dense_points_m if inf.dense_points_m is not None else inf.points_m
+        ex_shapes.append(resample_by_length(np.asarray(shape)[None], SHAPE_SAMPLES)[0] - root)
+    ex_roots, ex_dirs = np.array(ex_roots), np.array(ex_dirs)
+    frame = disc_frame(ex_dirs.sum(axis=0))
+    disc = sunflower(int(guides))
+    roots = tie.center_m + tie.radius_m * (disc[:, :1] * frame[:, 0] + disc[:, 1:] * frame[:, 1])
+    ex_across = (ex_roots - tie.center_m) @ frame[:, 0]
+    W = rank_weights(ex_across, disc[:, 0])
+    params = blend_params(W, ex_params)
+    radial = _unit(disc[:, :1] * frame[:, 0] + disc[:, 1:] * frame[:, 1])
+    rim = np.linalg.norm(disc, axis=1)[:, None]
+    if model == "shape":
+        params, dirs, curls = _hold_blended_curves(params, W, ex_shapes, roots,
+                                                   rim * TAIL_SPLAY_RAD, radial, dist,
+                                                   obstacles)
+    else:
+        dirs = _unit(W @ ex_dirs)
+        dirs = _unit(np.cos(rim * TAIL_SPLAY_RAD) * dirs + np.sin(rim * TAIL_SPLAY_RAD) * radial)
+        curls = curl_normals(dirs, W @ np.array(ex_curls))
+    all_params = list(params) + list(ex_params)
+    all_roots = np.r_[roots, ex_roots]
+    all_dirs = np.r_[dirs, ex_dirs]
+    all_curls = np.r_[curls, curl_normals(ex_dirs, np.array(ex_curls))]
+    n_el = max([elements, *(len(p.rest_curvature) for p in all_params
+                            if p.rest_curvature is not None)])
+    seeds = np.array([(seed * 100019 + k) % 2 ** 63 for k in range(len(all_params))],
+                     dtype=np.int64)
+    res = solve_statics(all_params, all_roots, all_dirs, all_curls, elements=n_el,
+                        obstacles=obstacles, seed=seeds, tolerance=tolerance)
+    dense = helix_points(res, per_element=2)
+    T = len(params)
+    examples = tuple(
+        ExampleStrand(stroke_id=st.id, params=ex_params[k], report=ex_reports[k],
+                      root_m=ex_roots[k], normal=ex_dirs[k], face_id=-1, points_m=dense[T + k])
+        for k, st in enumerate(strokes))
+    tri = Delaunay(disc).simplices.astype(np.int64)
+    return Tail(tie, roots, disc, tri, frame, [d for d in dense[:T]], list(params),
+                res.converged[:T].copy(), res.stable[:T].copy(), examples)
+
+
+def _hold_blended_curves(params, W, ex_shapes, roots, splay_rad, radial, distance_field,
+                         obstacles):
+    """The shape model's tail guides: the examples' solved (= drawn) 3-D shapes, relative to
+    their roots over normalised arc length, blended with the weights in world space (the tail
+    strokes leave the tie in different directions, so their material-frame curvatures do not
+    blend), fanned by ``splay_rad`` toward ``radial``, each made its guide's equilibrium by
+    inverse statics.  Returns (params, clamp directions, curl normals)."""
+    from photohair.strand.inverse import inverse_rest_curvature
+    from photohair.strand.params import clip_profile
+    from photohair.strand.shape import fit_curve
+
+    blended = np.einsum("ge,end->gnd", W, np.stack(ex_shapes))  # (T, n, 3)
+    n = blended.shape[1]
+    u = np.linspace(0.0, 1.0, n)[None, :, None]
+    out_p, dirs, curls = [], [], []
+    for g, p in enumerate(params):
+        arc = np.linalg.norm(np.diff(blended[g], axis=0), axis=1).sum()
+        curve = blended[g] * (p.length_m / max(arc, 1e-9))
+        curve = curve + np.sin(splay_rad[g]) * p.length_m * u[0] * radial[g]
+        curve = roots[g] + curve
+        curve[1:] = push_out_of_head(curve[1:], distance_field, TAIL_OFFSET_M)  # a blend may cut the neck
+        d = _unit(curve[1] - curve[0])
+        side = np.cross(d, [1.0, 0.0, 0.0])
+        side = side if np.linalg.norm(side) > 1e-6 else np.cross(d, [0.0, 1.0, 0.0])
+        normal = _unit(np.cross(side, d))
+        m = len(p.rest_curvature) if p.rest_curvature is not None else 40
+        q = fit_curve(curve, d, normal, m).curvatures
+        inv = inverse_rest_curvature(p.replace(length_m=float(np.linalg.norm(
+            np.diff(curve, axis=0), axis=1).sum())), roots[g], d, q, normal,
+            obstacles=obstacles, check_stability=False)
+        out_p.append(p.replace(length_m=float(np.linalg.norm(np.diff(curve, axis=0),
+                                                             axis=1).sum()),
+                               rest_curvature=clip_profile(inv.rest_curvature)))
+        dirs.append(d)
+        curls.append(normal)
+    return out_p, np.array(dirs), np.array(curls)
+
+
+def _barycentric(tri: Delaunay, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (n, 3) and weights (n, 3) of points q (n, 2) in a triangulation; points
+    outside its hull take the nearest of its vertices."""
+    s = tri.find_simplex(q)
+    verts = np.zeros((len(q), 3), dtype=np.int64)
+    w = np.zeros((len(q), 3))
+    inside = s >= 0
+    T = tri.transform[s[inside]]
+    b = np.einsum("nij,nj->ni", T[:, :2], q[inside] - T[:, 2])
+    w[inside] = np.c_[b, 1.0 - b.sum(axis=1)]
+    verts[inside] = tri.simplices[s[inside]]
+    out = ~inside
+    if np.any(out):
+        d = np.linalg.norm(q[out, None, :] - tri.points[None], axis=2)
+        near = np.argmin(d, axis=1)
+        verts[out] = near[:, None]
+        w[out, 0] = 1.0
+    return verts, w
+
+
+def resample_by_length(polylines: np.ndarray, points: int) -> np.ndarray:
+    """(n, k, 3) polylines -> (n, points, 3), evenly spaced in arc length."""
+    P = np.asarray(polylines, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(P, axis=1), axis=2)
+    cum = np.concatenate([np.zeros((len(P), 1)), np.cumsum(seg, axis=1)], axis=1)
+    total = cum[:, -1:]
+    target = np.linspace(0.0, 1.0, points)[None, :] * total
+    idx = np.clip(np.array([np.searchsorted(c, t, side="right") - 1
+                            for c, t in zip(cum, target)]), 0, P.shape[1] - 2)
+    rows = np.arange(len(P))[:, None]
+    c0, c1 = cum[rows, idx], cum[rows, idx + 1]
+    f = np.where(c1 > c0, (target - c0) / np.where(c1 > c0, c1 - c0, 1.0), 0.0)[..., None]
+    return P[rows, idx] * (1.0 - f) + P[rows, idx + 1] * f
+
+
+def tail_shapes(tail: Tail, arrival_m: np.ndarray, points: int, *, seed: int = 0,
+                variation: float = 0.05) -> np.ndarray:
+    """(n, points, 3): the tail of each render strand arriving at the tie at ``arrival_m``
+    (n, 3): rooted where that point falls on the disc (clipped inside it), shaped by the
+    barycentric blend of the tail guides there, with a small lateral wander to the tip."""
+    guides = resample_by_length(np.stack([cut_polyline(g, p.length_m) for g, p in
+                                          zip(tail.guides, tail.params)]), points)
+    rel_shapes = guides - tail.roots_m[:, None, :]
+    c = tail.tie.center_m
+    rel = (np.asarray(arrival_m) - c) @ tail.frame[:, :2] / tail.tie.radius_m
+    r = np.linalg.norm(rel, axis=1, keepdims=True)
+    rel = np.where(r > 0.95, rel * 0.95 / np.maximum(r, 1e-12), rel)
+    tri = Delaunay(tail.disc_uv)
+    verts, w = _barycentric(tri, rel)
+    root = c + tail.tie.radius_m * (rel[:, :1] * tail.frame[:, 0] + rel[:, 1:] * tail.frame[:, 1])
+    shape = root[:, None, :] + np.einsum("nk,nkmd->nmd", w, rel_shapes[verts])
+    if variation > 0:
+        rng = np.random.default_rng(seed)
+        u = np.linspace(0.0, 1.0, points)[None, :, None]
+        amp = variation * 2.0 * tail.tie.radius_m
+        phase = rng.uniform(0, 2 * np.pi, (len(shape), 1, 3))
+        freq = rng.uniform(0.25, 0.75, (len(shape), 1, 3))
+        shape = shape + amp * u * np.sin(2 * np.pi * freq * u + phase)
+    return shape
+
+
+def cut_polyline(polyline: np.ndarray, length_m: float) -> np.ndarray:
+    """The first ``length_m`` of a polyline (n, 3), resampled to n points."""
+    seg = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    s = np.linspace(0.0, min(length_m, cum[-1]), len(polyline))
+    return np.stack([np.interp(s, cum, polyline[:, k]) for k in range(3)], axis=1)
+
+
+def continue_strands(scalp_part: np.ndarray, tail_part: np.ndarray, points: int) -> np.ndarray:
+    """(n, points, 3): each scalp part (n, a, 3), ending at the tie, joined to its tail part
+    (n, b, 3), starting on the tie's disc, resampled evenly in arc length."""
+    return resample_by_length(np.concatenate([scalp_part, tail_part], axis=1), points)
+
+
+__all__ = ["Tail", "build_tail", "tail_shapes", "continue_strands", "disc_frame", "sunflower",
+           "rank_weights", "tail_root", "resample_by_length", "cut_polyline"]

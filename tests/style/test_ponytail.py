@@ -1,0 +1,137 @@
+"""Ponytails (issue 16): a tie holds a scalp region's guides; the tail hangs from it."""
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from photohair.errors import StrokeError
+from photohair.head import spread_roots
+from photohair.io import load_project
+from photohair.strand import StrandParams
+from photohair.style.hairstyle import load_project_head, project_scalp
+from photohair.style.ponytail import TIE_HOLD_FRACTION, assign_roots, place_tie, solve_tied_guides, taut_paths
+from photohair.style.tail import build_tail, continue_strands, rank_weights, tail_shapes
+
+SAMPLES = Path(__file__).resolve().parents[2] / "photohair" / "samples"
+
+
+def _stroke(kind, points, view="side", **params):
+    return SimpleNamespace(kind=kind, id=f"{kind}1", points=np.asarray(points, float), view=view,
+                           params=params)
+
+
+@pytest.fixture(scope="module")
+def tied():
+    project = load_project(SAMPLES / "photo_bob_synthetic.project.json")
+    head = load_project_head(project)
+    scalp = project_scalp(head, project.hairline.points)
+    roots = spread_roots(head, scalp, 60, seed=0)
+    # a high ponytail: the tie just behind the back of the head, on the sagittal plane
+    tie = place_tie(_stroke("tie", [[-0.113, 0.068]], radius_m=0.015), head)
+    group = assign_roots(roots.positions_m, [tie])
+    idx = np.nonzero(group == 0)[0]
+    tg = solve_tied_guides(idx, [StrandParams(0.2)] * len(idx), roots.positions_m[idx],
+                           roots.normals[idx], tie, head, elements=40)
+    return head, scalp, roots, tie, tg
+
+
+def test_every_tied_guide_passes_within_the_tie_radius(tied):
+    head, scalp, roots, tie, tg = tied
+    assert len(tg.index) == len(roots.positions_m)  # a region-less tie takes the whole scalp
+    assert tg.converged.mean() > 0.95
+    ends = np.array([p[-1] for p in tg.polylines])
+    d = np.linalg.norm(ends - tie.center_m, axis=1)
+    np.testing.assert_allclose(d, tg.tip_distance_m, atol=2e-3)  # the dense curve's end
+    assert d.max() <= tie.radius_m, d.max()
+
+
+def test_tied_guides_lie_tight_on_the_head_and_never_enter_it(tied):
+    head, scalp, roots, tie, tg = tied
+    dist = head.distance_field
+    pts = np.concatenate([p[1:] for p in tg.polylines])
+    phi = dist.sample(pts)
+    assert phi.min() > -0.0005, phi.min()  # the grid's accuracy, no deeper
+    # tight: away from the tie (which sits on the hair, off the skin) the guides lie on the
+    # head, a few millimetres off the skin (over the ears and where they lift to the tie up
+    # to 1.5 cm; a loose strand hangs centimetres off it) ...
+    far = np.concatenate([p[np.linalg.norm(p - tie.center_m, axis=1) > 0.03]
+                          for p in tg.polylines])
+    assert np.median(dist.sample(far)) < 0.004
+    assert np.max(dist.sample(far)) < 0.02
+    # ... under tension: the tie pulls each (its end at the edge of the held ball, not inside)
+    assert np.mean(tg.tip_distance_m >= 0.95 * TIE_HOLD_FRACTION * tie.radius_m) > 0.9
+    # each guide is about as long as its path over the head (tight: little slack)
+    hub = head.mesh.bounds.mean(axis=0)
+    _, lengths = taut_paths(roots.positions_m[tg.index], tie.center_m, hub, dist)
+    L = np.array([p.length_m for p in tg.params])
+    assert np.all(L <= lengths) and np.all(L >= lengths - tie.radius_m)
+
+
+def test_tie_errors(tied):
+    head = tied[0]
+    with pytest.raises(StrokeError, match="inside the head"):
+        place_tie(_stroke("tie", [[0.0, 0.05]], radius_m=0.015), head)
+    with pytest.raises(StrokeError, match="from the head"):
+        place_tie(_stroke("tie", [[-0.4, 0.3]], radius_m=0.015), head)
+
+
+def test_region_sends_only_its_roots_to_the_tie(tied):
+    head, scalp, roots, _, _ = tied
+    # the back half of the head (side view u < -0.02) to the tie, the rest loose
+    poly = [[-0.02, 0.3], [-0.3, 0.3], [-0.3, -0.3], [-0.02, -0.3]]
+    tie = place_tie(_stroke("tie", [[-0.113, 0.068]], radius_m=0.015, region=poly), head)
+    group = assign_roots(roots.positions_m, [tie])
+    back = roots.positions_m[:, 2] < -0.02
+    assert np.array_equal(group == 0, back) and 0 < back.sum() < len(back)
+    # two region-less ties (pigtails) share the scalp by nearest tie
+    left = place_tie(_stroke("tie", [[-0.09, 0.02]], radius_m=0.012, depth_m=0.07), head)
+    right = place_tie(_stroke("tie", [[-0.09, 0.02]], radius_m=0.012, depth_m=-0.07), head)
+    g2 = assign_roots(roots.positions_m, [left, right])
+    x = roots.positions_m[:, 0]
+    assert np.all(g2[x > 1e-3] == 0) and np.all(g2[x < -1e-3] == 1)
+
+
+def test_rank_weights_follow_the_order_strokes_leave_the_tie():
+    W = rank_weights(np.array([0.01, -0.01]), np.array([-1.0, 0.0, 1.0]))
+    np.testing.assert_allclose(W, [[0, 1], [0.5, 0.5], [1, 0]])
+    np.testing.assert_allclose(rank_weights(np.array([0.3]), np.array([-1, 1.0])), [[1], [1]])
+
+
+@pytest.mark.parametrize("model", ["paper", "shape"])
+def test_tail_hangs_from_the_tie_like_its_strokes(tied, model):
+    head, scalp, roots, tie, tg = tied
+    c = tie.center_m
+    # two tail strokes leaving the tie: the front one falls straight, the back one out and down
+    front = np.array([[c[2] + 0.006, c[1]], [c[2] + 0.004, c[1] - 0.08],
+                      [c[2] + 0.0, c[1] - 0.2]])
+    back = np.array([[c[2] - 0.006, c[1]], [c[2] - 0.05, c[1] - 0.06],
+                     [c[2] - 0.07, c[1] - 0.2]])
+    strokes = [SimpleNamespace(kind="strand", id=f"t{i}", points=p, params={"tie_id": "tie1"})
+               for i, p in enumerate((front, back))]
+    tail = build_tail(tie, strokes, head, guides=16, model=model, elements=40)
+    assert tail.converged.mean() > 0.9
+    roots_d = np.linalg.norm(tail.roots_m - c, axis=1)
+    assert roots_d.max() <= tie.radius_m + 1e-9
+    dist = head.distance_field
+    g = np.concatenate([p[1:] for p in tail.guides])
+    assert dist.sample(g).min() > -0.0005
+    # the tail hangs down from the tie, about as long as its strokes
+    tips = np.array([p[-1] for p in tail.guides])
+    assert np.all(tips[:, 1] < c[1] - 0.1)
+    # the back of the bundle follows the back stroke (further back), the front the front one
+    across = (tail.roots_m - c) @ tail.frame[:, 0]
+    back_half, front_half = across < -0.3 * tie.radius_m, across > 0.3 * tie.radius_m
+    if tail.frame[2, 0] < 0:  # across points backward: swap
+        back_half, front_half = front_half, back_half
+    assert tips[back_half, 2].mean() < tips[front_half, 2].mean() - 0.02
+    # render strands continue from the tied guides into the tail: one curve each
+    scalp_part = np.stack([p[np.linspace(0, len(p) - 1, 32).astype(int)] for p in tg.polylines])
+    rest = tail_shapes(tail, scalp_part[:, -1], 64)
+    whole = continue_strands(scalp_part, rest, 96)
+    assert np.linalg.norm(rest[:, 0] - c, axis=1).max() <= tie.radius_m + 1e-9
+    gap = np.linalg.norm(rest[:, 0] - scalp_part[:, -1], axis=1)
+    assert gap.max() <= 2 * tie.radius_m
+    steps = np.linalg.norm(np.diff(whole, axis=1), axis=2)
+    assert steps.max() < 3 * np.median(steps)  # evenly resampled, no jump at the tie
