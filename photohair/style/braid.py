@@ -103,7 +103,8 @@ def braid_root(stroke, head, scalp, ties: dict):
     """(root (3,), clamp direction (3,)) of a braid stroke: the tie's centre (its ``tie_id``) or
     the stroke's first point on the scalp.  StrokeError ("without a root") otherwise."""
     from photohair.style.examples import locate_root
-    from photohair.style.hairstyle import drawn_direction, tilted_directions
+    from photohair.style.hairstyle import drawn_direction
+    from photohair.style.ponytail import tilted_toward
 
     params = dict(getattr(stroke, "params", None) or {})
     tie_id = params.get("tie_id")
@@ -126,7 +127,7 @@ def braid_root(stroke, head, scalp, ties: dict):
             if hasattr(exc, k):
                 setattr(err, k, getattr(exc, k))
         raise err from None
-    return root, tilted_directions(normal[None], flow[None], SCALP_BRAID_TILT_RAD)[0]
+    return root, tilted_toward(normal[None], flow[None], SCALP_BRAID_TILT_RAD)[0]
 
 
 def plait_offsets(s: np.ndarray, period_m: float, width: np.ndarray) -> np.ndarray:

@@ -30,6 +30,7 @@ from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
 from photohair.strand.shape import fit_curve
 from photohair.strand.tie import Tie
 from photohair.style.tail import cut_polyline
+from photohair.style.volume import BASE_OFFSET_M, hull_offsets
 
 #: Tied guides are held within this fraction of the tie's radius (the penalty lets the load
 #: pull them a little further, never past the radius).
@@ -38,8 +39,9 @@ TIE_HOLD_FRACTION = 0.6
 #: on the path its tip is just inside the held ball, so it reaches the tie only lying tight on
 #: the head (a longer guide would have slack to stand off the head, a shorter could not reach).
 TIE_SLACK_FRACTION = 0.5
-#: Hull offset of the tied guides (m): tight on the head.
-TIED_OFFSET_M = 0.002
+#: Hull offsets of the tied guides (m): tight on the head, layered by root height from the
+#: volume's base offset up to this (the hair gathered from higher roots lies on top).
+TIED_MAX_OFFSET_M = 0.006
 #: Clamp tilt (rad from the normal) of tied guides toward their path: combed flat.
 TIED_TILT_RAD = np.deg2rad(75.0)
 #: A tie whose centre is farther than this from the skin is refused (m).
@@ -161,9 +163,10 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, distance_field,
-               offset_m: float = TIED_OFFSET_M, points: int = PATH_POINTS,
+               offset_m=BASE_OFFSET_M, points: int = PATH_POINTS,
                iterations: int = 40) -> tuple[np.ndarray, np.ndarray]:
-    """Paths over the head from each root to a tie, lying on the hull of ``offset_m``.
+    """Paths over the head from each root to a tie, lying on the hull of ``offset_m`` (one,
+    or one per root).
 
     Start: the arc around ``hub_m`` (the head's centre) from the root to the tie, snapped onto
     the hull; then ``iterations`` rounds of shortening (each point toward the mean of its
@@ -185,15 +188,18 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     P = hub_m + dirs * rad[..., None]
     P[:, 0], P[:, -1] = roots, center_m
 
+    off = np.broadcast_to(np.asarray(offset_m, dtype=np.float64), (len(roots),))
+    off = np.repeat(off, points - 2)
+
     def snap(Q, both):
         flat = Q[:, 1:-1].reshape(-1, 3)
         for _ in range(3):
             d = distance_field.sample(flat)
-            move = np.isfinite(d) & ((d < offset_m) | (both & (d > offset_m)))
+            move = np.isfinite(d) & ((d < off) | (both & (d > off)))
             if not np.any(move):
                 break
             g = _unit(distance_field.gradient(flat[move]))
-            flat[move] += (offset_m - d[move])[:, None] * g
+            flat[move] += (off[move] - d[move])[:, None] * g
         Q[:, 1:-1] = flat.reshape(Q[:, 1:-1].shape)
 
     snap(P, True)  # the arc onto the hull
@@ -204,7 +210,9 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     return P, lengths
 
 
-def _tilted_toward(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
+def tilted_toward(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
+    """Unit directions tilted by ``tilt_rad`` from the normals (n, 3) toward the flows (n, 3)
+    made tangent (the normal itself where the flow is along it)."""
     f = flows - np.sum(flows * normals, axis=1, keepdims=True) * normals
     ok = np.linalg.norm(f, axis=1) > 1e-9
     out = normals.copy()
@@ -226,6 +234,8 @@ class TiedGuides:
     converged, stable : (g,) bool ndarray
     tip_distance_m : (g,) ndarray
         Distance of each guide's last node to the tie's centre.
+    offsets_m : (g,) ndarray
+        Hull offset of each guide (its layer on the head).
     """
 
     index: np.ndarray
@@ -234,22 +244,25 @@ class TiedGuides:
     converged: np.ndarray
     stable: np.ndarray
     tip_distance_m: np.ndarray
+    offsets_m: np.ndarray
 
 
 def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, *,
                       elements: int, seed: int = 0, tolerance: float | None = 1e-5,
-                      obstacles_extra=()) -> TiedGuides:
+                      obstacles_extra=(), height_range_m=None) -> TiedGuides:
     """Solve the guides ``index`` (their ``params``, ``roots_m`` (g, 3), scalp ``normals``
     (g, 3)) held by ``tie``: each as long as its taut path over the head to the tie less a
     little slack, clamped tilted toward the path, started on the path, its tip held in the
-    tie's ball (``TIE_HOLD_FRACTION`` of the radius) and the head's thin hull acting."""
+    tie's ball (``TIE_HOLD_FRACTION`` of the radius) and the head's thin hull acting (layered
+    by root height over ``height_range_m``, default the roots' own range)."""
     dist = head.distance_field
     hub = np.asarray(head.mesh.bounds.mean(axis=0))
-    paths, lengths = taut_paths(roots_m, tie.center_m, hub, dist)
+    offsets = hull_offsets(np.asarray(roots_m)[:, 1], TIED_MAX_OFFSET_M, height_range_m)
+    paths, lengths = taut_paths(roots_m, tie.center_m, hub, dist, offsets)
     L = np.maximum(lengths - TIE_SLACK_FRACTION * tie.radius_m, 0.01)
     k5 = max(1, int(round(0.005 / np.maximum(lengths.mean(), 1e-3) * (paths.shape[1] - 1))))
     flows = paths[:, min(k5, paths.shape[1] - 1)] - paths[:, 0]
-    clamps = _tilted_toward(np.asarray(normals, np.float64), flows, TIED_TILT_RAD)
+    clamps = tilted_toward(np.asarray(normals, np.float64), flows, TIED_TILT_RAD)
     curls = _unit(np.cross(clamps, np.cross(-np.asarray(normals, np.float64), clamps)))
     bad = np.linalg.norm(np.cross(clamps, -np.asarray(normals)), axis=1) < 1e-6
     curls[bad] = _unit(np.cross(clamps[bad], [1.0, 0.0, 0.0]))
@@ -257,7 +270,7 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
     init = np.stack([fit_curve(cut_polyline(paths[i], L[i]), clamps[i], curls[i], elements).curvatures
                      for i in range(len(plist))])
     ramp = min(0.8, 0.9 * float(np.cos(TIED_TILT_RAD)))
-    obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=TIED_OFFSET_M, ramp=ramp),
+    obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offsets, ramp=ramp),
                  *obstacles_extra]
     hold = Tie(tie.center_m, TIE_HOLD_FRACTION * tie.radius_m)
     res = solve_statics(plist, roots_m, clamps, curls, elements=elements, obstacles=obstacles,
@@ -266,8 +279,8 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
     dense = helix_points(res, per_element=2)
     tip = np.linalg.norm(res.points[:, -1] - tie.center_m, axis=1)
     return TiedGuides(np.asarray(index), [d for d in dense], plist, res.converged.copy(),
-                      res.stable.copy(), tip)
+                      res.stable.copy(), tip, offsets)
 
 
 __all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
-           "solve_tied_guides", "view_uv"]
+           "solve_tied_guides", "view_uv", "tilted_toward"]

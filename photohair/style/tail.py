@@ -23,6 +23,7 @@ from scipy.spatial import Delaunay
 
 from photohair.errors import StrokeError
 from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
+from photohair.strand.params import resample_profile
 from photohair.style.examples import ExampleStrand, apply_overrides
 from photohair.style.interpolate import blend_params
 from photohair.style.strands import push_out_of_head
@@ -31,8 +32,10 @@ from photohair.style.strands import push_out_of_head
 TAIL_OFFSET_M = 0.004
 #: Tail strokes must start within this many tie radii of the tie's centre (in the side view).
 TAIL_START_RADII = 2.0
-#: Splay (rad) of the guides at the disc's rim.
+#: Lateral splay (rad) of the guides at the disc's rim (a bundle leaves a tie slightly fanned).
 TAIL_SPLAY_RAD = np.deg2rad(12.0)
+#: Fraction of a tail guide's length over which its root joins the blended strokes' start.
+ROOT_FADE = 0.25
 #: Samples of the examples' shapes blended by the shape model.
 SHAPE_SAMPLES = 64
 #: The golden angle, for the sunflower spread of roots on the disc.
@@ -176,12 +179,14 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
     ex_across = (ex_roots - tie.center_m) @ frame[:, 0]
     W = rank_weights(ex_across, disc[:, 0])
     params = blend_params(W, ex_params)
-    radial = _unit(disc[:, :1] * frame[:, 0] + disc[:, 1:] * frame[:, 1])
-    rim = np.linalg.norm(disc, axis=1)[:, None]
+    # the fan is lateral: across (what the side view shows) the strokes set the tail's width
+    radial = np.sign(disc[:, 1:]) * frame[:, 1]
+    rim = np.abs(disc[:, 1:])
+    targets = None
     if model == "shape":
-        params, dirs, curls = _hold_blended_curves(params, W, ex_shapes, roots,
-                                                   rim * TAIL_SPLAY_RAD, radial, dist,
-                                                   obstacles)
+        params, dirs, curls, targets = _hold_blended_curves(params, W, ex_shapes, ex_roots, roots,
+                                                            rim * TAIL_SPLAY_RAD, radial,
+                                                            dist, obstacles)
     else:
         dirs = _unit(W @ ex_dirs)
         dirs = _unit(np.cos(rim * TAIL_SPLAY_RAD) * dirs + np.sin(rim * TAIL_SPLAY_RAD) * radial)
@@ -194,8 +199,12 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
                             if p.rest_curvature is not None)])
     seeds = np.array([(seed * 100019 + k) % 2 ** 63 for k in range(len(all_params))],
                      dtype=np.int64)
+    initial = None
+    if targets is not None:  # the guides start at their held shape, the examples natural
+        initial = np.stack([resample_profile(q, n_el) for q in targets]
+                           + [p.rest_profile(n_el) for p in ex_params])
     res = solve_statics(all_params, all_roots, all_dirs, all_curls, elements=n_el,
-                        obstacles=obstacles, seed=seeds, tolerance=tolerance)
+                        obstacles=obstacles, seed=seeds, tolerance=tolerance, initial=initial)
     dense = helix_points(res, per_element=2)
     T = len(params)
     examples = tuple(
@@ -207,13 +216,15 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
                 res.converged[:T].copy(), res.stable[:T].copy(), examples)
 
 
-def _hold_blended_curves(params, W, ex_shapes, roots, splay_rad, radial, distance_field,
-                         obstacles):
+def _hold_blended_curves(params, W, ex_shapes, ex_roots, roots, splay_rad, radial,
+                         distance_field, obstacles):
     """The shape model's tail guides: the examples' solved (= drawn) 3-D shapes, relative to
     their roots over normalised arc length, blended with the weights in world space (the tail
     strokes leave the tie in different directions, so their material-frame curvatures do not
     blend), fanned by ``splay_rad`` toward ``radial``, each made its guide's equilibrium by
-    inverse statics.  Returns (params, clamp directions, curl normals)."""
+    inverse statics.  Returns (params, clamp directions, curl normals, target curvatures
+    (T, m, 3)) (the solve starts there: the held equilibrium, not another one grown from
+    the natural shape)."""
     from photohair.strand.inverse import inverse_rest_curvature
     from photohair.strand.params import clip_profile
     from photohair.strand.shape import fit_curve
@@ -221,12 +232,13 @@ def _hold_blended_curves(params, W, ex_shapes, roots, splay_rad, radial, distanc
     blended = np.einsum("ge,end->gnd", W, np.stack(ex_shapes))  # (T, n, 3)
     n = blended.shape[1]
     u = np.linspace(0.0, 1.0, n)[None, :, None]
-    out_p, dirs, curls = [], [], []
+    out_p, dirs, curls, targets = [], [], [], []
     for g, p in enumerate(params):
         arc = np.linalg.norm(np.diff(blended[g], axis=0), axis=1).sum()
         curve = blended[g] * (p.length_m / max(arc, 1e-9))
         curve = curve + np.sin(splay_rad[g]) * p.length_m * u[0] * radial[g]
-        curve = roots[g] + curve
+        start = W[g] @ ex_roots
+        curve = start + curve + (roots[g] - start) * np.clip(1.0 - u[0] / ROOT_FADE, 0.0, 1.0)
         curve[1:] = push_out_of_head(curve[1:], distance_field, TAIL_OFFSET_M)  # a blend may cut the neck
         d = _unit(curve[1] - curve[0])
         side = np.cross(d, [1.0, 0.0, 0.0])
@@ -242,7 +254,8 @@ def _hold_blended_curves(params, W, ex_shapes, roots, splay_rad, radial, distanc
                                rest_curvature=clip_profile(inv.rest_curvature)))
         dirs.append(d)
         curls.append(normal)
-    return out_p, np.array(dirs), np.array(curls)
+        targets.append(q)
+    return out_p, np.array(dirs), np.array(curls), targets
 
 
 def _barycentric(tri: Delaunay, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

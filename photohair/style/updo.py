@@ -180,6 +180,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     converged = base.guide_converged.copy()
     stable = base.guide_stable.copy()
     tip = np.full(G, np.nan)
+    layers = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     for k, tie in enumerate(ties):
         idx = np.nonzero(group == k)[0]
         if len(idx) == 0:
@@ -187,7 +188,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
         tg = solve_tied_guides(idx, [params[i] for i in idx], roots.positions_m[idx],
                                roots.normals[idx], tie, head, elements=settings.elements,
                                seed=settings.seed, tolerance=GUIDE_TOLERANCE,
-                               obstacles_extra=extra)
+                               obstacles_extra=extra, height_range_m=layers)
         lengths = np.array([p.length_m for p in tg.params])
         guides_m[idx] = resample_polylines(tg.polylines, lengths, m)
         for j, i in enumerate(idx):

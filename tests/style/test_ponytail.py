@@ -53,18 +53,19 @@ def test_tied_guides_lie_tight_on_the_head_and_never_enter_it(tied):
     pts = np.concatenate([p[1:] for p in tg.polylines])
     phi = dist.sample(pts)
     assert phi.min() > -0.0005, phi.min()  # the grid's accuracy, no deeper
-    # tight: away from the tie (which sits on the hair, off the skin) the guides lie on the
-    # head, a few millimetres off the skin (over the ears and where they lift to the tie up
-    # to 1.5 cm; a loose strand hangs centimetres off it) ...
-    far = np.concatenate([p[np.linalg.norm(p - tie.center_m, axis=1) > 0.03]
-                          for p in tg.polylines])
-    assert np.median(dist.sample(far)) < 0.004
-    assert np.max(dist.sample(far)) < 0.02
+    # tight: away from the tie (which sits on the hair, off the skin) the guides lie on their
+    # layer of the head (2-6 mm off the skin; over the ears and where they lift to the tie up
+    # to 1.5 cm further; a loose strand hangs centimetres off it) ...
+    far = [np.linalg.norm(p - tie.center_m, axis=1) > 0.03 for p in tg.polylines]
+    above = np.concatenate([dist.sample(p[f]) - off
+                            for p, f, off in zip(tg.polylines, far, tg.offsets_m)])
+    assert np.median(np.abs(above)) < 0.002
+    assert np.max(above) < 0.02
     # ... under tension: the tie pulls each (its end at the edge of the held ball, not inside)
     assert np.mean(tg.tip_distance_m >= 0.95 * TIE_HOLD_FRACTION * tie.radius_m) > 0.9
     # each guide is about as long as its path over the head (tight: little slack)
     hub = head.mesh.bounds.mean(axis=0)
-    _, lengths = taut_paths(roots.positions_m[tg.index], tie.center_m, hub, dist)
+    _, lengths = taut_paths(roots.positions_m[tg.index], tie.center_m, hub, dist, tg.offsets_m)
     L = np.array([p.length_m for p in tg.params])
     assert np.all(L <= lengths) and np.all(L >= lengths - tie.radius_m)
 
