@@ -28,7 +28,7 @@ import numpy as np
 
 from photohair.errors import StrokeError
 from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
-from photohair.style.tail import resample_by_length
+from photohair.style.tail import infer_rooted, resample_by_length
 
 #: Lateral amplitude of the bundles, times the width.
 ACROSS_AMPLITUDE = 0.3
@@ -172,24 +172,17 @@ def _frames(centre: np.ndarray, distance_field) -> np.ndarray:
 
 
 def solve_braid(stroke, head, scalp, ties: dict, *, model: str, elements: int, seed: int = 0,
-                tolerance: float | None = 1e-5, infer=None, obstacles_extra=()) -> Braid:
+                tolerance: float | None = 1e-5, infer=None, overrides: dict | None = None,
+                obstacles_extra=()) -> Braid:
     """The braid of a braid stroke: its centre line solved as a rod and the plait around it."""
-    from photohair.sketch import infer_strand as _infer
-
-    infer = infer or _infer
     params = dict(getattr(stroke, "params", None) or {})
     width = float(params.get("width_m", 0.03))
     period = float(params.get("period_m", 0.04))
     root, clamp = braid_root(stroke, head, scalp, ties)
     dist = head.distance_field
     obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=0.5 * width), *obstacles_extra]
-    label = f"braid stroke (id {stroke.id})"
-    try:
-        inf = infer(stroke.points, root_direction=clamp, root_m=root, obstacles=obstacles,
-                    model=model, elements=elements)
-    except StrokeError as exc:
-        raise StrokeError(f"{label}: {exc}") from None
-    p = inf.params
+    _inf, p = infer_rooted(stroke, f"braid stroke (id {stroke.id})", root, clamp, obstacles,
+                           model=model, elements=elements, infer=infer, overrides=overrides)
     n_el = max(elements, len(p.rest_curvature)) if p.rest_curvature is not None else elements
     res = solve_statics([p], root[None], clamp[None], elements=n_el, obstacles=obstacles,
                         seed=seed, tolerance=tolerance)

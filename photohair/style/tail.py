@@ -138,15 +138,31 @@ def tail_root(tie, points_uv, label: str) -> np.ndarray:
     return c + off
 
 
+def infer_rooted(stroke, label: str, root_m, direction, obstacles, *, model: str,
+                 elements: int, infer=None, overrides: dict | None = None):
+    """A stroke read as a strand rooted at ``root_m`` and clamped along ``direction`` (paper
+    Section 2): (the inference, its parameters after the user's overrides)."""
+    from photohair.sketch import infer_strand
+
+    infer = infer or infer_strand
+    try:
+        inf = infer(stroke.points, root_direction=direction, root_m=root_m, obstacles=obstacles,
+                    model=model, elements=elements)
+    except StrokeError as exc:
+        raise StrokeError(f"{label}: {exc}") from None
+    params = inf.params
+    if overrides and overrides.get(stroke.id):
+        params = apply_overrides(params, overrides[stroke.id])
+    return inf, params
+
+
 def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, seed: int = 0,
                tolerance: float | None = 1e-5, overrides: dict | None = None, infer=None,
                obstacles_extra=()) -> Tail:
     """Solve the tail of ``tie`` from its example ``strokes`` (at least one): ``guides`` guides
     on the tie's disc, with ``model`` ("shape" or "paper") and ``elements`` per guide."""
-    from photohair.sketch import infer_strand as _infer
     from photohair.style.hairstyle import curl_normals, drawn_direction
 
-    infer = infer or _infer
     dist = head.distance_field
     obstacle = SignedDistanceObstacle.from_field(dist, offset_m=TAIL_OFFSET_M)
     obstacles = [obstacle, *obstacles_extra]
@@ -156,14 +172,8 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
         label = f"strand stroke (id {st.id})"
         root = tail_root(tie, st.points, label)
         flow = drawn_direction(st.points)
-        try:
-            inf = infer(st.points, root_direction=flow, root_m=root, obstacles=obstacles,
-                        model=model, elements=elements)
-        except StrokeError as exc:
-            raise StrokeError(f"{label}: {exc}") from None
-        params = inf.params
-        if overrides and overrides.get(st.id):
-            params = apply_overrides(params, overrides[st.id])
+        inf, params = infer_rooted(st, label, root, flow, obstacles, model=model,
+                                   elements=elements, infer=infer, overrides=overrides)
         ex_roots.append(root)
         ex_dirs.append(flow)
         ex_params.append(params)
@@ -334,4 +344,4 @@ def continue_strands(scalp_part: np.ndarray, tail_part: np.ndarray, points: int)
 
 
 __all__ = ["Tail", "build_tail", "tail_shapes", "continue_strands", "disc_frame", "sunflower",
-           "rank_weights", "tail_root", "resample_by_length", "cut_polyline"]
+           "rank_weights", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]

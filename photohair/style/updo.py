@@ -212,7 +212,8 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
                                               infer=infer, obstacles_extra=extra)
     braids = tuple(solve_braid(b, head, base.scalp, ties_by_id, model=model,
                                elements=settings.elements, seed=settings.seed,
-                               tolerance=GUIDE_TOLERANCE, infer=infer, obstacles_extra=extra)
+                               tolerance=GUIDE_TOLERANCE, infer=infer, overrides=overrides,
+                               obstacles_extra=extra)
                    for b in _kind(project, "braid"))
     braid_of_tie = {b.tie_id: b for b in braids if b.tie_id is not None}
     timings["tails_braids_s"] = time.perf_counter() - t
