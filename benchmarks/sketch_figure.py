@@ -1,6 +1,8 @@
 """Figure (issues 3 and 11, in the spirit of the paper's Figure 4): strokes, their half-helical
 boxes and inflection points, and the strand the shape model solved (side view, over the stroke in
-light grey, and a 3/4 view that shows the helices' hidden depth).
+light grey, and a 3/4 view that shows the helices' hidden depth).  The last two panels are drawn
+over the bundled head (its side view and 3/4 view in light grey): a strand combed back over the
+crown and the long_wavy sample's fringe, solved against the head as the build does.
 
 Writes docs/img/sketch_to_strand.png.  Run: ``PYTHONPATH=. python benchmarks/sketch_figure.py``.
 """
@@ -19,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tests.sketch.conftest import hand_jitter  # noqa: E402  (the tests' hand-jitter model)
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "img" / "sketch_to_strand.png"
-PANEL_W, PANEL_H, MARGIN = 330, 610, 24
+PANEL_W, PANEL_H, MARGIN = 330, 650, 24
 
 
 def strokes() -> list[tuple[str, np.ndarray]]:
@@ -46,6 +48,33 @@ def strokes() -> list[tuple[str, np.ndarray]]:
     return out
 
 
+def head_strokes():
+    """(name, stroke, inference, head) drawn over the bundled head (benchmarks/sketch_shape)."""
+    from benchmarks.sketch_shape import _example_inference, head_strokes as strokes_on_head
+    from photohair.io import load_project
+    from photohair.style.hairstyle import load_project_head, project_scalp
+
+    project = load_project(Path(__file__).resolve().parents[1] / "samples"
+                           / "long_wavy.project.json")
+    head = load_project_head(project)
+    scalp = project_scalp(head, project.hairline.points)
+    return [(name, stroke, _example_inference(head, scalp, stroke), head)
+            for name, stroke in strokes_on_head(head)]
+
+
+def _three_quarter(p):
+    c, s = np.cos(np.pi / 4), np.sin(np.pi / 4)
+    return np.column_stack([p[:, 2] * c + p[:, 0] * s, p[:, 1]])
+
+
+def _fill_head(img, head, view, box, x0, y0, w, h):
+    """The head mesh in light grey, projected by ``view`` ((n, 3) -> (n, 2))."""
+    tri = view(head.mesh.vertices)[head.mesh.faces]
+    q, _ = _to_px(tri, box, x0, y0, w, h)
+    for t in np.round(q * 16).astype(np.int32):
+        cv2.fillPoly(img, [t], (228, 228, 228), cv2.LINE_AA, shift=4)
+
+
 def _to_px(pts, box, x0, y0, w, h):
     (umin, vmin), (umax, vmax) = box
     scale = min(w / max(umax - umin, 1e-9), h / max(vmax - vmin, 1e-9))
@@ -56,20 +85,25 @@ def _to_px(pts, box, x0, y0, w, h):
                            ).reshape(p.shape[:-1] + (2,)), scale
 
 
-def panel(name: str, pts: np.ndarray) -> np.ndarray:
+def panel(name: str, pts: np.ndarray, inf=None, head=None) -> np.ndarray:
     img = np.full((PANEL_H, PANEL_W, 3), 255, np.uint8)
-    inf = infer_strand(pts)
+    inf = infer_strand(pts) if inf is None else inf
     rep, par = inf.report, inf.params
     strand = inf.dense_points_m
     side = strand[:, [2, 1]]
-    c, s = np.cos(np.pi / 4), np.sin(np.pi / 4)
-    three_q = np.column_stack([strand[:, 2] * c + strand[:, 0] * s, strand[:, 1]])
+    three_q = _three_quarter(strand)
     # a shared scale for the stroke and its strand (same metres)
     allp = np.vstack([pts, side, three_q + [0.0, 0.0]])
     box = (allp.min(axis=0), allp.max(axis=0))
     cw = (PANEL_W - 4 * MARGIN) / 3
-    top, h = 40, PANEL_H - 150
+    top, h = 40, PANEL_H - 190
     cols = [MARGIN, 2 * MARGIN + cw, 3 * MARGIN + 2 * cw]
+    if head is not None:  # the head under each column, at the strand's scale
+        allp = np.vstack([allp, head.mesh.vertices[:, [2, 1]]])
+        box = (allp.min(axis=0), allp.max(axis=0))
+        for col, view in ((0, lambda v: v[:, [2, 1]]), (1, lambda v: v[:, [2, 1]]),
+                          (2, _three_quarter)):
+            _fill_head(img, head, view, box, cols[col], top, cw, h)
     # stroke, boxes, inflection points
     for corners in rep.box_corners_m:
         q, _ = _to_px(corners, box, cols[0], top, cw, h)
@@ -107,6 +141,7 @@ def panel(name: str, pts: np.ndarray) -> np.ndarray:
 
 def main() -> None:
     panels = [panel(n, p) for n, p in strokes()]
+    panels += [panel(n, p, inf, head) for n, p, inf, head in head_strokes()]
     img = np.hstack(panels)
     for i in range(1, len(panels)):
         img[:, i * PANEL_W] = 180
