@@ -71,7 +71,7 @@ def init_worker(progress_queue=None, nice: int = 0, parent_pid: int | None = Non
 def head_for(path: str):
     """The head of a mesh path, loaded once per process (the bundled head through default_head)."""
     if path not in _HEADS:
-        from photohair.app.controller import DEFAULT_HEAD_MESH
+        from photohair.app.files import DEFAULT_HEAD_MESH
         from photohair.head import default_head, load_head
         same = os.path.abspath(path) == os.path.abspath(DEFAULT_HEAD_MESH)
         _HEADS[path] = default_head() if same else load_head(path)

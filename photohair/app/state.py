@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Mode", "MODE_KEYS", "AppState", "ErrorEntry", "ExampleView", "HairstyleView", "Snapshot",
+__all__ = ["Mode", "MODE_KEYS", "STROKE_MODES", "VIEW_MODES", "STROKE_PARAM_SLIDERS", "AppState", "ErrorEntry", "ExampleView", "HairstyleView", "Snapshot",
            "OVERRIDABLE_PARAMS", "MAX_UNDO"]
 
 #: How many edits the undo stack keeps.
@@ -43,11 +43,29 @@ class Mode(str, enum.Enum):
     LANDMARKS = "landmarks"    # Section 4 / issue 6: click head landmarks on the photo
     PHOTO = "photo"            # align the photo by hand: drag, wheel, rotate, mirror
     FACE_SPHERE = "face_sphere"  # Section 3.5: press at the centre, release at the radius
+    PARTING = "parting"        # issue 16: a parting on the scalp (side or top view)
+    DIRECTION = "direction"    # issue 16: the direction hair leaves the scalp (side or top view)
 
 
 #: Keyboard shortcut of each mode (the UI shows them on the buttons and in the help overlay).
 MODE_KEYS = {Mode.HAIRLINE: "H", Mode.STRAND: "S", Mode.VOLUME: "V", Mode.CUT: "C",
-             Mode.LANDMARKS: "L", Mode.PHOTO: "P", Mode.FACE_SPHERE: "F"}
+             Mode.LANDMARKS: "L", Mode.PHOTO: "P", Mode.FACE_SPHERE: "F", Mode.PARTING: "R",
+             Mode.DIRECTION: "D"}
+
+#: The modes in which a stroke becomes a project stroke of the same kind.
+STROKE_MODES = (Mode.HAIRLINE, Mode.STRAND, Mode.VOLUME, Mode.CUT, Mode.PARTING,
+                Mode.DIRECTION)
+
+#: The modes each sketch view accepts (the top view: the kinds drawn over the whole scalp).
+VIEW_MODES = {"side": tuple(Mode), "top": (Mode.PARTING, Mode.DIRECTION)}
+
+#: The stroke parameters the panel edits, per kind: name -> (label, low, high, step).
+STROKE_PARAM_SLIDERS = {
+    "parting": {"angle_deg": ("tilt away (deg)", 0.0, 90.0),
+                "falloff_m": ("reach (cm)", 0.005, 0.1),
+                "gap_m": ("bare line half-width (mm)", 0.0, 0.006)},
+    "direction": {"tilt_deg": ("tilt from the scalp (deg)", 0.0, 89.0)},
+}
 
 
 @dataclass(frozen=True)
@@ -116,7 +134,8 @@ class AppState:
     undo_stack, redo_stack : list of Snapshot
     mode : Mode
     selected_id : str or None
-        The selected example strand stroke (its parameters are shown).
+        The selected stroke: an example strand (its inferred parameters are shown) or a parting
+        or direction stroke (its own parameters are shown).
     overrides : dict
         stroke id -> {StrandParams field: value}: slider values replacing the inferred ones.
     scalp : Scalp or None

@@ -1,21 +1,21 @@
-"""The Dear PyGui window: the paper's two viewports, built in one place (issue 7, Section 3.1).
+"""The Dear PyGui window: the paper's viewports, built in one place (issue 7, Section 3.1; issue 16).
 
 "Throughout the process two viewports are provided.  One is a fixed side view input area where
 strokes are entered.  The other is a result view where the camera position can be freely
 altered by the user."  :func:`build_ui` makes the whole window from declarative Dear PyGui
-calls: the side-view canvas (the head rendered once from photohair.render's
-:class:`~photohair.render.SideViewCamera`, or its mesh silhouette when no renderer is available;
-the photo under it with an opacity slider; the strokes drawn with a drawlist), the result view
+calls: the fixed sketch views in two tabs, the side view and the top view (issue 16), each a
+:class:`~photohair.app.canvas.SketchCanvas` (the head, the photo under the side view with an
+opacity slider, the strokes of that view drawn with a drawlist), the result view
 (a texture rendered by a :class:`~photohair.render.RenderWorker` on its own thread and GL context
 from an :class:`~photohair.render.OrbitCamera`; drag orbits, wheel zooms, right/middle drag pans),
-mode buttons and keys, the parameter panel of the selected example, colour, progress, menus, a
-help overlay, and the error area.  Callbacks are thin: each calls one
+mode buttons and keys, the parameter panel of the selected example (or of the selected parting
+or direction stroke), colour, progress, menus, a help overlay, and the error area.  Callbacks are thin: each calls one
 :class:`~photohair.app.controller.Controller` method.  :func:`run` is the frame loop: it never
 waits for a worker, so the window keeps drawing while a full update runs.
 
 Mouse handling is done by polling in :meth:`AppUI.frame` (press, drag and release edges of each
 button over each view), so it is the same code path for a user, for xdotool in the GUI test,
-and for :meth:`AppUI.inject_stroke`.
+and for :meth:`AppUI.inject_stroke` (:mod:`photohair.app.canvas`).
 """
 
 from __future__ import annotations
@@ -24,13 +24,13 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
+from photohair.app.canvas import CANVAS_PX, Drag, SketchCanvas, rgba_float, silhouette_image
 from photohair.app.controller import Controller
-from photohair.app.state import MODE_KEYS, OVERRIDABLE_PARAMS, Mode
-from photohair.app.transform import CanvasTransform
+from photohair.app.state import MODE_KEYS, OVERRIDABLE_PARAMS, STROKE_PARAM_SLIDERS, Mode
 from photohair.errors import PhotohairError
 
 __all__ = ["AppUI", "build_ui", "run", "SHORTCUTS", "silhouette_image"]
@@ -43,12 +43,15 @@ SHORTCUTS = (
     ("V", "volume mode: the outline of the whole hairdo"),
     ("C", "cut mode: a line where the hair is cut"),
     ("F", "face sphere: press at its centre, release at its radius"),
+    ("R", "parting mode: draw a parting on the scalp (side or top view); click it to select"),
+    ("D", "direction mode: draw the way hair leaves the scalp (side or top view)"),
+    ("Top view tab", "the head seen from above (face at the bottom): partings, directions"),
     ("L", "landmarks: click the nose tip, chin, ... on the photo (N: next landmark)"),
     ("P", "photo alignment: drag = move, wheel = scale about the cursor, Q/E = rotate, M = mirror"),
     ("Shift + draw", "draw without snapping to the photo"),
     ("Alt + click", "eyedropper: take the hair colour from the photo there"),
     ("U", "update the whole head of hair (runs in the background)"),
-    ("Delete", "delete the selected example"),
+    ("Delete", "delete the selected example, parting or direction stroke"),
     ("Ctrl+Z / Ctrl+Y", "undo / redo (Ctrl+Shift+Z also redoes)"),
     ("Ctrl+S", "save"),
     ("wheel / right drag", "on the canvas: zoom about the cursor / pan"),
@@ -56,61 +59,9 @@ SHORTCUTS = (
     ("F1 or ?", "show or hide this help"),
 )
 
-CANVAS_PX = 620
 RESULT_PX = 480
-HEAD_TEXTURE_PX = 512
 PHOTO_TEXTURE_MAX_PX = 1024
 FRAME_CAP_S = 1.0 / 60.0
-
-_MODE_HINTS = {
-    Mode.HAIRLINE: "Hairline: redraw it to change the scalp",
-    Mode.STRAND: "Strand: draw root first. Click a root: select; double-click: delete",
-    Mode.VOLUME: "Volume: draw the outline of the whole hairdo",
-    Mode.CUT: "Cut: draw a line where the hair ends",
-    Mode.LANDMARKS: "Landmarks: click the green-named point on the photo (N: next)",
-    Mode.PHOTO: "Photo: drag moves, wheel scales, Q/E rotate, M mirrors",
-    Mode.FACE_SPHERE: "Face sphere: press at its centre, release at its radius",
-}
-
-_STROKE_COLOURS = {"hairline": (255, 150, 40, 255), "strand": (70, 160, 255, 255),
-                   "volume": (190, 110, 255, 255), "cut": (255, 70, 70, 255)}
-_SELECTED = (90, 255, 140, 255)
-
-
-def silhouette_image(mesh, window_uv_min, window_uv_max, size_px: int) -> np.ndarray:
-    """The head's side-view silhouette as an RGBA float image (the renderer-free fallback).
-
-    Every triangle is projected to ``(u, v) = (z, y)`` and filled with ``cv2.fillConvexPoly``
-    (one call per triangle: ``fillPoly`` on many overlapping polygons cancels their overlaps).
-    Returns (size, size, 4) float32 in 0..1: grey where the head is, transparent elsewhere.
-    """
-    import cv2
-    lo, hi = np.asarray(window_uv_min, float), np.asarray(window_uv_max, float)
-    v = np.asarray(mesh.vertices)[:, [2, 1]]
-    px = np.empty_like(v)
-    px[:, 0] = (v[:, 0] - lo[0]) / (hi[0] - lo[0]) * size_px
-    px[:, 1] = (hi[1] - v[:, 1]) / (hi[1] - lo[1]) * size_px
-    tris = np.round(px[np.asarray(mesh.faces)] * 4).astype(np.int32)  # 2 bits of sub-pixel
-    mask = np.zeros((size_px, size_px), np.uint8)
-    for tri in tris:
-        cv2.fillConvexPoly(mask, tri, 255, lineType=cv2.LINE_8, shift=2)
-    img = np.zeros((size_px, size_px, 4), np.float32)
-    img[mask > 0] = (0.62, 0.55, 0.52, 1.0)
-    return img
-
-
-def _rgba_float(rgba_u8: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(rgba_u8, dtype=np.float32).reshape(-1) / 255.0
-
-
-@dataclass
-class _Drag:
-    button: int
-    start_px: np.ndarray
-    last_px: np.ndarray
-    points: list = field(default_factory=list)
-    moved: bool = False
-
 
 @dataclass
 class _Orbit:
@@ -133,26 +84,20 @@ class AppUI:
         self._fit_shown = False
         self.use_renderer = use_renderer
         self.ids: dict = {}
-        self.head_window = ((-0.2, -0.26), (0.2, 0.14))   # side-view box of the head texture
-        self.transform = CanvasTransform.fit(*self.head_window, CANVAS_PX, CANVAS_PX,
-                                             margin=0.02)
+        self.canvases = {view: SketchCanvas(self, view) for view in ("side", "top")}
         self.orbit = _Orbit()
-        self.drag: _Drag | None = None
-        self.result_drag: _Drag | None = None
+        self.result_drag: Drag | None = None
         self.last_left_down = False
         self.worker = None
         self.render_future = None
         self.render_wanted = True
         self.render_key = None
-        self.head_future = None
         self.photo_key = None
-        self.drawn_key = None
         self.panel_key = None
         self.frame_times: list = []
         self.help_shown = False
         self.quit_requested = False
         self.terminate_requested = False
-        self.pending_click = None
         self.pending_save_then_close = False
         self.last_frame_s = time.perf_counter()
         self.probe_path = os.environ.get("PHOTOHAIR_APP_PROBE")
@@ -171,23 +116,6 @@ class AppUI:
             self.worker = None
             self.c.report_error("renderer", f"no offscreen renderer ({exc}); the canvas shows "
                                             f"the head's silhouette and the result view is off")
-
-    def _head_texture(self) -> None:
-        """The side-view head texture: silhouette now, the rendered head when it arrives."""
-        import dearpygui.dearpygui as dpg
-        lo, hi = self.head_window
-        try:
-            head = self.c.head()
-        except PhotohairError as exc:
-            self.c.report_error("head", str(exc))
-            return
-        dpg.set_value(self.ids["head_tex"], silhouette_image(head.mesh, lo, hi,
-                                                             HEAD_TEXTURE_PX).reshape(-1))
-        if self.worker is not None:
-            from photohair.render import SideViewCamera
-            cam = SideViewCamera(lo[0], hi[0], lo[1], hi[1], HEAD_TEXTURE_PX, HEAD_TEXTURE_PX)
-            self.head_future = self.worker.submit(np.zeros((0, 2, 3)), cam, head=head.mesh,
-                                                  supersample=2)
 
     def _request_result_render(self) -> None:
         if self.worker is None:
@@ -222,13 +150,8 @@ class AppUI:
 
     def _collect_renders(self) -> None:
         import dearpygui.dearpygui as dpg
-        if self.head_future is not None and self.head_future.done():
-            try:
-                res = self.head_future.result()
-                dpg.set_value(self.ids["head_tex"], _rgba_float(res.rgba))
-            except Exception as exc:  # noqa: BLE001
-                self.c.report_error("renderer", f"side view: {exc}")
-            self.head_future = None
+        for canvas in self.canvases.values():
+            canvas.collect()
         if self.render_future is not None and self.render_future.done():
             try:
                 res = self.render_future.result()
@@ -265,86 +188,9 @@ class AppUI:
                              interpolation=cv2.INTER_AREA)
         h, w = rgb.shape[:2]
         rgba = np.concatenate([rgb, np.full((h, w, 1), 255, np.uint8)], axis=2)
-        self.ids["photo_tex"] = dpg.add_static_texture(w, h, _rgba_float(rgba),
+        self.ids["photo_tex"] = dpg.add_static_texture(w, h, rgba_float(rgba),
                                                        parent=self.ids["textures"])
-        self.drawn_key = None
-
-    # --- the canvas drawing ------------------------------------------------------------------
-    def _draw_canvas(self) -> None:
-        import dearpygui.dearpygui as dpg
-        st = self.c.state
-        t = self.transform.with_registration(st.registration)
-        key = (st.revision, t, st.selected_id, st.scalp_key, st.mode, self.photo_key,
-               len(st.examples), id(st.hairstyle),
-               dpg.get_value(self.ids["opacity"]), self.drag is not None and len(self.drag.points),
-               st.landmark_name)
-        if key == self.drawn_key:
-            return
-        self.drawn_key = key
-        layer = self.ids["canvas_layer"]
-        dpg.delete_item(layer, children_only=True)
-        lo, hi = self.head_window
-        dpg.draw_image(self.ids["head_tex"], t.uv_to_screen([lo[0], hi[1]]).tolist(),
-                       t.uv_to_screen([hi[0], lo[1]]).tolist(), parent=layer)
-        if "photo_tex" in self.ids and st.registration is not None:
-            ph = st.photo
-            c = t.photo_corners_screen(ph.width_px, ph.height_px)
-            alpha = int(255 * float(dpg.get_value(self.ids["opacity"])))
-            dpg.draw_image_quad(self.ids["photo_tex"], *[p.tolist() for p in c],
-                                color=(255, 255, 255, alpha), parent=layer)
-        for s in st.project.strokes:
-            colour = _SELECTED if s.id == st.selected_id else _STROKE_COLOURS[s.kind]
-            pts = t.uv_to_screen(s.points).tolist()
-            if s.raw_points is not None:
-                dpg.draw_polyline(t.uv_to_screen(s.raw_points).tolist(),
-                                  color=colour[:3] + (90,), thickness=1, parent=layer)
-            dpg.draw_polyline(pts, color=colour, thickness=2.5, parent=layer)
-            if s.kind == "strand":
-                dpg.draw_circle(pts[0], 4, color=colour, fill=colour, parent=layer)
-                if s.id not in st.examples:
-                    dpg.draw_text([pts[0][0] + 6, pts[0][1] - 16], "solving...", size=13,
-                                  color=(255, 255, 255, 200), parent=layer)
-        fs = st.project.face_sphere
-        if fs is not None:
-            cen = t.uv_to_screen([fs.center_m[2], fs.center_m[1]]).tolist()
-            dpg.draw_circle(cen, fs.radius_m * t.px_per_m,
-                            color=(255, 255, 0, 200 if fs.enabled else 70), thickness=1.5,
-                            parent=layer)
-        if st.photo is not None and st.registration is not None and (
-                st.mode is Mode.LANDMARKS or st.project.photo.landmarks_px):
-            try:
-                model = self.c.head().landmarks
-            except PhotohairError:
-                model = {}
-            for name, px in st.project.photo.landmarks_px.items():
-                p = t.photo_to_screen(np.asarray(px)).tolist()
-                dpg.draw_line([p[0] - 5, p[1] - 5], [p[0] + 5, p[1] + 5], color=(255, 60, 60),
-                              thickness=2, parent=layer)
-                dpg.draw_line([p[0] - 5, p[1] + 5], [p[0] + 5, p[1] - 5], color=(255, 60, 60),
-                              thickness=2, parent=layer)
-            if st.mode is Mode.LANDMARKS:
-                for name, uv in model.items():
-                    p = t.uv_to_screen(np.asarray(uv)).tolist()
-                    col = (0, 255, 0) if name == st.landmark_name else (0, 160, 0)
-                    dpg.draw_circle(p, 3, color=col, fill=col, parent=layer)
-                    dpg.draw_text([p[0] + 5, p[1] - 7], name, size=12, color=col, parent=layer)
-        if self.drag is not None and len(self.drag.points) > 1 and self.drag.button == 0:
-            dpg.draw_polyline([list(p) for p in self.drag.points], color=(255, 255, 255, 220),
-                              thickness=2, parent=layer)
-        hint = self._hint()
-        if hint:
-            dpg.draw_text([8, CANVAS_PX - 22], hint, size=14, color=(230, 230, 230, 230),
-                          parent=layer)
-
-    def _hint(self) -> str:
-        st = self.c.state
-        if st.project.hairline is None:
-            return "1. Draw the hairline (mode H): forehead -> over the ear -> nape"
-        if not st.project.strand_strokes:
-            return "2. Draw example strands (mode S) from the root down"
-        if st.hairstyle is None:
-            return "3. Press U to grow the whole head of hair"
-        return _MODE_HINTS.get(st.mode, "")
+        self.canvases["side"].drawn_key = None
 
     # --- panels -----------------------------------------------------------------------------
     def _update_panels(self) -> None:
@@ -379,16 +225,35 @@ class AppUI:
         dpg.configure_item(self.ids["close_prompt"], show=st.close_requested)
         dpg.configure_item(self.ids["conflict_prompt"], show=st.save_conflict is not None)
         key = (st.selected_id, st.selected_id in st.examples and id(st.examples[st.selected_id]),
-               json.dumps(st.overrides.get(st.selected_id or "", {})))
+               json.dumps(st.overrides.get(st.selected_id or "", {})), st.revision)
         if key != self.panel_key:
             self.panel_key = key
             self._update_param_panel()
 
+    def _update_stroke_panel(self, stroke) -> None:
+        """The sliders of a selected parting or direction stroke."""
+        import dearpygui.dearpygui as dpg
+        shown = stroke is not None and stroke.kind in STROKE_PARAM_SLIDERS
+        dpg.configure_item(self.ids["stroke_params_group"], show=shown)
+        for (kind, name), item in self.ids["stroke_sliders"].items():
+            on = shown and kind == stroke.kind
+            dpg.configure_item(item, show=on)
+            if on:
+                dpg.set_value(item, float(stroke.params[name]) * _STROKE_SLIDER_SCALE.get(name, 1.0))
+        if shown:
+            dpg.set_value(self.ids["params_text"],
+                          f"{stroke.kind} stroke on the {stroke.view} view ({len(stroke.points)} "
+                          f"points); drag a slider to change it (undo: Ctrl+Z)")
+
     def _update_param_panel(self) -> None:
         import dearpygui.dearpygui as dpg
         st = self.c.state
+        stroke = self.c._stroke_or_none(st.selected_id) if st.selected_id else None
+        self._update_stroke_panel(stroke)
         ex = st.examples.get(st.selected_id) if st.selected_id else None
         dpg.configure_item(self.ids["params_group"], show=ex is not None)
+        if stroke is not None and stroke.kind in STROKE_PARAM_SLIDERS:
+            return
         if ex is None:
             dpg.set_value(self.ids["params_text"],
                           "Select an example strand (click its root in mode S)\n"
@@ -415,7 +280,8 @@ class AppUI:
             dpg.set_value(item, _to_slider(name, value))
 
     # --- input --------------------------------------------------------------------------------
-    def _mouse_in(self, item) -> np.ndarray | None:
+    def mouse_in(self, item) -> np.ndarray | None:
+        """The mouse position relative to an item's top-left corner, or None outside it."""
         import dearpygui.dearpygui as dpg
         pos = np.asarray(dpg.get_mouse_pos(local=False), float)
         lo = np.asarray(dpg.get_item_rect_min(item), float)
@@ -425,83 +291,45 @@ class AppUI:
             return p
         return None
 
-    def _poll_canvas(self) -> None:
+    def modal(self) -> bool:
+        """Whether a prompt is up (the canvases ignore the mouse meanwhile)."""
+        st = self.c.state
+        return st.close_requested or st.recovery_path is not None or \
+            st.save_conflict is not None
+
+    def active_view(self) -> str:
+        """The sketch view whose tab is shown."""
         import dearpygui.dearpygui as dpg
-        down = [dpg.is_mouse_button_down(b) for b in (0, 1, 2)]
-        p = self._mouse_in(self.ids["canvas"])
-        modal = (self.c.state.close_requested or self.c.state.recovery_path is not None
-                 or self.c.state.save_conflict is not None)
-        if self.drag is None:
-            hovered = dpg.is_item_hovered(self.ids["canvas"])
-            if p is not None and not modal and hovered:
-                for b in (0, 1, 2):
-                    if down[b]:
-                        self.drag = _Drag(b, p.copy(), p.copy(), [tuple(p)])
-                        self.pending_click = None
-                        break
-            if self.drag is None and self.pending_click is not None:
-                # pressed and released between two frames: the poll never saw it down
-                q, self.pending_click = self.pending_click, None
-                if self.c.state.mode is not Mode.PHOTO and not modal:
-                    self.c.click(self.transform.screen_to_uv(q))
-            return
-        d = self.drag
-        cur = np.asarray(dpg.get_mouse_pos(local=False), float) - \
-            np.asarray(dpg.get_item_rect_min(self.ids["canvas"]), float)
-        if np.linalg.norm(cur - d.start_px) > 3:
-            d.moved = True
-        delta = cur - d.last_px
-        if down[d.button]:
-            if np.any(delta != 0):
-                if d.button == 0 and self.c.state.mode is Mode.PHOTO:
-                    self.c.photo_drag(self.transform, float(delta[0]), float(delta[1]))
-                elif d.button == 0:
-                    d.points.append(tuple(cur))
-                else:
-                    self.transform = self.transform.panned(float(delta[0]), float(delta[1]))
-                d.last_px = cur
-            return
-        # released
-        self.drag = None
-        if d.button != 0:
-            return
-        self.c.end_gesture()
-        mode = self.c.state.mode
-        if mode is Mode.PHOTO:
-            return
-        if not d.moved:
-            alt = dpg.is_key_down(dpg.mvKey_LAlt) or dpg.is_key_down(dpg.mvKey_RAlt)
-            if alt and self.c.state.photo is not None:
-                self.c.pick_colour(self.transform.screen_to_uv(d.start_px))  # eyedropper
-            else:
-                self.c.click(self.transform.screen_to_uv(d.start_px))
-            return
-        shift = dpg.is_key_down(dpg.mvKey_LShift) or dpg.is_key_down(dpg.mvKey_RShift)
-        self.submit_stroke(np.array(d.points), unsnapped=shift)
+        tab = dpg.get_value(self.ids["views"]) if "views" in self.ids else None
+        for view, canvas in self.canvases.items():
+            if tab == canvas.ids.get("tab"):
+                return view
+        return "side"
 
-    def submit_stroke(self, points_px: np.ndarray, *, unsnapped: bool = False) -> str | None:
-        """A stroke released on the canvas (canvas pixels): to side-view metres, to the controller."""
-        uv = self.transform.screen_to_uv(np.asarray(points_px, float))
-        t0 = time.perf_counter()
-        sid = self.c.add_stroke(uv, unsnapped=unsnapped)
-        if sid is not None:
-            self.stroke_release_s[sid] = t0
-        return sid
+    def show_view(self, view: str) -> None:
+        """Bring a sketch view's tab to the front."""
+        import dearpygui.dearpygui as dpg
+        dpg.set_value(self.ids["views"], self.canvases[view].ids["tab"])
 
-    def inject_stroke(self, points_uv, *, unsnapped: bool = False) -> str | None:
-        """Draw a stroke given in side-view metres through the same path as the mouse."""
-        return self.submit_stroke(self.transform.uv_to_screen(np.asarray(points_uv, float)),
-                                  unsnapped=unsnapped)
+    @property
+    def transform(self):
+        """The side view's pan and zoom (the probe and the GUI test read it)."""
+        return self.canvases["side"].transform
+
+    def inject_stroke(self, points_uv, *, view: str = "side",
+                      unsnapped: bool = False) -> str | None:
+        """Draw a stroke given in a view's metres through the same path as the mouse."""
+        return self.canvases[view].inject_stroke(points_uv, unsnapped=unsnapped)
 
     def _poll_result(self) -> None:
         import dearpygui.dearpygui as dpg
         down = [dpg.is_mouse_button_down(b) for b in (0, 1, 2)]
         if self.result_drag is None:
-            p = self._mouse_in(self.ids["result"])
+            p = self.mouse_in(self.ids["result"])
             if p is not None and dpg.is_item_hovered(self.ids["result"]):
                 for b in (0, 1, 2):
                     if down[b]:
-                        self.result_drag = _Drag(b, p.copy(), p.copy())
+                        self.result_drag = Drag(b, p.copy(), p.copy())
                         break
             return
         d = self.result_drag
@@ -529,16 +357,12 @@ class AppUI:
         self.render_wanted = True
 
     def on_wheel(self, delta: float) -> None:
-        """Mouse wheel: zoom the canvas / scale the photo (mode P) / zoom the result view."""
+        """Mouse wheel: zoom a sketch view / scale the photo (mode P) / zoom the result view."""
         factor = 1.1 ** float(delta)
-        p = self._mouse_in(self.ids["canvas"])
-        if p is not None:
-            if self.c.state.mode is Mode.PHOTO and self.c.state.registration is not None:
-                self.c.photo_scale(self.transform, factor, p)
-            else:
-                self.transform = self.transform.zoomed_about(factor, p)
+        canvas = self.canvases[self.active_view()]
+        if canvas.wheel(factor):
             return
-        if self._mouse_in(self.ids["result"]) is not None:
+        if self.mouse_in(self.ids["result"]) is not None:
             self.orbit.distance_m = float(np.clip(self.orbit.distance_m / factor, 0.2, 5.0))
             self.render_wanted = True
 
@@ -560,17 +384,10 @@ class AppUI:
 
     def on_click(self) -> None:
         """Left click handler: remembered in case the frame poll misses a very short click."""
-        import dearpygui.dearpygui as dpg
-        if self.drag is not None:
-            return  # the frame poll saw this press: it is handled as a drag or click there
-        p = self._mouse_in(self.ids["canvas"])
-        if p is not None and dpg.is_item_hovered(self.ids["canvas"]):
-            self.pending_click = p
+        self.canvases[self.active_view()].remember_click()
 
     def on_double_click(self) -> None:
-        p = self._mouse_in(self.ids["canvas"])
-        if p is not None:
-            self.c.click(self.transform.screen_to_uv(p), double=True)
+        self.canvases[self.active_view()].double_click()
 
     def toggle_fit(self) -> None:
         """The "Fit to photo" button: start a fit, or cancel the running one."""
@@ -603,14 +420,15 @@ class AppUI:
                 self.latencies_s.append(now - self.stroke_release_s.pop(sid))
         import dearpygui.dearpygui as dpg
         left = dpg.is_mouse_button_down(0)
-        if self.last_left_down and not left and self.drag is None:
+        view = self.canvases[self.active_view()]
+        if self.last_left_down and not left and view.drag is None:
             self.c.end_gesture()   # end of a slider drag: the next change is a new undo step
         self.last_left_down = left
-        self._poll_canvas()
+        view.poll()
         self._poll_result()
         self._collect_renders()
         self._sync_photo_texture()
-        self._draw_canvas()
+        view.draw()
         self._update_panels()
         self._request_result_render()
         if self.probe_path and now - self.last_probe_s > 0.25:
@@ -623,8 +441,11 @@ class AppUI:
         st = self.c.state
         ft = np.asarray(self.frame_times[-120:] or [0.0])
         data = {
-            "canvas_rect": [*dpg.get_item_rect_min(self.ids["canvas"]),
-                            *dpg.get_item_rect_size(self.ids["canvas"])],
+            "canvas_rect": [*dpg.get_item_rect_min(self.canvases["side"].item),
+                            *dpg.get_item_rect_size(self.canvases["side"].item)],
+            "view": self.active_view(),
+            "top_centre_uv_m": list(self.canvases["top"].transform.centre_uv_m),
+            "top_px_per_m": self.canvases["top"].transform.px_per_m,
             "result_rect": [*dpg.get_item_rect_min(self.ids["result"]),
                             *dpg.get_item_rect_size(self.ids["result"])],
             "centre_uv_m": list(self.transform.centre_uv_m), "px_per_m": self.transform.px_per_m,
@@ -652,6 +473,10 @@ class AppUI:
 
 def _mode_label(mode: Mode) -> str:
     return f"{mode.value.replace('_', ' ')} ({MODE_KEYS[mode]})"
+
+
+#: Stroke parameters shown in other units on their sliders: name -> factor (cm, mm).
+_STROKE_SLIDER_SCALE = {"falloff_m": 100.0, "gap_m": 1000.0}
 
 
 def _to_slider(name: str, value: float) -> float:
@@ -711,8 +536,8 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
     dpg.create_viewport(title=c.state.title, width=width, height=height, x_pos=0, y_pos=0,
                         disable_close=True, vsync=False)
     with dpg.texture_registry() as ids["textures"]:
-        ids["head_tex"] = dpg.add_dynamic_texture(
-            HEAD_TEXTURE_PX, HEAD_TEXTURE_PX, np.zeros(HEAD_TEXTURE_PX ** 2 * 4, np.float32))
+        for canvas in ui.canvases.values():
+            canvas.add_texture(ids["textures"])
         bg = np.tile(np.array([0.16, 0.17, 0.19, 1.0], np.float32), RESULT_PX * RESULT_PX)
         ids["result_tex"] = dpg.add_dynamic_texture(RESULT_PX, RESULT_PX, bg)
 
@@ -811,18 +636,22 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
             dpg.add_button(label="Face sphere on/off",
                            callback=lambda *_: c.toggle_face_sphere())
         with dpg.group(horizontal=True):
-            with dpg.child_window(width=CANVAS_PX + 16, height=CANVAS_PX + 40, no_scrollbar=True):
-                dpg.add_text("Side view: draw here (fixed view; wheel zooms, right-drag pans)")
-                with dpg.drawlist(width=CANVAS_PX, height=CANVAS_PX) as ids["canvas"]:
-                    dpg.draw_rectangle([0, 0], [CANVAS_PX, CANVAS_PX], fill=(40, 42, 48),
-                                       color=(40, 42, 48))
-                    ids["canvas_layer"] = dpg.add_draw_layer()
-            with dpg.child_window(width=RESULT_PX + 16, height=CANVAS_PX + 40, no_scrollbar=True):
+            with dpg.child_window(width=CANVAS_PX + 16, height=CANVAS_PX + 64, no_scrollbar=True):
+                with dpg.tab_bar() as ids["views"]:
+                    with dpg.tab(label="Side view") as ui.canvases["side"].ids["tab"]:
+                        dpg.add_text("Draw here (fixed view; wheel zooms, right-drag pans)")
+                        ui.canvases["side"].add_drawlist()
+                    with dpg.tab(label="Top view") as ui.canvases["top"].ids["tab"]:
+                        dpg.add_text("Seen from above, face at the bottom: partings (R), "
+                                     "directions (D)")
+                        ui.canvases["top"].add_drawlist()
+            ids["canvas"] = ui.canvases["side"].item
+            with dpg.child_window(width=RESULT_PX + 16, height=CANVAS_PX + 64, no_scrollbar=True):
                 dpg.add_text("Result: drag to orbit, wheel to zoom, right-drag to pan")
                 ids["result"] = dpg.add_image(ids["result_tex"], width=RESULT_PX,
                                               height=RESULT_PX)
-            with dpg.child_window(width=-1, height=CANVAS_PX + 40):
-                dpg.add_text("Selected example", color=(120, 220, 255))
+            with dpg.child_window(width=-1, height=CANVAS_PX + 64):
+                dpg.add_text("Selected", color=(120, 220, 255))
                 ids["params_text"] = dpg.add_text("", wrap=300)
                 with dpg.group() as ids["params_group"]:
                     ids["sliders"] = {}
@@ -839,6 +668,18 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
                     dpg.add_button(label="Back to inferred values",
                                    callback=lambda *_: c.clear_overrides())
                     dpg.add_button(label="Delete this example (Del)",
+                                   callback=lambda *_: c.delete_example(c.state.selected_id))
+                with dpg.group(show=False) as ids["stroke_params_group"]:
+                    ids["stroke_sliders"] = {}
+                    for kind, sliders in STROKE_PARAM_SLIDERS.items():
+                        for name, (label, lo, hi) in sliders.items():
+                            k = _STROKE_SLIDER_SCALE.get(name, 1.0)
+                            ids["stroke_sliders"][(kind, name)] = dpg.add_slider_float(
+                                label=label, min_value=lo * k, max_value=hi * k, width=150,
+                                format="%.1f", user_data=name, show=False,
+                                callback=lambda s, a, u: c.set_stroke_param(
+                                    u, a / _STROKE_SLIDER_SCALE.get(u, 1.0)))
+                    dpg.add_button(label="Delete this stroke (Del)",
                                    callback=lambda *_: c.delete_example(c.state.selected_id))
                 dpg.add_separator()
                 dpg.add_text("Hair colour", color=(120, 220, 255))
@@ -921,7 +762,8 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
     rebuild_recent()
     ui.rebuild_recent = rebuild_recent
     ui._start_renderer()
-    ui._head_texture()
+    for canvas in ui.canvases.values():
+        canvas.head_texture()
     c.on_change.append(lambda: setattr(ui, "render_wanted", True))
     return ui
 

@@ -1,6 +1,7 @@
 """photohair.io: project files (versioned JSON) and hair exports (USD, Alembic, .hair, PLY, OBJ).
 
 ``project`` holds the :class:`Project` type (what the user drew and chose, issue 4 part 7),
+``stroke`` its strokes (the kinds, views and parameters of format version 2, issue 16),
 ``project_file`` its atomic, validated JSON file, ``schema`` the format's JSON Schema (the one
 source of its limits), ``atomic`` whole-or-absent output folders; ``exports`` writes solved strands
 for other tools (issue 4 part 9) through one module per format (``usd``, ``alembic``, ``cyhair``,
@@ -21,8 +22,10 @@ from photohair.io.exports import (
     write_usd,
 )
 from photohair.io.hairstyle_export import export_frame, export_hairstyle
-from photohair.io.project import FaceSphere, PhotoBlock, Project, Settings, Stroke, new_stroke_id
+from photohair.io.project import (FORMAT_VERSION, STROKE_KINDS, VIEWS, FaceSphere, PhotoBlock,
+                                  Project, Settings, Stroke, new_stroke_id)
 from photohair.io.project_file import (
+    migrate_v1,
     autosave_path,
     discard_autosave,
     file_fingerprint,
@@ -36,7 +39,8 @@ from photohair.io.project_file import (
 )
 
 __all__ = [
-    "Project", "Stroke", "FaceSphere", "Settings", "PhotoBlock",
+    "Project", "Stroke", "FaceSphere", "Settings", "PhotoBlock", "FORMAT_VERSION", "STROKE_KINDS",
+    "VIEWS", "migrate_v1",
     "load_project", "save_project", "project_to_dict", "project_from_dict", "missing_files",
     "new_stroke_id", "autosave_path", "write_autosave", "find_recovery", "discard_autosave",
     "file_fingerprint",

@@ -1,7 +1,8 @@
 """What the user drew and chose: the :class:`Project` and its parts (issue 4 part 7, issue 6).
 
-A :class:`Project` holds the strokes drawn on the side view (paper Section 3: the hairline of
-Section 3.2, the example strands of Section 3.4, the volume stroke and cut strokes of Section 3.5),
+A :class:`Project` holds the strokes (:mod:`photohair.io.stroke`) drawn on the side and top
+views (paper Section 3: the hairline of Section 3.2, the example strands of Section 3.4, the
+volume stroke and cut strokes of Section 3.5; issue 16: partings, root directions, ties, braids),
 the optional push-back sphere in front of the face (Section 3.5), the build settings and, for photo
 projects (paper Section 4, issue 6), the photo block: image path, registration, clicked landmarks
 and hair colours.  Everything is a small frozen dataclass; edits are pure functions that return a
@@ -12,124 +13,41 @@ Every value is checked on construction against the ranges of the format's JSON S
 and a project file accept the same values and the build can do what they accept.  The file side
 (JSON, atomic saves, autosaves) is :mod:`photohair.io.project_file`.
 
-Coordinates (docs/conventions.md): stroke points are side-view plane metres ``(u, v) = (z, y)``,
-+Y up, the face toward +Z; photo positions are OpenCV pixels (x right, y down).
+Coordinates (docs/conventions.md): stroke points are side-view plane metres ``(u, v) = (z, y)``
+or top-view plane metres ``(u, v) = (x, -z)``, +Y up, the face toward +Z; photo positions are
+OpenCV pixels (x right, y down).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
-import uuid
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-import numpy as np
-
 from photohair.errors import ParameterError, StrokeError
 from photohair.io.checks import (_BAD, _Problems, _boolean, _check_photo_fields, _float_range,
-                                 _int_at_least, _points_array, _raise_if, _show, _string,
-                                 _vector)
+                                 _int_at_least, _raise_if, _show, _vector)
 from photohair.io.schema import limits
+from photohair.io.stroke import (_SINGLE_KINDS, STROKE_KINDS, V1_STROKE_KINDS, VIEWS, Stroke,
+                                 new_stroke_id)
 
 __all__ = [
-    "FORMAT_NAME", "FORMAT_VERSION", "MAX_FILE_BYTES", "STROKE_KINDS",
+    "FORMAT_NAME", "FORMAT_VERSION", "MAX_FILE_BYTES", "STROKE_KINDS", "V1_STROKE_KINDS", "VIEWS",
     "Stroke", "FaceSphere", "Settings", "PhotoBlock", "Project", "new_stroke_id",
 ]
 
 #: Value of the file's ``"format"`` key.
 FORMAT_NAME = "photohair-project"
-#: Version this photohair writes and the newest it reads.
-FORMAT_VERSION = 1
+#: Version this photohair writes and the newest it reads (version 1 files are migrated on load).
+FORMAT_VERSION = 2
 #: Project files larger than this are refused before parsing (bytes).
 MAX_FILE_BYTES = 50 * 1024 * 1024
-#: The kinds of stroke a project holds.
-STROKE_KINDS = ("hairline", "strand", "volume", "cut")
-#: Kinds of which a project holds at most one.
-_SINGLE_KINDS = ("hairline", "volume")
 
 # --------------------------------------------------------------------------------------------
 # Dataclasses
 # --------------------------------------------------------------------------------------------
-
-def new_stroke_id() -> str:
-    """A fresh stroke id: 8 lowercase hex digits from a random UUID."""
-    return uuid.uuid4().hex[:8]
-
-
-def _check_stroke_fields(kind, points, raw_points, id_, path, problems):
-    if kind not in STROKE_KINDS:
-        problems.append((f"{path}.kind", f"unknown stroke kind {_show(kind)}; expected one of "
-                                         + ", ".join(f'"{k}"' for k in STROKE_KINDS)))
-        kind = _BAD
-    pts = _points_array(points, f"{path}.points", problems)
-    raw = None if raw_points is None else _points_array(raw_points, f"{path}.raw_points", problems)
-    sid = _string(id_, f"{path}.id", problems, "a non-empty string id, e.g. \"a1b2c3d4\"")
-    return kind, pts, raw, sid
-
-
-def _arrays_equal(a, b) -> bool:
-    if a is None or b is None:
-        return a is b
-    return a.shape == b.shape and bool(np.array_equal(a, b))
-
-
-@dataclass(frozen=True, eq=False)
-class Stroke:
-    """One stroke drawn on the side view.
-
-    Parameters
-    ----------
-    kind : {"hairline", "strand", "volume", "cut"}
-        What the stroke means: the scalp's hairline (paper Section 3.2), an example strand drawn
-        from its root (Sections 2, 3.4), the hair volume's silhouette (Section 3.5) or a cut line
-        (Section 3.5).
-    points : (n, 2) float64 array, n >= 2
-        The stroke in side-view plane metres, ``(u, v) = (z, y)``; for strands, root first.
-        Stored read-only.
-    raw_points : (m, 2) float64 array or None
-        The stroke as drawn, before it was snapped to the photo (issue 6); None when not snapped.
-    id : str
-        Stable identifier (the app replaces and deletes strokes by it); a fresh random one
-        (:func:`new_stroke_id`) by default.
-
-    Raises
-    ------
-    StrokeError
-        Unknown kind, fewer than 2 points, NaN/inf or a wrongly shaped array.
-    """
-
-    kind: str
-    points: np.ndarray
-    raw_points: np.ndarray | None = None
-    id: str = field(default_factory=new_stroke_id)
-
-    def __post_init__(self) -> None:
-        problems: _Problems = []
-        kind, pts, raw, sid = _check_stroke_fields(self.kind, self.points, self.raw_points,
-                                                   self.id, "Stroke", problems)
-        _raise_if(problems, StrokeError, "invalid Stroke")
-        object.__setattr__(self, "points", pts)
-        object.__setattr__(self, "raw_points", raw)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Stroke):
-            return NotImplemented
-        return (self.kind == other.kind and self.id == other.id
-                and _arrays_equal(self.points, other.points)
-                and _arrays_equal(self.raw_points, other.raw_points))
-
-    __hash__ = None  # holds arrays
-
-    def __reduce__(self):
-        # rebuild through __init__ so an unpickled stroke is validated and read-only again
-        return (Stroke, (self.kind, self.points, self.raw_points, self.id))
-
-    @property
-    def root_m(self) -> np.ndarray:
-        """First point ``(u, v)`` (the root, for a strand stroke), metres."""
-        return self.points[0]
-
 
 def _check_sphere_fields(center, radius, enabled, path, problems):
     lo, hi, _ = limits("face_sphere.center_m")
@@ -327,12 +245,22 @@ class PhotoBlock:
 
 
 def _check_project_strokes(strokes, path, problems) -> None:
-    """Cross-stroke rules: at most one hairline and one volume stroke, unique ids."""
+    """Cross-stroke rules: at most one hairline and one volume stroke, unique ids, and the
+    ``tie_id`` of a braid or strand stroke names a tie stroke of the project."""
     first_of: dict[str, int] = {}
     ids: dict[str, int] = {}
+    ties: set = set()
+    braids: list = []
     for i, s in enumerate(strokes):
         kind = s.kind if isinstance(s, Stroke) else s.get("kind") if isinstance(s, dict) else None
         sid = s.id if isinstance(s, Stroke) else s.get("id") if isinstance(s, dict) else None
+        params = s.params if isinstance(s, Stroke) else s.get("params") if isinstance(
+            s, dict) else None
+        if kind == "tie" and isinstance(sid, str):
+            ties.add(sid)
+        if kind in ("braid", "strand") and isinstance(params, Mapping) and isinstance(
+                params.get("tie_id"), str):
+            braids.append((i, kind, params["tie_id"]))
         if kind in _SINGLE_KINDS:
             if kind in first_of:
                 problems.append((f"{path}[{i}].kind",
@@ -346,6 +274,12 @@ def _check_project_strokes(strokes, path, problems) -> None:
                                                     f"{path}[{ids[sid]}])"))
             else:
                 ids[sid] = i
+    for i, kind, tie_id in braids:
+        if tie_id not in ties:
+            problems.append((f"{path}[{i}].params.tie_id",
+                             f"the {kind} starts from tie \"{tie_id}\", but the project has no "
+                             f"tie stroke of that id; place the tie first, or give null to root "
+                             f"the {kind} on the scalp"))
 
 
 @dataclass(frozen=True)
@@ -357,7 +291,8 @@ class Project:
     head_mesh : str
         Path of the head mesh (absolute once loaded; written relative to the project file).
     strokes : tuple of Stroke
-        In drawing order; at most one hairline and one volume stroke; ids unique.
+        In drawing order; at most one hairline and one volume stroke; ids unique; a braid's
+        or strand's ``tie_id`` names a tie of the project.
     face_sphere : FaceSphere or None
         The push-back sphere in front of the face, or None.
     settings : Settings
@@ -368,7 +303,8 @@ class Project:
     Raises
     ------
     StrokeError
-        Two hairline (or volume) strokes, duplicate ids, or a non-Stroke in ``strokes``.
+        Two hairline (or volume) strokes, duplicate ids, a braid from a missing tie, or a
+        non-Stroke in ``strokes``.
     """
 
     head_mesh: str
@@ -425,6 +361,26 @@ class Project:
     def cut_strokes(self) -> tuple:
         """The cut strokes (Section 3.5), in drawing order."""
         return self._of_kind("cut")
+
+    @property
+    def partings(self) -> tuple:
+        """The parting strokes (issue 16), in drawing order."""
+        return self._of_kind("parting")
+
+    @property
+    def direction_strokes(self) -> tuple:
+        """The root-direction strokes (issue 16), in drawing order."""
+        return self._of_kind("direction")
+
+    @property
+    def ties(self) -> tuple:
+        """The ponytail ties (issue 16), in drawing order."""
+        return self._of_kind("tie")
+
+    @property
+    def braids(self) -> tuple:
+        """The braid strokes (issue 16), in drawing order."""
+        return self._of_kind("braid")
 
     def stroke(self, stroke_id: str) -> Stroke:
         """The stroke with this id; StrokeError if there is none."""

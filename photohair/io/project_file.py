@@ -1,12 +1,18 @@
 """Project files: versioned JSON, validated against the format's JSON Schema, saved safely.
 
-The file format (``"format": "photohair-project"``, ``"version": 1``) is plain JSON, read with
+The file format (``"format": "photohair-project"``, ``"version": 2``) is plain JSON, read with
 :mod:`json` only: nothing in a project file is ever executed or unpickled.  Its structure and
 limits are the JSON Schema ``photohair/io/schemas/project.schema.json`` (also in ``docs/``).
 :func:`load_project` validates the whole file with :mod:`jsonschema` plus the cross-field rules
 (one hairline, one volume stroke, unique ids, weights of clicked landmarks) and reports every
 problem at once, each with its JSON path (``$.strokes[2].points[5]: expected [u, v] finite
 numbers, got ["a", 1]``) in one :class:`~photohair.errors.ProjectFileError`.
+
+Version 1 files (the side view's four stroke kinds, no ``view`` or ``params`` in a stroke) are
+migrated on load by :func:`migrate_v1` (every stroke is a side-view stroke without parameters;
+the settings, ``root_tilt_deg`` included, are kept), so they load as the same project and are
+saved as version 2.  A version-1 file that uses what only version 2 has is refused with a
+message that says so.
 
 :func:`save_project` respects what the target is: a symlink is followed and its target replaced
 (the link stays), a device, folder or other non-regular file is refused, the file's mode is kept,
@@ -28,14 +34,14 @@ from typing import Any
 from photohair.errors import PhotohairError, ProjectFileError
 from photohair.io.checks import _raise_if, _show
 from photohair.io.project import (FORMAT_NAME, FORMAT_VERSION, MAX_FILE_BYTES, FaceSphere,
-                                  PhotoBlock, Project, Settings, Stroke,
+                                  PhotoBlock, Project, Settings, Stroke, V1_STROKE_KINDS,
                                   _check_project_strokes)
 from photohair.io.safe_save import (STALE_TEMP_AGE_S, atomic_write_text, clean_stale_temps,
                                     file_fingerprint, resolve_save_target)
 from photohair.io.schema import schema_problems
 
 __all__ = [
-    "project_to_dict", "project_from_dict", "save_project", "load_project", "missing_files",
+    "project_to_dict", "project_from_dict", "migrate_v1", "save_project", "load_project", "missing_files",
     "autosave_path", "write_autosave", "find_recovery", "discard_autosave", "file_fingerprint",
     "STALE_TEMP_AGE_S", "clean_stale_temps", "resolve_save_target",
 ]
@@ -64,7 +70,7 @@ def _path_in(p: str, base_dir: str | os.PathLike | None) -> str:
 
 
 def project_to_dict(project: Project, base_dir: str | os.PathLike | None = None) -> dict:
-    """The JSON-ready dict of a project (file format version 1).
+    """The JSON-ready dict of a project (file format version 2).
 
     Parameters
     ----------
@@ -86,10 +92,11 @@ def project_to_dict(project: Project, base_dir: str | os.PathLike | None = None)
         settings[f.name] = list(v) if isinstance(v, tuple) else v
     strokes = []
     for st in project.strokes:
-        d = {"kind": st.kind, "points": st.points.tolist()}
+        d = {"kind": st.kind, "view": st.view, "points": st.points.tolist()}
         if st.raw_points is not None:
             d["raw_points"] = st.raw_points.tolist()
         d["id"] = st.id
+        d["params"] = st.params_json()
         strokes.append(d)
     fs = project.face_sphere
     photo = None
@@ -137,6 +144,11 @@ def project_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> P
     ProjectFileError
         Listing every problem with its JSON path (``.problems`` holds ``(path, message)``
         pairs); a newer ``version`` is refused on its own.
+
+    Notes
+    -----
+    A version-1 document is migrated first (:func:`migrate_v1`); ``data`` itself is not
+    changed.
     """
     problems: list = []
     if not isinstance(data, dict):
@@ -158,6 +170,9 @@ def project_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> P
                                  f"{FORMAT_VERSION}); upgrade photohair")], ProjectFileError)
     if fmt != FORMAT_NAME and not ("head" in data and "strokes" in data):
         _raise_if(problems, ProjectFileError, "not a photohair project")
+    if version == 1 and not isinstance(version, bool):
+        data, v1_problems = _migrate(data)
+        problems += v1_problems
 
     problems += schema_problems(data)
     strokes = data.get("strokes")
@@ -177,9 +192,63 @@ def project_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> P
         _raise_if([("$", str(exc))], ProjectFileError)
 
 
+def _migrate(data: dict) -> tuple:
+    """``(version-2 document, problems)`` of a version-1 document (a shallow copy; strokes new)."""
+    problems = []
+    out = dict(data)
+    strokes = data.get("strokes")
+    if isinstance(strokes, list):
+        new = []
+        for i, s in enumerate(strokes):
+            if not isinstance(s, dict):
+                new.append(s)  # the schema names the problem
+                continue
+            for key in ("view", "params"):
+                if key in s:
+                    problems.append((f"$.strokes[{i}].{key}",
+                                     f"\"{key}\" is a key of format version 2, in a version 1 "
+                                     f"file; write \"version\": 2 if the file is meant as one"))
+            kind = s.get("kind")
+            if isinstance(kind, str) and kind not in V1_STROKE_KINDS and kind in (
+                    "parting", "direction", "tie", "braid"):
+                problems.append((f"$.strokes[{i}].kind",
+                                 f"stroke kind \"{kind}\" needs format version 2 (this file "
+                                 f"says version 1)"))
+            s = dict(s)
+            s.setdefault("view", "side")
+            s.setdefault("params", {})
+            new.append(s)
+        out["strokes"] = new
+    out["version"] = 2
+    return out, problems
+
+
+def migrate_v1(data: dict) -> dict:
+    """The version-2 document of a version-1 project document.
+
+    Version 2 added the top sketch view and the stroke kinds of issue 16 (parting, direction,
+    tie, braid), each with its ``params``.  A version-1 stroke becomes a side-view stroke with no
+    parameters; everything else (settings, ``root_tilt_deg`` included, face sphere, photo) is
+    unchanged.  ``data`` is not modified.
+
+    Raises
+    ------
+    ProjectFileError
+        ``data`` is not a version-1 document, or uses what only version 2 has.
+    """
+    version = data.get("version") if isinstance(data, dict) else data
+    if not isinstance(data, dict) or version != 1 or isinstance(version, bool):
+        _raise_if([("$.version", f"expected a version 1 project document, got version "
+                                 f"{_show(version)}")], ProjectFileError)
+    out, problems = _migrate(data)
+    _raise_if(problems, ProjectFileError, f"{len(problems)} problem(s) in the version 1 project")
+    return out
+
+
 def _build(data: dict, base_dir) -> Project:
     """The Project of a document that passed the schema (the dataclasses check it again)."""
-    strokes = tuple(Stroke(s["kind"], s["points"], s.get("raw_points"), s["id"])
+    strokes = tuple(Stroke(s["kind"], s["points"], s.get("raw_points"), s["id"],
+                           s.get("view", "side"), s.get("params", {}))
                     for s in data["strokes"])
     fs = data.get("face_sphere")
     face_sphere = None if fs is None else FaceSphere(fs["center_m"], fs["radius_m"],

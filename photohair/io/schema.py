@@ -1,7 +1,8 @@
 """The project format's JSON Schema: one source of truth for its structure and limits (issue 14).
 
 ``photohair/io/schemas/project.schema.json`` (shipped in the package, copied to
-``docs/project.schema.json``) describes format version 1: every key, type and range.  The loader
+``docs/project.schema.json``) describes format version 2: every key, type and range, including
+each stroke kind's ``params`` (``$defs/KIND_params``; :func:`params_problems`, :func:`param_defaults`).  The loader
 validates a parsed file with :mod:`jsonschema` (:func:`schema_problems`) and turns each error
 into photohair's own message with its JSON path (``$.settings.guides: must be an integer >= 3
 and <= 100000, got 0``); the in-memory dataclasses and the build read their ranges from the same
@@ -23,7 +24,8 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-__all__ = ["SCHEMA_RESOURCE", "project_schema", "schema_problems", "limits", "show"]
+__all__ = ["SCHEMA_RESOURCE", "project_schema", "schema_problems", "limits", "show",
+           "params_problems", "param_defaults"]
 
 #: The schema file inside the package.
 SCHEMA_RESOURCE = "schemas/project.schema.json"
@@ -79,12 +81,17 @@ def _resolve(ref: str) -> dict:
 
 
 def limits(pointer: str) -> tuple:
-    """``(low, high, low_open)`` of the number at ``pointer`` (e.g. ``"settings.guides"``).
+    """``(low, high, low_open)`` of the number at ``pointer`` (e.g. ``"settings.guides"``, or
+    ``"$defs.parting_params.angle_deg"`` for a stroke parameter).
 
     ``low`` is ``minimum`` or ``exclusiveMinimum`` (then ``low_open`` is True); ``high`` is
     ``maximum`` (None when unbounded).
     """
-    node = _node(pointer)
+    if pointer.startswith("$defs."):
+        _, name, key = pointer.split(".")
+        node = project_schema()["$defs"][name]["properties"][key]
+    else:
+        node = _node(pointer)
     if "exclusiveMinimum" in node:
         return node["exclusiveMinimum"], node.get("maximum"), True
     return node.get("minimum"), node.get("maximum"), False
@@ -194,6 +201,37 @@ def _message(err) -> str:
     if types == "boolean":
         return f"must be true or false, got {show(value)}"
     return f"{err.message}"
+
+
+def _params_schema(kind: str) -> dict | None:
+    """The ``$defs`` entry of a stroke kind's params (``no_params`` for the v1 kinds)."""
+    defs = project_schema()["$defs"]
+    return defs.get(f"{kind}_params", defs["no_params"])
+
+
+def param_defaults(kind: str) -> dict:
+    """``{name: default}`` of a stroke kind's parameters, from the schema (empty for v1 kinds)."""
+    node = _params_schema(kind)
+    return {k: v.get("default") for k, v in node.get("properties", {}).items()}
+
+
+@lru_cache(maxsize=None)
+def _params_validator(kind: str):
+    root = project_schema()
+    return type(_validator())({"$defs": root["$defs"], "$ref": f"#/$defs/{kind}_params"
+                               if f"{kind}_params" in root["$defs"] else "#/$defs/no_params"})
+
+
+def params_problems(kind: str, params: Any, path: str) -> list:
+    """Problems of a stroke's ``params`` against its kind's schema, as ``(json_path, message)``
+    with paths under ``path`` (e.g. ``Stroke.params``): the dataclass checks what the file
+    loader checks, with the same words."""
+    seen: dict = {}
+    for err in _params_validator(kind).iter_errors(params):
+        p = path + _json_path(err.absolute_path)[1:]
+        if p not in seen:
+            seen[p] = _message(err)
+    return list(seen.items())
 
 
 def schema_problems(data: Any, skip: tuple = ("$.format", "$.version")) -> list:

@@ -25,8 +25,10 @@ from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, clip_profile, resample_profile
 from photohair.strand.statics import default_normals
+from photohair.style.directions import clamp_directions
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root, scale_curl
 from photohair.style.interpolate import blend_params, interpolation_weights
+from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     clip_at_crossings, cutting_segments_from_volume,
@@ -222,20 +224,6 @@ def drawn_direction(points_uv, length_m: float = 0.005) -> np.ndarray:
     return v / n if n > 0 else v
 
 
-def tilted_directions(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
-    """Clamp directions tilted by ``tilt_rad`` from the normals toward the flows projected on
-    the tangent planes (unchanged where the flow is along the normal or the tilt is 0)."""
-    n = np.asarray(normals, dtype=np.float64)
-    if tilt_rad <= 0.0:
-        return n.copy()
-    f = flows - np.sum(flows * n, axis=1, keepdims=True) * n
-    fn = np.linalg.norm(f, axis=1, keepdims=True)
-    ok = fn[:, 0] > 1e-6
-    out = n.copy()
-    out[ok] = np.cos(tilt_rad) * n[ok] + np.sin(tilt_rad) * f[ok] / fn[ok]
-    return out / np.linalg.norm(out, axis=1, keepdims=True)
-
-
 #: Heads and scalps of recent builds, so that repeated builds of one project (the app's
 #: updates, benchmarks, reports) skip re-reading the mesh and re-walking the hairline.
 _HEADS: "OrderedDict[tuple, Head]" = OrderedDict()
@@ -344,6 +332,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     if scalp is None:
         scalp = project_scalp(head, project.hairline.points)
     roots = spread_roots(head, scalp, settings.guides, seed=settings.seed)
+    partings = parting_lines(head, scalp, project.partings)
     timings["scalp_roots_s"] = time.perf_counter() - t
 
     # --- volume, cut and push-back sphere (Section 3.5) --------------------------------
@@ -361,10 +350,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                     else np.zeros((0, 2, 2)))
     layer_range = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     offsets = hull_offsets(roots.positions_m[:, 1], max_offset, layer_range)
-    tilt = np.deg2rad(settings.root_tilt_deg)
-    if settings.strand_model == "shape":  # the drawn root angle is part of the drawn shape
-        tilt = max(tilt, np.deg2rad(SHAPE_MIN_TILT_DEG))
-    hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
     obstacles_extra = []
     sphere = project.face_sphere
     if sphere is not None and sphere.enabled:
@@ -372,8 +357,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     timings["volume_s"] = time.perf_counter() - t
 
     # --- examples: roots on the scalp and inferred parameters (Section 2) -------------
-    # each example is fitted as it will hang: on the head, in its hull layer, clamped along
-    # the scalp normal at its root
+    # each example is fitted as it will hang: on the head, in its hull layer, clamped as the
+    # guides are (photohair.style.directions: the root tilt, direction strokes, partings)
     t = time.perf_counter()
     progress("examples", 0.15)
     strokes = project.strand_strokes
@@ -385,27 +370,36 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     infer_strand = infer or infer_strand
     shape = settings.strand_model == "shape"
 
-    ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
-    ex_flows, ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], [], []
+    labels = [f"strand stroke {i + 1} (id {st.id})" for i, st in enumerate(strokes)]
+    located = [locate_root(head, scalp, st.points, label) for st, label in zip(strokes, labels)]
+    ex_roots = np.array([r for r, _, _ in located])
+    ex_faces = [f for _, _, f in located]
+    ex_flows = np.array([drawn_direction(st.points) for st in strokes])
+    weights = interpolation_weights(ex_roots[:, [2, 1]], roots.positions_m[:, [2, 1]])
+    guide_dirs, ex_dirs = clamp_directions(
+        head, roots, ex_roots, np.array([n for _, n, _ in located]), ex_flows, weights,
+        tilt_rad=np.deg2rad(settings.root_tilt_deg),
+        min_tilt_rad=np.deg2rad(SHAPE_MIN_TILT_DEG) if shape else 0.0,
+        direction_strokes=project.direction_strokes, partings=partings)
+    tilt = float(np.arccos(np.clip(np.min(np.r_[
+        np.sum(guide_dirs * roots.normals, axis=1),
+        [d @ n for d, (_, n, _) in zip(ex_dirs, located)]]), -1.0, 1.0)))
+    hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
+
+    ex_params, ex_reports, ex_offsets = [], [], []
+    ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
-        label = f"strand stroke {i + 1} (id {st.id})"
-        root, normal, face = locate_root(head, scalp, st.points, label)
-        flow = drawn_direction(st.points)
-        clamp = tilted_directions(normal[None], flow[None], tilt)[0]
+        label, root, clamp = labels[i], ex_roots[i], ex_dirs[i]
         offset = float(hull_offsets(np.array([root[1]]), max_offset, layer_range)[0])
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         obstacles += obstacles_extra
-        ex_flows.append(flow)
         try:
             inference = infer_strand(st.points, root_direction=clamp, root_m=root,
                                      obstacles=obstacles, model=settings.strand_model,
                                      elements=None if shape else settings.elements)
         except StrokeError as exc:
             raise StrokeError(f"{label}: {exc}") from None
-        ex_roots.append(root)
-        ex_dirs.append(clamp)
         ex_obstacles.append(obstacles)
-        ex_faces.append(face)
         params = inference.params
         ex_inferred.append(params)
         if overrides and overrides.get(st.id):
@@ -433,20 +427,14 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                 ex_params[k] = params
                 ex_reports[k] = inference.report
                 ex_dense[k] = inference.dense_points_m
-    ex_roots = np.array(ex_roots)
-    ex_dirs = np.array(ex_dirs)
     ex_offsets = np.array(ex_offsets)
     timings["examples_s"] = time.perf_counter() - t
 
     # --- guide parameters (Section 3.4) ------------------------------------------------
     t = time.perf_counter()
     progress("parameters", 0.25)
-    weights = interpolation_weights(ex_roots[:, [2, 1]], roots.positions_m[:, [2, 1]])
     guide_params = blend_params(weights, ex_params)
     G = len(guide_params)
-    guide_dirs = roots.normals
-    if tilt > 0:  # the drawn flow is interpolated like the parameters
-        guide_dirs = tilted_directions(roots.normals, weights @ np.array(ex_flows), tilt)
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     if shape:
         guide_params = _hold_blended_shapes(guide_params, weights, ex_params, ex_reports,
@@ -547,7 +535,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         for k, st in enumerate(strokes))
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
                                   settings.strands, distance_field=dist, seed=settings.seed,
-                                  variation=settings.variation, clumping=settings.clumping)
+                                  variation=settings.variation, clumping=settings.clumping,
+                                  partings=partings if partings else None)
     if len(cut_segments):  # blended strands can cross where no guide does
         strands, _ = clip_at_crossings(strands, cut_segments)
     widths = np.full(len(strands), settings.strand_width_m)

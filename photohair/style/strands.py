@@ -6,7 +6,8 @@ distance field. Its shape is the barycentric blend of the three guides' shapes r
 roots. Strands then get a small random variation (length and a lateral offset growing toward the
 tip) and optional clumping toward the nearest guide. Finally, points that the blend put inside the
 head are pushed back out along the distance field's gradient. Reproducible with a seed.
-Everything is vectorised over strands and points.
+Everything is vectorised over strands and points.  Partings (issue 16) split the blend: a strand
+drops the guides across a parting and none is rooted on the parting's bare strip.
 """
 
 from __future__ import annotations
@@ -70,7 +71,8 @@ def snap_to_skin(points: np.ndarray, distance_field, iterations: int = 3) -> np.
 
 def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangles: np.ndarray,
                         n_strands: int, *, distance_field=None, seed: int = 0,
-                        variation: float = 0.05, clumping: float = 0.0) -> np.ndarray:
+                        variation: float = 0.05, clumping: float = 0.0,
+                        partings=None) -> np.ndarray:
     """Render strands (N, m, 3) from guides (G, m, 3) over the root triangulation (T, 3).
 
     Parameters
@@ -92,10 +94,17 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         offset of up to this fraction of the local guide spacing, growing toward the tip.
     clumping : float
         0..1, how far each strand moves toward its nearest guide along its length.
+    partings : photohair.style.partings.Partings, optional
+        Lines the blend does not cross: a strand drops the guides on the other side of a
+        parting, and no strand is rooted in a parting's bare strip (more roots are drawn so
+        that ``n_strands`` remain where the strips leave room).
     """
     G, m, _ = guides_m.shape
     if n_strands <= 0:
         return np.zeros((0, m, 3))
+    n_wanted = n_strands
+    if partings is not None:
+        n_strands = int(n_strands * 1.25) + 16
     rng = np.random.default_rng(seed)
     tri = np.asarray(triangles, dtype=np.int64)
     if len(tri) == 0:
@@ -117,6 +126,11 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])
     if distance_field is not None:
         root = snap_to_skin(root, distance_field)
+    if partings is not None:
+        w, keep = partings.split_weights(root, guide_roots_m[verts], w)
+        idx = np.flatnonzero(keep)[:n_wanted]
+        w, verts, root = w[idx], verts[idx], root[idx]
+        n_strands = len(idx)
     rel = np.einsum("nk,nkmd->nmd", w, shapes[verts])
     strands = root[:, None, :] + rel
     u = np.linspace(0.0, 1.0, m)[None, :, None]

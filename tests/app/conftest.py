@@ -68,6 +68,7 @@ class Stand_ins:
         self.example_calls = 0
         self.build_calls = 0
         self.scalp_calls = 0
+        self.check_calls = 0
         self.gate: threading.Event | None = None
         self.build_gate: threading.Event | None = None
 
@@ -85,6 +86,15 @@ class Stand_ins:
         length = float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
         pts = np.stack([np.full(len(p), -0.05), p[:, 1], p[:, 0]], axis=1)
         return FakeExample(StrandParams(length_m=length), {"fit_method": "none"}, pts)
+
+    def check_stroke(self, head, scalp, stroke):
+        """The library's check of a parting or direction stroke, on a head 0.25 m across:
+        points farther than 0.12 m from the centre are off the head."""
+        self.check_calls += 1
+        far = np.linalg.norm(stroke.points, axis=1) > 0.12
+        if far.any():
+            raise StrokeError(f"{stroke.kind} stroke leaves the head at (u, v) = "
+                              f"{tuple(np.round(stroke.points[np.argmax(far)], 3))}")
 
     def build_hairstyle(self, project, *, head=None, progress=None):
         if self.build_gate is not None:
@@ -134,7 +144,7 @@ def make_controller(fakes, config, clock):
         c = Controller(state, solve_example=fakes.solve_example,
                        build_hairstyle=fakes.build_hairstyle, scalp_from_hairline=fakes.scalp,
                        load_head=lambda p: FakeHead(), config_folder=config, clock=clock,
-                       synchronous=synchronous, **kw)
+                       synchronous=synchronous, check_stroke=fakes.check_stroke, **kw)
         made.append(c)
         return c
 

@@ -92,12 +92,12 @@ def test_file_has_the_documented_layout(tmp_path):
     d = json.loads((tmp_path / "a.project.json").read_text())
     assert list(d) == ["format", "version", "head", "strokes", "face_sphere", "settings",
                        "photo"]
-    assert d["format"] == "photohair-project" and d["version"] == 1
+    assert d["format"] == "photohair-project" and d["version"] == 2
     assert d["head"] == {"mesh": "heads/head.obj"}          # relative to the project file
     assert d["photo"]["image"] == "photos/side.jpg"
-    assert d["strokes"][0] == {"kind": "hairline",
+    assert d["strokes"][0] == {"kind": "hairline", "view": "side",
                                "points": [[0.08, 1.70], [0.0, 1.78], [-0.09, 1.66]],
-                               "id": "hl000001"}
+                               "id": "hl000001", "params": {}}
     assert "raw_points" not in d["strokes"][2] and "raw_points" in d["strokes"][1]
     assert d["face_sphere"] == {"center_m": [0.0, 1.62, 0.15], "radius_m": 0.07,
                                 "enabled": False}
@@ -209,7 +209,7 @@ def test_every_problem_is_reported_at_once_with_json_paths(tmp_path):
         {"kind": "strand", "points": [[0, 1], [0, 0.9]], "id": "s1"},
         {"kind": "strand", "points": [[0, 1], [0, 0.9], [0, 0.8], [0, 0.7], [0, 0.6],
                                       ["a", 1]], "id": "s2"},
-        {"kind": "braid", "points": [[0, 1], [0, 0.9]], "id": "b1"},
+        {"kind": "wig", "points": [[0, 1], [0, 0.9]], "id": "b1"},
         {"kind": "strand", "points": [[0, 1]], "id": "s3"},
         {"kind": "hairline", "points": [[0, 1], [0.1, 1.1]], "id": "h2"},
         {"kind": "volume", "points": [[0, 1], [0.1, 1.1]], "id": "v1"},
@@ -225,7 +225,7 @@ def test_every_problem_is_reported_at_once_with_json_paths(tmp_path):
     msg, probs = str(e.value), _problems(e)
     assert str(path) in msg
     assert probs["$.strokes[2].points[5]"] == 'expected [u, v] finite numbers, got ["a", 1]'
-    assert "unknown stroke kind \"braid\"" in probs["$.strokes[3].kind"]
+    assert "unknown stroke kind \"wig\"" in probs["$.strokes[3].kind"]
     assert "at least 2 points, got 1" in probs["$.strokes[4].points"]
     assert "second \"hairline\"" in probs["$.strokes[5].kind"]
     assert "$.strokes[0]" in probs["$.strokes[5].kind"]
@@ -333,7 +333,7 @@ def test_future_version_is_refused_clearly(tmp_path):
     d["strokes"] = "whatever version 7 stores here"
     with pytest.raises(ProjectFileError) as e:
         load_project(_write(tmp_path / "f.project.json", d))
-    assert "version 7 is newer than this photohair (reads 1); upgrade photohair" in str(e.value)
+    assert "version 7 is newer than this photohair (reads 2); upgrade photohair" in str(e.value)
     assert len(e.value.problems) == 1   # nothing else is judged by rules it may not follow
 
 

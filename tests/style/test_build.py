@@ -96,11 +96,12 @@ def test_build_command_reports_errors_cleanly(tmp_path, capsys):
 
 
 def test_root_tilt_leans_clamps_toward_the_drawn_flow():
-    from photohair.style.hairstyle import drawn_direction, tilted_directions
+    from photohair.style.directions import default_vectors, tilt_toward
+    from photohair.style.hairstyle import drawn_direction
 
     n = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
     flow = np.array([[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]])  # second: along its normal
-    d = tilted_directions(n, flow, np.deg2rad(60))
+    d = tilt_toward(n, default_vectors(n, flow, np.deg2rad(60)))
     np.testing.assert_allclose(d[0], [0.0, 0.5, -np.sqrt(3) / 2], atol=1e-12)
     np.testing.assert_allclose(d[1], n[1])  # nothing to lean toward
     np.testing.assert_allclose(drawn_direction([[0, 0], [-0.01, -0.01], [-0.02, -0.02]]),
