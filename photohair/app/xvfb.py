@@ -111,11 +111,13 @@ class AppProcess:
         raise TimeoutError(f"timed out after {timeout_s:.0f} s waiting for {what}; last probe "
                            f"{last}")
 
-    def canvas_to_screen(self, probe: dict, uv) -> np.ndarray:
-        """Side-view metres -> screen pixels, from the canvas rectangle and view in the probe."""
-        x, y, w, h = probe["canvas_rect"]
-        uc, vc = probe["centre_uv_m"]
-        k = probe["px_per_m"]
+    def canvas_to_screen(self, probe: dict, uv, view: str = "side") -> np.ndarray:
+        """A sketch view's metres -> screen pixels, from that canvas's rectangle and transform
+        in the probe (``view``: "side" or "top")."""
+        pre = "" if view == "side" else f"{view}_"
+        x, y, w, h = probe[f"{pre}canvas_rect"]
+        uc, vc = probe[f"{pre}centre_uv_m"]
+        k = probe[f"{pre}px_per_m"]
         uv = np.asarray(uv, float)
         return np.stack([x + 0.5 * w + k * (uv[..., 0] - uc),
                          y + 0.5 * h - k * (uv[..., 1] - vc)], axis=-1)

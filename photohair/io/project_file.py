@@ -174,7 +174,8 @@ def project_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> P
         data, v1_problems = _migrate(data)
         problems += v1_problems
 
-    problems += schema_problems(data)
+    seen = {path for path, _ in problems}  # one message a place: the migration's first
+    problems += [pm for pm in schema_problems(data) if pm[0] not in seen]
     strokes = data.get("strokes")
     if isinstance(strokes, list):
         _check_project_strokes(strokes, "$.strokes", problems)

@@ -11,7 +11,7 @@ the normal rather than jumping.
   drawn flow, interpolated like their parameters (0: the paper's normal clamp).
 - **Direction strokes** (drawn over the top or the side view) are projected onto the head; each
   sample (every DIRECTION_SAMPLE_SPACING_M) gives its tangent direction and the stroke's
-  ``tilt_deg``, and sets the roots within one root spacing of it.  Side-view strokes are
+  ``tilt_deg``, and sets the roots within 0.75 root spacings of it (and its nearest root).  Side-view strokes are
   mirrored (x -> -x) like the hairline, since the side view sees one side; top-view strokes
   are not.  The rest of the field is the harmonic interpolation of those roots over the root
   triangulation (the graph Laplacian, ``scipy.sparse``), weakly screened toward the default
@@ -45,8 +45,8 @@ __all__ = ["DirectionSamples", "direction_samples", "direction_field", "field_at
 DIRECTION_SAMPLE_SPACING_M = 0.004
 #: Screening length of the harmonic interpolation, metres.
 SCREENING_LENGTH_M = 0.5
-#: A sample sets the roots closer than this many mean root spacings.
-CONSTRAINT_RADIUS_SPACINGS = 1.0
+#: A sample sets the roots closer than this many mean root spacings (and its nearest root).
+CONSTRAINT_RADIUS_SPACINGS = 0.75
 
 
 def _tangential(v: np.ndarray, normals: np.ndarray) -> np.ndarray:
@@ -168,8 +168,9 @@ def direction_field(roots, samples: DirectionSamples, defaults: np.ndarray) -> n
     Returns
     -------
     (G, 3) ndarray
-        Tangent tilt vectors: at the roots within one spacing of a sample, the samples' mean;
-        elsewhere harmonic over the root triangulation.
+        Tangent tilt vectors: at the roots near a sample (CONSTRAINT_RADIUS_SPACINGS, and each
+        sample's nearest root), the samples' mean direction at their mean tilt; elsewhere
+        harmonic over the root triangulation.
 
     Raises
     ------
@@ -180,20 +181,30 @@ def direction_field(roots, samples: DirectionSamples, defaults: np.ndarray) -> n
     G = len(P)
     if len(samples.positions_m) == 0:
         return np.array(defaults, dtype=np.float64)
-    d, j = cKDTree(P).query(samples.positions_m)
-    near = d < CONSTRAINT_RADIUS_SPACINGS * roots.mean_spacing_m
-    if not np.any(near):
+    tree = cKDTree(P)
+    radius = CONSTRAINT_RADIUS_SPACINGS * roots.mean_spacing_m
+    d, nearest = tree.query(samples.positions_m)
+    pairs = [(k, int(g)) for k, near in enumerate(tree.query_ball_point(samples.positions_m,
+                                                                        radius))
+             for g in near]
+    pairs += [(k, int(g)) for k, (dk, g) in enumerate(zip(d, nearest))
+              if dk < roots.mean_spacing_m]  # a sample between roots still sets one
+    if not pairs:
         raise StrokeError("the direction strokes do not pass over the scalp (no hair root "
                           "within one root spacing of them): draw them inside the hairline")
-    vec = samples.vectors[near]
-    j = j[near]
+    pairs = np.unique(np.array(pairs), axis=0)
+    k, j = pairs[:, 0], pairs[:, 1]
     fixed = np.zeros(G, dtype=bool)
     fixed[j] = True
-    target = np.zeros((G, 3))
-    np.add.at(target, j, vec)
+    # each set root: the mean direction of its samples, made tangent, at their mean tilt
+    direction = np.zeros((G, 3))
+    np.add.at(direction, j, samples.tangents[k])
+    tilt = np.zeros(G)
+    np.add.at(tilt, j, samples.tilt_rad[k])
     count = np.bincount(j, minlength=G)
-    target[fixed] /= count[fixed, None]
-    target = _tangential(target, roots.normals)
+    target = np.zeros((G, 3))
+    target[fixed] = (tilt[fixed] / count[fixed])[:, None] * _unit(
+        _tangential(direction[fixed], roots.normals[fixed]))
     L = _laplacian(G, roots.triangles)
     mu = (roots.mean_spacing_m / SCREENING_LENGTH_M) ** 2
     free = ~fixed

@@ -261,21 +261,23 @@ def parting_lines(head, scalp, strokes) -> Partings:
         label = f"parting stroke {i + 1} (id {st.id}, {st.view} view)"
         uv = _resample_line(np.asarray(st.points, dtype=np.float64), PARTING_SAMPLE_SPACING_M / 2)
         pts, faces, hit = project_to_head(head, uv, st.view)
-        if not hit.all():
-            k = int(np.argmin(hit))
-            raise StrokeError(f"{label} leaves the head at (u, v) = ({uv[k, 0]:.3f}, "
-                              f"{uv[k, 1]:.3f}) m: draw the parting on the scalp")
-        off = ~scalp.face_mask[faces]
-        if np.any(off):
+        off = np.zeros(len(uv), dtype=bool)  # on the head but away from the scalp
+        far_m = np.zeros(len(uv))
+        out = hit & ~scalp.face_mask[np.where(hit, faces, 0)]
+        if np.any(out):
             from scipy.spatial import cKDTree
 
-            d, _ = cKDTree(scalp_centres).query(pts[off])
-            far = d > PARTING_SCALP_TOLERANCE_M
-            if np.any(far):
-                k = int(np.flatnonzero(off)[np.argmax(far)])
-                raise StrokeError(f"{label} leaves the scalp at (u, v) = ({uv[k, 0]:.3f}, "
-                                  f"{uv[k, 1]:.3f}) m, {100 * d[np.argmax(far)]:.1f} cm from "
-                                  f"it: draw partings inside the hairline")
+            far_m[out], _ = cKDTree(scalp_centres).query(pts[out])
+            off[out] = far_m[out] > PARTING_SCALP_TOLERANCE_M
+        bad = ~hit | off
+        if np.any(bad):  # the first place along the stroke where it goes wrong
+            k = int(np.argmax(bad))
+            where = f"(u, v) = ({uv[k, 0]:.3f}, {uv[k, 1]:.3f}) m"
+            if not hit[k]:
+                raise StrokeError(f"{label} leaves the head at {where}: draw the parting on "
+                                  f"the scalp")
+            raise StrokeError(f"{label} leaves the scalp at {where}, {100 * far_m[k]:.1f} cm "
+                              f"from it: draw partings inside the hairline")
         length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
         if length < 0.01:
             raise StrokeError(f"{label} is {100 * length:.1f} cm long on the head; a parting "

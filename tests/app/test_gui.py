@@ -75,3 +75,43 @@ def test_draw_update_and_screenshot(tmp_path):
     # and no green hair outside the result view's rectangle but the strokes' colours: the
     # canvas shows strokes, not hair
     assert _green(_rect(after, probe["canvas_rect"])).sum() < 0.02 * area
+
+
+@pytest.mark.skipif(bool(MISSING), reason=f"needs {', '.join(MISSING)} (apt-get install xvfb "
+                                          f"xdotool imagemagick; scripts/apt-deps.sh)")
+def test_draw_a_parting_on_the_top_view(tmp_path):
+    """The second sketch view with real mouse events: click its tab, press R, draw a parting
+    over the top of the head; it becomes a top-view parting stroke, drawn selected."""
+    demo = load_project("tests/app/data/demo.project.json")
+    keep = [s for s in demo.strokes if s.kind == "hairline"] + [demo.strand_strokes[0]]
+    project = type(demo)(demo.head_mesh, tuple(keep), settings=demo.settings)
+    path = tmp_path / "top.project.json"
+    save_project(project, path)
+    parting_uv = np.array([[0.02, -0.06], [0.021, -0.04], [0.021, -0.02], [0.02, 0.0],
+                           [0.019, 0.02], [0.018, 0.035]])
+    with VirtualDisplay() as display:
+        app = AppProcess(display, path, tmp_path)
+        try:
+            probe = app.wait_for(lambda p: p["examples"] == 1, 240, "the app to be ready")
+            x, y, w, h = probe["tab_rects"]["top"]
+            display.xdotool("mousemove", str(int(x + w / 2)), str(int(y + h / 2)))
+            time.sleep(0.3)
+            display.xdotool("click", "1")
+            probe = app.wait_for(lambda p: p["view"] == "top", 30, "the top view's tab")
+            screen = app.canvas_to_screen(probe, parting_uv, view="top")
+            display.xdotool("mousemove", str(int(screen[0, 0])), str(int(screen[0, 1])))
+            display.xdotool("key", "r")                      # parting mode
+            probe = app.wait_for(lambda p: p["mode"] == "parting", 30, "parting mode")
+            app.draw(screen)
+            probe = app.wait_for(lambda p: ["parting", "top"] in p["stroke_kinds"], 60,
+                                 "the parting stroke")
+            time.sleep(1.0)
+            shot = display.screenshot(tmp_path / "top.png")
+        finally:
+            app.close()
+    assert not probe["errors"], probe["errors"]
+    hits = 0
+    for x, y in np.round(screen).astype(int)[1:-1]:
+        patch = shot[y - 2:y + 3, x - 2:x + 3].astype(int)
+        hits += bool(np.any(np.abs(patch - [90, 255, 140]).sum(axis=-1) < 60))
+    assert hits >= 0.7 * (len(screen) - 2), f"parting drawn at only {hits} of {len(screen) - 2}"

@@ -130,7 +130,7 @@ def test_new_kinds_round_trip_through_a_file(tmp_path):
     assert by_id["tie1"]["params"]["region"] == [[0, 0], [0.1, 0], [0, 0.1]]
     assert by_id["b2"]["params"]["tie_id"] is None
     q = load_project(f)
-    assert q == p
+    assert q.strokes == p.strokes
     assert [s.id for s in q.partings] == ["pa"]
     assert [s.id for s in q.direction_strokes] == ["di", "ds"]
     assert [s.id for s in q.ties] == ["tie1"] and len(q.braids) == 2

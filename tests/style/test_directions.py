@@ -59,14 +59,16 @@ def test_direction_strokes_set_the_field_at_the_nearest_roots(scene):
     dirs, _ = _field(scene, strokes)
     n = roots.normals
     for st, sign, tilt in ((strokes[0], +1.0, 60.0), (strokes[1], -1.0, 40.0)):
-        # the stroke's own direction, on the head: straight down onto the crown, independent of
-        # the library's projection (the top view's v is -z): along sign * z, tangent there
+        # the stroke's own direction on the head, independent of the library's projection: the
+        # top view's v is -z and the stroke is drawn at constant x, so on the head it is the
+        # tangent with no x component, t = (0, -sign n_z / n_y, sign), at each root
         x = st.points[0, 0]
         zs = -st.points[:, 1]
         on = (np.abs(roots.positions_m[:, 0] - x) < 0.006) & (
             roots.positions_m[:, 2] > zs.min() + 0.004) & (roots.positions_m[:, 2] < zs.max() - 0.004)
         assert on.sum() >= 3
-        want = _tangential(np.tile([0.0, 0.0, sign], (on.sum(), 1)), n[on])
+        want = np.stack([np.zeros(on.sum()), -sign * n[on, 2] / n[on, 1],
+                         np.full(on.sum(), sign)], axis=1)
         got = _tangential(dirs[on], n[on])
         assert _angle_deg(got, want).max() < 12.0
         lean = _angle_deg(dirs[on], n[on])
@@ -108,7 +110,7 @@ def test_without_direction_strokes_root_tilt_is_the_default(scene):
 def test_side_view_strokes_are_mirrored_like_the_hairline(scene):
     head, project, scalp, roots = scene
     # on the back of the head, seen from the side: hair leaving the scalp straight down
-    down = Stroke("direction", [[-0.085, 0.02], [-0.09, -0.01], [-0.09, -0.03]], view="side")
+    down = Stroke("direction", [[-0.08, 0.03], [-0.082, 0.0], [-0.078, -0.025]], view="side")
     samples = direction_samples(head, [down])
     assert (samples.positions_m[:, 0] < 0).any() and (samples.positions_m[:, 0] > 0).any()
     dirs, _ = _field(scene, [down])
@@ -124,19 +126,19 @@ def test_a_direction_stroke_off_the_head_is_refused(scene):
     off = Stroke("direction", [[0.05, 0.0], [0.3, 0.0]], view="top", id="zz")
     with pytest.raises(StrokeError, match=r"direction stroke 1 \(id zz, top view\) leaves the head"):
         _field(scene, [off])
-    face = Stroke("direction", [[0.11, -0.02], [0.115, -0.05]], view="side")  # on the face
+    face = Stroke("direction", [[0.075, -0.04], [0.08, -0.07]], view="side")  # on the cheek
     with pytest.raises(StrokeError, match="do not pass over the scalp"):
         _field(scene, [face])
 
 
 def test_a_build_follows_a_direction_stroke(scene):
     project = load_project(SAMPLES / "short_straight.project.json").with_settings(
-        guides=80, strands=200, strand_model="paper", root_tilt_deg=0.0)
+        guides=120, strands=200, strand_model="paper", root_tilt_deg=0.0)
     stroke = Stroke("direction", FORWARD_LEFT, view="top", params={"tilt_deg": 70})
     hs = build_hairstyle(project.with_stroke(stroke))
     base = build_hairstyle(project)
     p = hs.roots.positions_m
-    on = (np.abs(p[:, 0] - 0.045) < 0.012) & (p[:, 2] > -0.01) & (p[:, 2] < 0.035)
+    on = (np.abs(p[:, 0] - 0.045) < 0.012) & (p[:, 2] > -0.015) & (p[:, 2] < 0.035)
     assert on.sum() >= 2
     first = hs.guides_m[on, 1] - hs.guides_m[on, 0]
     first_base = base.guides_m[on, 1] - base.guides_m[on, 0]

@@ -131,8 +131,10 @@ def test_a_parted_build_leaves_a_line_of_scalp(parted_build):
     line = partings.lines[0]
     assert len(hs.strands_m) == 3000  # the roots kept out of the strip are drawn elsewhere
     dist, side, across = _across(line, hs.strands_m[:, 0])
-    inside = np.linalg.norm(hs.strands_m[:, 0] - line.points_m[0], axis=1) > 0.005
-    inside &= np.linalg.norm(hs.strands_m[:, 0] - line.points_m[-1], axis=1) > 0.005
+    # beside the line, not past its ends (within 1 cm of an end the parting fades out: strands
+    # there blend guides from around the end)
+    inside = np.linalg.norm(hs.strands_m[:, 0] - line.points_m[0], axis=1) > 0.01
+    inside &= np.linalg.norm(hs.strands_m[:, 0] - line.points_m[-1], axis=1) > 0.01
     # no render strand grows from the bare strip along the line
     assert dist[inside].min() >= line.gap_m - 2e-4
     # strands beside the line leave it on their own side: their first centimetre goes away
