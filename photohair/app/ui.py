@@ -30,34 +30,12 @@ import numpy as np
 
 from photohair.app.canvas import CANVAS_PX, Drag, SketchCanvas, rgba_float, silhouette_image
 from photohair.app.controller import Controller
-from photohair.app.state import MODE_KEYS, OVERRIDABLE_PARAMS, STROKE_PARAM_SLIDERS, Mode
+from photohair.app.dialogs import SHORTCUTS, add_file_dialogs, add_prompts
+from photohair.app.panels import _STROKE_SLIDER_SCALE, Panels, _from_slider, _mode_label
+from photohair.app.state import OVERRIDABLE_PARAMS, STROKE_PARAM_SLIDERS, Mode
 from photohair.errors import PhotohairError
 
 __all__ = ["AppUI", "build_ui", "run", "SHORTCUTS", "silhouette_image"]
-
-#: What the help overlay lists (key, what it does).
-SHORTCUTS = (
-    ("H", "hairline mode: one stroke around the scalp, forehead to nape (redraw to change)"),
-    ("S", "strand mode: draw example strands from the root down; click a root to select it"),
-    ("double-click", "on an example's root (strand mode): delete it"),
-    ("V", "volume mode: the outline of the whole hairdo"),
-    ("C", "cut mode: a line where the hair is cut"),
-    ("F", "face sphere: press at its centre, release at its radius"),
-    ("R", "parting mode: draw a parting on the scalp (side or top view); click it to select"),
-    ("D", "direction mode: draw the way hair leaves the scalp (side or top view)"),
-    ("Top view tab", "the head seen from above (face at the bottom): partings, directions"),
-    ("L", "landmarks: click the nose tip, chin, ... on the photo (N: next landmark)"),
-    ("P", "photo alignment: drag = move, wheel = scale about the cursor, Q/E = rotate, M = mirror"),
-    ("Shift + draw", "draw without snapping to the photo"),
-    ("Alt + click", "eyedropper: take the hair colour from the photo there"),
-    ("U", "update the whole head of hair (runs in the background)"),
-    ("Delete", "delete the selected example, parting or direction stroke"),
-    ("Ctrl+Z / Ctrl+Y", "undo / redo (Ctrl+Shift+Z also redoes)"),
-    ("Ctrl+S", "save"),
-    ("wheel / right drag", "on the canvas: zoom about the cursor / pan"),
-    ("drag / wheel / right drag", "on the result view: orbit / zoom / pan"),
-    ("F1 or ?", "show or hide this help"),
-)
 
 RESULT_PX = 480
 PHOTO_TEXTURE_MAX_PX = 1024
@@ -71,7 +49,7 @@ class _Orbit:
     target_m: tuple = (0.0, -0.06, 0.0)
 
 
-class AppUI:
+class AppUI(Panels):
     """The window's items and view state (pan/zoom, orbit); ``frame()`` runs once per frame.
 
     Built by :func:`build_ui`; all project state is in ``controller.state``.
@@ -191,93 +169,6 @@ class AppUI:
         self.ids["photo_tex"] = dpg.add_static_texture(w, h, rgba_float(rgba),
                                                        parent=self.ids["textures"])
         self.canvases["side"].drawn_key = None
-
-    # --- panels -----------------------------------------------------------------------------
-    def _update_panels(self) -> None:
-        import dearpygui.dearpygui as dpg
-        st = self.c.state
-        dpg.set_viewport_title(st.title)
-        dpg.set_value(self.ids["mode"], _mode_label(st.mode))
-        if st.progress is not None:
-            stage, f = st.progress
-            dpg.set_value(self.ids["progress"], f)
-            dpg.configure_item(self.ids["progress"], overlay=f"{stage} {100 * f:.0f}%")
-        else:
-            done = st.hairstyle_current
-            dpg.set_value(self.ids["progress"], 1.0 if done else 0.0)
-            dpg.configure_item(self.ids["progress"],
-                               overlay="whole head up to date" if done else
-                               ("whole head out of date: press U" if st.hairstyle else "press U"))
-        fps = 1.0 / np.median(self.frame_times[-30:]) if self.frame_times else 0.0
-        examples = f"{len(st.examples)}/{len(st.project.strand_strokes)} examples solved"
-        dpg.set_value(self.ids["status"], f"{st.status}   |   {examples}   |   {fps:.0f} fps")
-        errs = st.errors[-3:]
-        dpg.set_value(self.ids["errors"], "\n".join(f"{e.action}: {e.message}" for e in errs))
-        dpg.configure_item(self.ids["errors_group"], show=bool(errs))
-        dpg.configure_item(self.ids["photo_controls"], show=st.photo is not None)
-        dpg.configure_item(self.ids["undo"], enabled=self.c.can_undo)
-        dpg.configure_item(self.ids["redo"], enabled=self.c.can_redo)
-        dpg.configure_item(self.ids["recovery"], show=st.recovery_path is not None)
-        if st.recovery_path:
-            dpg.set_value(self.ids["recovery_text"],
-                          f"An autosave newer than the project was found:\n{st.recovery_path}\n"
-                          f"Recover it (your unsaved work from last time)?")
-        dpg.configure_item(self.ids["close_prompt"], show=st.close_requested)
-        dpg.configure_item(self.ids["conflict_prompt"], show=st.save_conflict is not None)
-        key = (st.selected_id, st.selected_id in st.examples and id(st.examples[st.selected_id]),
-               json.dumps(st.overrides.get(st.selected_id or "", {})), st.revision)
-        if key != self.panel_key:
-            self.panel_key = key
-            self._update_param_panel()
-
-    def _update_stroke_panel(self, stroke) -> None:
-        """The sliders of a selected parting or direction stroke."""
-        import dearpygui.dearpygui as dpg
-        shown = stroke is not None and stroke.kind in STROKE_PARAM_SLIDERS
-        dpg.configure_item(self.ids["stroke_params_group"], show=shown)
-        for (kind, name), item in self.ids["stroke_sliders"].items():
-            on = shown and kind == stroke.kind
-            dpg.configure_item(item, show=on)
-            if on:
-                dpg.set_value(item, float(stroke.params[name]) * _STROKE_SLIDER_SCALE.get(name, 1.0))
-        if shown:
-            dpg.set_value(self.ids["params_text"],
-                          f"{stroke.kind} stroke on the {stroke.view} view ({len(stroke.points)} "
-                          f"points); drag a slider to change it (undo: Ctrl+Z)")
-
-    def _update_param_panel(self) -> None:
-        import dearpygui.dearpygui as dpg
-        st = self.c.state
-        stroke = self.c._stroke_or_none(st.selected_id) if st.selected_id else None
-        self._update_stroke_panel(stroke)
-        ex = st.examples.get(st.selected_id) if st.selected_id else None
-        dpg.configure_item(self.ids["params_group"], show=ex is not None)
-        if stroke is not None and stroke.kind in STROKE_PARAM_SLIDERS:
-            return
-        if ex is None:
-            dpg.set_value(self.ids["params_text"],
-                          "Select an example strand (click its root in mode S)\n"
-                          "to see and change what was inferred from it.")
-            return
-        rep = ex.report or {}
-        inf = ex.inferred
-        lines = [f"inferred length      {100 * inf.length_m:.1f} cm",
-                 f"natural curvature    {inf.curvature_per_m:.1f} 1/m",
-                 f"ellipticity          {inf.ellipticity:.3f}",
-                 f"stiffness (Young)    {inf.young_modulus_pa / 1e9:.2f} GPa",
-                 f"fit used             {rep.get('fit_method', '?')}"
-                 f" ({rep.get('curvature_source', '?')})",
-                 f"straight             {rep.get('straight', '?')}",
-                 f"solve time           {1000 * ex.solve_s:.0f} ms"]
-        if rep.get("strand_model") == "shape":  # how far natural hair follows the drawing
-            lines += [f"shape error          {100 * rep.get('shape_error', 0.0):.2f} % of L",
-                      f"stiffness needed     x{rep.get('stiffness_factor', 1.0):.1f} natural",
-                      f"const-kappa0 resid.  {rep.get('parametric_residual', 0.0):.2f}"
-                      f" (0: natural hair holds it)"]
-        dpg.set_value(self.ids["params_text"], "\n".join(lines))
-        for name, item in self.ids["sliders"].items():
-            value = getattr(ex.params, name)
-            dpg.set_value(item, _to_slider(name, value))
 
     # --- input --------------------------------------------------------------------------------
     def mouse_in(self, item) -> np.ndarray | None:
@@ -477,30 +368,6 @@ class AppUI:
         self.c.shutdown()
 
 
-def _mode_label(mode: Mode) -> str:
-    return f"{mode.value.replace('_', ' ')} ({MODE_KEYS[mode]})"
-
-
-#: Stroke parameters shown in other units on their sliders: name -> factor (cm, mm).
-_STROKE_SLIDER_SCALE = {"falloff_m": 100.0, "gap_m": 1000.0}
-
-
-def _to_slider(name: str, value: float) -> float:
-    if name == "length_m":
-        return 100.0 * value
-    if name == "young_modulus_pa":
-        return value / 1e9
-    return value
-
-
-def _from_slider(name: str, value: float) -> float:
-    if name == "length_m":
-        return value / 100.0
-    if name == "young_modulus_pa":
-        return value * 1e9
-    return value
-
-
 def _key_names() -> dict:
     import dearpygui.dearpygui as dpg
     out = {}
@@ -547,30 +414,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
         bg = np.tile(np.array([0.16, 0.17, 0.19, 1.0], np.float32), RESULT_PX * RESULT_PX)
         ids["result_tex"] = dpg.add_dynamic_texture(RESULT_PX, RESULT_PX, bg)
 
-    def file_dialog(tag: str, label: str, exts, callback, default: str = ""):
-        with dpg.file_dialog(label=label, directory_selector=False, show=False, modal=True,
-                             width=700, height=420, callback=lambda s, a: callback(
-                                 a["file_path_name"]), default_filename=default) as d:
-            for e in exts:
-                dpg.add_file_extension(e)
-        ids[tag] = d
-
-    def save_then(path):
-        c.save_as(path)
-        if ui.pending_save_then_close and not c.state.dirty:
-            ui.quit_requested = True
-        ui.pending_save_then_close = False
-
-    file_dialog("dlg_open", "Open project", [".json", ".*"], lambda p: c.open(p))
-    file_dialog("dlg_save", "Save project as", [".json"], save_then, "hair.project")
-    file_dialog("dlg_photo", "Open photo", [".jpg", ".jpeg", ".png", ".*"],
-                lambda p: c.open_photo(p))
-    file_dialog("dlg_export", "Export hair (.usdc, .usda, .hair, .ply, .obj)",
-                [".usdc", ".usda", ".hair", ".ply", ".obj", ".*"], lambda p: c.export(p), "hair")
-    with dpg.file_dialog(label="Report folder", directory_selector=True, show=False, modal=True,
-                         width=700, height=420,
-                         callback=lambda s, a: c.make_report(a["file_path_name"])) as d:
-        ids["dlg_report"] = d
+    add_file_dialogs(ui)
 
     def show(tag):
         return lambda *_: dpg.configure_item(ids[tag], show=True)
@@ -700,60 +544,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
             ids["errors"] = dpg.add_text("", color=(255, 110, 110), wrap=1100)
             dpg.add_button(label="Dismiss", callback=lambda *_: c.clear_errors())
 
-    with dpg.window(label="Shortcuts", show=False, modal=False, width=760, height=580,
-                    pos=(200, 120), no_collapse=True,
-                    on_close=lambda *_: setattr(ui, "help_shown", False)) as ids["help"]:
-        dpg.add_text("photohair: sketch a few strands over the side view, get a whole head of "
-                     "hair (Wither et al. 2007)", wrap=720)
-        dpg.add_separator()
-        with dpg.table(header_row=False, borders_innerH=True):
-            dpg.add_table_column(width_fixed=True, init_width_or_weight=190)
-            dpg.add_table_column()
-            for k, what in SHORTCUTS:
-                with dpg.table_row():
-                    dpg.add_text(k, color=(120, 220, 255))
-                    dpg.add_text(what, wrap=520)
-
-    with dpg.window(label="Recover unsaved work?", show=False, modal=True, no_close=True,
-                    width=560, height=120, pos=(420, 260)) as ids["recovery"]:
-        ids["recovery_text"] = dpg.add_text("", wrap=540)
-        with dpg.group(horizontal=True):
-            dpg.add_button(label="Recover", callback=lambda *_: c.recover())
-            dpg.add_button(label="Open the saved file", callback=lambda *_: c.decline_recovery())
-
-    def close_choice(choice):
-        if choice == "save" and c.state.project_path is None:
-            ui.pending_save_then_close = True
-            c.state.close_requested = False
-            dpg.configure_item(ids["dlg_save"], show=True)
-            return
-        if c.resolve_close(choice):
-            ui.quit_requested = True
-
-    with dpg.window(label="Unsaved changes", show=False, modal=True, no_close=True, width=460,
-                    height=120, pos=(500, 300)) as ids["close_prompt"]:
-        dpg.add_text("The project has unsaved changes. Save them before quitting?")
-        with dpg.group(horizontal=True):
-            dpg.add_button(label="Save", callback=lambda *_: close_choice("save"))
-            dpg.add_button(label="Discard", callback=lambda *_: close_choice("discard"))
-            dpg.add_button(label="Cancel", callback=lambda *_: close_choice("cancel"))
-
-    def conflict_choice(choice):
-        if choice == "save_as":
-            c.state.save_conflict = None
-            dpg.configure_item(ids["dlg_save"], show=True)
-            return
-        c.resolve_save_conflict(choice)
-
-    with dpg.window(label="The file changed on disk", show=False, modal=True, no_close=True,
-                    width=520, height=130, pos=(480, 300)) as ids["conflict_prompt"]:
-        dpg.add_text("The project file was changed by another program since you opened it. "
-                     "Overwrite those changes with yours, or save yours under another name?",
-                     wrap=500)
-        with dpg.group(horizontal=True):
-            dpg.add_button(label="Overwrite", callback=lambda *_: conflict_choice("overwrite"))
-            dpg.add_button(label="Save As...", callback=lambda *_: conflict_choice("save_as"))
-            dpg.add_button(label="Cancel", callback=lambda *_: conflict_choice("cancel"))
+    add_prompts(ui)
 
     with dpg.handler_registry():
         dpg.add_mouse_wheel_handler(callback=lambda s, a: ui.on_wheel(a))

@@ -35,7 +35,7 @@ from photohair.head.views import project_to_head
 from photohair.style.partings import _resample_line as _resample
 from photohair.style.partings import _unit
 from photohair.style.partings import _vertex_normals_at as _normals_at
-from photohair.style.partings import parting_lines
+from photohair.style.partings import check_length, parting_lines
 
 __all__ = ["DirectionSamples", "direction_samples", "direction_field", "field_at",
            "default_vectors", "tilt_toward", "clamp_directions", "check_stroke", "DIRECTION_SAMPLE_SPACING_M",
@@ -100,10 +100,7 @@ def direction_samples(head, strokes) -> DirectionSamples:
             raise StrokeError(f"{label} leaves the head at (u, v) = ({uv[k, 0]:.3f}, "
                               f"{uv[k, 1]:.3f}) m: draw direction strokes over the head, in the "
                               f"direction the hair leaves the scalp")
-        length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-        if length < 0.005:
-            raise StrokeError(f"{label} is {1000 * length:.1f} mm long on the head; draw at "
-                              f"least 5 mm to give a direction")
+        length = check_length(pts, 0.005, f"{label}: draw at least 5 mm to give a direction")
         normals = _normals_at(mesh, faces, pts)
         t = np.gradient(pts, axis=0)
         keep = np.linspace(0, len(pts) - 1, max(2, int(round(length /

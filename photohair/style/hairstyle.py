@@ -2,9 +2,11 @@
 
 ``build_hairstyle`` runs the paper's steps in order: the scalp from the hairline (3.2), evenly
 spread guide roots (3.3), each example stroke's parameters (Section 2) distributed over the guides
-(3.4), the hull offsets and cuts from the volume and cut strokes and the push-back sphere (3.5),
-all guides solved physically with the head as an obstacle, cut guides solved again at their new
-length, and thousands of render strands interpolated from the guides.  The app and the CLI call
+(3.4), the clamp directions of all roots (the root tilt, the sketched direction strokes and the
+partings of issue 16: photohair.style.directions, photohair.style.partings), the hull offsets and
+cuts from the volume and cut strokes and the push-back sphere (3.5), all guides solved physically
+with the head as an obstacle, cut guides solved again at their new length, and thousands of render
+strands interpolated from the guides (not across a parting).  The app and the CLI call
 this same function; ``progress(stage, fraction)`` lets both show progress.
 """
 
@@ -311,7 +313,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     Raises
     ------
     ScalpError, StrokeError
-        With a message naming the stroke and the problem; nothing is modified.
+        With a message naming the stroke and the problem (e.g. a parting off the scalp, a
+        direction stroke off the head); nothing is modified.
     """
     progress = progress or _noop
     timings: dict[str, float] = {}

@@ -230,6 +230,15 @@ def _resample_line(points: np.ndarray, spacing: float) -> np.ndarray:
     return np.stack([np.interp(s, cum, points[:, k]) for k in range(points.shape[1])], axis=1)
 
 
+def check_length(points_m: np.ndarray, min_m: float, what: str) -> float:
+    """The length (m) of a stroke lifted onto the head; StrokeError saying ``what`` (and the
+    length) when it is shorter than ``min_m``."""
+    length = float(np.linalg.norm(np.diff(points_m, axis=0), axis=1).sum())
+    if length < min_m:
+        raise StrokeError(f"{what}; it is {1000 * length:.1f} mm long on the head")
+    return length
+
+
 def _vertex_normals_at(mesh, faces: np.ndarray, points: np.ndarray) -> np.ndarray:
     import trimesh
 
@@ -278,10 +287,7 @@ def parting_lines(head, scalp, strokes) -> Partings:
                                   f"the scalp")
             raise StrokeError(f"{label} leaves the scalp at {where}, {100 * far_m[k]:.1f} cm "
                               f"from it: draw partings inside the hairline")
-        length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-        if length < 0.01:
-            raise StrokeError(f"{label} is {100 * length:.1f} cm long on the head; a parting "
-                              f"needs at least 1 cm")
+        check_length(pts, 0.01, f"{label}: a parting needs at least 1 cm")
         normals = _vertex_normals_at(mesh, faces, pts)
         line_pts = _resample_line(pts, PARTING_SAMPLE_SPACING_M)
         # normals at the resampled points: those of the nearest projected sample

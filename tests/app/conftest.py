@@ -23,6 +23,13 @@ from photohair.strand import StrandParams
 HAIRLINE = np.array([[0.085, 0.02], [0.04, 0.09], [-0.03, 0.115], [-0.09, 0.06], [-0.10, -0.01]])
 
 
+def with_hairline(c):
+    """The controller after drawing HAIRLINE in hairline mode (checked)."""
+    c.set_mode("hairline")
+    assert c.add_stroke(HAIRLINE) is not None
+    return c
+
+
 def strand_stroke(root_uv=(-0.02, 0.11), length_m=0.2, n=40, wiggle_m=0.0):
     """A stroke falling from ``root_uv`` (side-view metres), optionally wavy."""
     v = np.linspace(0.0, length_m, n)

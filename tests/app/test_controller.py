@@ -12,13 +12,10 @@ from photohair.app.controller import (AUTOSAVE_DELAY_S, Controller, add_recent, 
 from photohair.app.state import AppState, Mode
 from photohair.io import Project, autosave_path, load_project, project_to_dict, read_hair_file
 
-from .conftest import HAIRLINE, strand_stroke
+from .conftest import HAIRLINE, strand_stroke, with_hairline
 
 
-def _with_hairline(c):
-    c.set_mode("hairline")
-    assert c.add_stroke(HAIRLINE) is not None
-    return c
+_with_hairline = with_hairline
 
 
 def test_hairline_then_strand_gives_an_example_strand(make_controller, fakes):

@@ -22,6 +22,16 @@ def _green(img):
     return (g > r + 40) & (g > b + 40)
 
 
+def _drawn_fraction(shot, screen, rgb=(90, 255, 140)) -> float:
+    """Of the inner points of a stroke drawn at ``screen`` (pixels), the fraction with a pixel
+    of colour ``rgb`` (the selected stroke's) within 2 px."""
+    hits = 0
+    for x, y in np.round(screen).astype(int)[1:-1]:
+        patch = shot[y - 2:y + 3, x - 2:x + 3].astype(int)
+        hits += bool(np.any(np.abs(patch - list(rgb)).sum(axis=-1) < 60))
+    return hits / max(len(screen) - 2, 1)
+
+
 def _rect(img, rect):
     x, y, w, h = (int(round(v)) for v in rect)
     return img[y:y + h, x:x + w]
@@ -61,11 +71,8 @@ def test_draw_update_and_screenshot(tmp_path):
             app.close()
     assert not probe["errors"], probe["errors"]
     # the stroke is drawn: pixels of the selected-stroke colour along the path on the canvas
-    hits = 0
-    for x, y in np.round(screen).astype(int)[1:-1]:
-        patch = after[y - 2:y + 3, x - 2:x + 3].astype(int)
-        hits += bool(np.any(np.abs(patch - [90, 255, 140]).sum(axis=-1) < 60))
-    assert hits >= 0.7 * (len(screen) - 2), f"stroke drawn at only {hits} of {len(screen) - 2}"
+    drawn = _drawn_fraction(after, screen)
+    assert drawn >= 0.7, f"stroke drawn at only {100 * drawn:.0f} % of its points"
     # the result view is not empty: green hair, much more of it after the full update
     res_before = _green(_rect(before, probe["result_rect"])).sum()
     res_after = _green(_rect(after, probe["result_rect"])).sum()
@@ -110,8 +117,5 @@ def test_draw_a_parting_on_the_top_view(tmp_path):
         finally:
             app.close()
     assert not probe["errors"], probe["errors"]
-    hits = 0
-    for x, y in np.round(screen).astype(int)[1:-1]:
-        patch = shot[y - 2:y + 3, x - 2:x + 3].astype(int)
-        hits += bool(np.any(np.abs(patch - [90, 255, 140]).sum(axis=-1) < 60))
-    assert hits >= 0.7 * (len(screen) - 2), f"parting drawn at only {hits} of {len(screen) - 2}"
+    drawn = _drawn_fraction(shot, screen)
+    assert drawn >= 0.7, f"parting drawn at only {100 * drawn:.0f} % of its points"

@@ -9,16 +9,13 @@ import pytest
 from photohair.app.state import VIEW_MODES, Mode
 from photohair.io import load_project, project_to_dict
 
-from .conftest import HAIRLINE
+from .conftest import with_hairline
 
 PARTING_TOP = np.array([[0.02, -0.07], [0.021, -0.03], [0.02, 0.01], [0.018, 0.04]])
 DIRECTION_TOP = np.array([[0.045, 0.02], [0.045, -0.01], [0.045, -0.04]])
 
 
-def _ready(c):
-    c.set_mode("hairline")
-    assert c.add_stroke(HAIRLINE) is not None
-    return c
+_ready = with_hairline
 
 
 def test_top_view_strokes_get_their_view_and_are_selected(make_controller, fakes):

@@ -9,12 +9,10 @@ import numpy as np
 import pytest
 
 from photohair.errors import StrokeError
-from photohair.head import default_head, spread_roots
 from photohair.io import Stroke, load_project
 from photohair.style import build_hairstyle
 from photohair.style.directions import (clamp_directions, default_vectors, direction_samples,
                                         tilt_toward)
-from photohair.style.hairstyle import project_scalp
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 
@@ -24,13 +22,9 @@ FORWARD_LEFT = np.array([[0.045, 0.02], [0.045, -0.01], [0.045, -0.04]])
 BACK_RIGHT = np.array([[-0.045, -0.04], [-0.045, -0.01], [-0.045, 0.02]])
 
 
-@pytest.fixture(scope="module")
-def scene():
-    head = default_head()
-    project = load_project(SAMPLES / "short_straight.project.json")
-    scalp = project_scalp(head, project.hairline.points)
-    roots = spread_roots(head, scalp, 400, seed=1)
-    return head, project, scalp, roots
+@pytest.fixture
+def scene(scalp_scene):
+    return scalp_scene
 
 
 def _field(scene, strokes, tilt_deg=0.0):

@@ -9,11 +9,9 @@ import numpy as np
 import pytest
 
 from photohair.errors import StrokeError
-from photohair.head import default_head, spread_roots
 from photohair.io import Stroke, load_project
 from photohair.style import build_hairstyle
 from photohair.style.directions import clamp_directions
-from photohair.style.hairstyle import project_scalp
 from photohair.style.partings import parting_lines
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"
@@ -22,13 +20,9 @@ SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 PARTING_TOP = np.array([[0.02, -0.07], [0.021, -0.03], [0.02, 0.01], [0.018, 0.04]])
 
 
-@pytest.fixture(scope="module")
-def scene():
-    head = default_head()
-    project = load_project(SAMPLES / "short_straight.project.json")
-    scalp = project_scalp(head, project.hairline.points)
-    roots = spread_roots(head, scalp, 400, seed=3)
-    return head, project, scalp, roots
+@pytest.fixture
+def scene(scalp_scene):
+    return scalp_scene
 
 
 def _parting(**params):
