@@ -1,10 +1,14 @@
-"""Render a parted style from the front (issue 16): the long wavy sample with a side parting.
+"""Render parted styles from the front (issue 16): a centre parting and a side parting.
 
-The parting is drawn on the top view (``(u, v) = (x, -z)``: seen from above, the face toward the
-bottom), 2.5 cm to the head's +x side of the midline, from behind the front hairline back over
-the crown.  Writes docs/img/parting_front.png (front, a little above), docs/img/parting_top.png
-(from above) and docs/img/parting_unparted_front.png (the same style without the parting), and
-prints the build's timings.  Run: python docs/scripts/render_parting.py [--size N]
+Each parting is drawn on the top view (``(u, v) = (x, -z)``: seen from above, the face toward the
+bottom), from just behind the front hairline back toward the crown:
+
+- ``docs/img/parting_centre.png``: the long wavy sample with a centre parting (x = 0);
+- ``docs/img/parting_side.png``: the short straight sample with a side parting 3 cm to the
+  head's +x side (its left: on the right of a front view).
+
+Each picture is the front view (a little above the eyes) beside a view from above the forehead,
+512 x 512 pixels each.  Run: python docs/scripts/render_parting.py [--size N]
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 from PIL import Image
 
 from photohair.cli import parse_camera, render_views
@@ -22,34 +27,37 @@ from photohair.style import build_hairstyle
 ROOT = Path(__file__).resolve().parents[2]
 IMG = ROOT / "docs" / "img"
 BACKGROUND = (236, 234, 230)
-#: The parting on the top view, front to back.
-PARTING_TOP = [[0.025, -0.075], [0.026, -0.045], [0.025, -0.015], [0.022, 0.015], [0.018, 0.04]]
+#: The parting's params: leaning 60-70 degrees away (the hair lies down on each side), reaching
+#: 5-6 cm, a 6 mm line of bare scalp.
+STYLES = {
+    "centre": ("long_wavy", 0.0, {"angle_deg": 70.0, "falloff_m": 0.06, "gap_m": 0.003}),
+    "side": ("short_straight", 0.03, {"angle_deg": 60.0, "falloff_m": 0.05, "gap_m": 0.003}),
+}
 
 
-def _render(hs, cameras: str, size: int) -> list:
-    out = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for p in render_views(hs, Path(tmp), size, parse_camera(cameras), mask=False):
-            rgba = Image.open(p)
-            bg = Image.new("RGBA", rgba.size, BACKGROUND + (255,))
-            out.append(Image.alpha_composite(bg, rgba).convert("RGB"))
-    return out
+def parting_stroke(x_m: float, params: dict) -> Stroke:
+    """A parting at ``x_m`` on the top view, front to back (bending a little toward the
+    midline at the crown)."""
+    pts = [[x_m, -0.075], [x_m, -0.045], [x_m, -0.015], [0.9 * x_m, 0.015], [0.8 * x_m, 0.035]]
+    return Stroke("parting", pts, view="top", params=params)
 
 
-def main(size: int = 1024) -> None:
-    project = load_project(ROOT / "samples" / "long_wavy.project.json")
-    parting = Stroke("parting", PARTING_TOP, view="top",
-                     params={"angle_deg": 40.0, "falloff_m": 0.035, "gap_m": 0.0025})
-    parted = build_hairstyle(project.with_stroke(parting))
-    print("parted build", {k: round(v, 2) for k, v in parted.timings.items()})
-    front, top = _render(parted, "orbit:0,25;orbit:0,75", size)
-    front.save(IMG / "parting_front.png", optimize=True)
-    top.save(IMG / "parting_top.png", optimize=True)
-    plain = build_hairstyle(project)
-    _render(plain, "orbit:0,25", size)[0].save(IMG / "parting_unparted_front.png",
-                                               optimize=True)
+def main(size: int = 512) -> None:
+    for tag, (sample, x_m, params) in STYLES.items():
+        project = load_project(ROOT / "samples" / f"{sample}.project.json")
+        hs = build_hairstyle(project.with_stroke(parting_stroke(x_m, params)))
+        print(tag, sample, {k: round(v, 2) for k, v in hs.timings.items()})
+        tiles = []
+        with tempfile.TemporaryDirectory() as tmp:
+            for p in render_views(hs, Path(tmp), size, parse_camera("orbit:0,25;orbit:0,70"),
+                                  mask=False):
+                rgba = Image.open(p)
+                bg = Image.new("RGBA", rgba.size, BACKGROUND + (255,))
+                tiles.append(np.asarray(Image.alpha_composite(bg, rgba).convert("RGB")))
+        Image.fromarray(np.concatenate(tiles, axis=1)).save(IMG / f"parting_{tag}.png",
+                                                            optimize=True)
 
 
 if __name__ == "__main__":
     args = sys.argv[1:]
-    main(int(args[args.index("--size") + 1]) if "--size" in args else 1024)
+    main(int(args[args.index("--size") + 1]) if "--size" in args else 512)
