@@ -8,6 +8,7 @@ import pytest
 
 from photohair.app.state import VIEW_MODES, Mode
 from photohair.io import load_project, project_to_dict
+from photohair.io.schema import param_defaults
 
 from .conftest import with_hairline
 
@@ -85,8 +86,9 @@ def test_select_edit_undo_and_delete_a_parting(make_controller):
     p = c.state.project.stroke(pid)
     assert p.params["angle_deg"] == 45.0 and p.params["gap_m"] == 0.003
     assert p.id == pid and p.view == "top"
-    assert c.undo() and c.state.project.stroke(pid).params["gap_m"] == 0.002
-    assert c.undo() and c.state.project.stroke(pid).params["angle_deg"] == 30.0
+    defaults = param_defaults("parting")
+    assert c.undo() and c.state.project.stroke(pid).params["gap_m"] == defaults["gap_m"]
+    assert c.undo() and c.state.project.stroke(pid).params["angle_deg"] == defaults["angle_deg"]
     assert c.redo() and c.state.project.stroke(pid).params["angle_deg"] == 45.0
     # out of range and unknown parameters are refused with the schema's words
     c.set_stroke_param("angle_deg", 120.0)

@@ -68,7 +68,7 @@ def test_roots_within_1cm_tilt_away_on_both_sides(scene, base_tilt_deg):
             continue
         # every root within 1 cm leans away from the line, on both sides
         assert np.all(comp > 0.05), comp.min()
-        # the lean grows toward the line: the closest roots lean about angle_deg (30) away
+        # the lean grows toward the line: the closest roots lean about angle_deg (60) away
         closest = dist[near] < 0.004
         if closest.any():
             assert np.all(comp[closest] > np.sin(np.deg2rad(20)))
@@ -83,8 +83,8 @@ def test_roots_within_1cm_tilt_away_on_both_sides(scene, base_tilt_deg):
 
 def test_the_tilt_follows_the_angle_and_falls_off(scene):
     head, project, scalp, roots = scene
-    small = parting_lines(head, scalp, [_parting(angle_deg=10.0)])
-    big = parting_lines(head, scalp, [_parting(angle_deg=50.0)])
+    small = parting_lines(head, scalp, [_parting(angle_deg=10.0, falloff_m=0.03, gap_m=0.002)])
+    big = parting_lines(head, scalp, [_parting(angle_deg=50.0, falloff_m=0.03, gap_m=0.002)])
     n = roots.normals
     lean = {}
     for name, p in (("small", small), ("big", big)):
