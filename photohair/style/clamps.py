@@ -21,20 +21,6 @@ def drawn_direction(points_uv, length_m: float = 0.005) -> np.ndarray:
     return v / n if n > 0 else v
 
 
-def tilted_directions(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
-    """Clamp directions tilted by ``tilt_rad`` from the normals toward the flows projected on
-    the tangent planes (unchanged where the flow is along the normal or the tilt is 0)."""
-    n = np.asarray(normals, dtype=np.float64)
-    if tilt_rad <= 0.0:
-        return n.copy()
-    f = flows - np.sum(flows * n, axis=1, keepdims=True) * n
-    fn = np.linalg.norm(f, axis=1, keepdims=True)
-    ok = fn[:, 0] > 1e-6
-    out = n.copy()
-    out[ok] = np.cos(tilt_rad) * n[ok] + np.sin(tilt_rad) * f[ok] / fn[ok]
-    return out / np.linalg.norm(out, axis=1, keepdims=True)
-
-
 def curl_normals(directions: np.ndarray, curls: np.ndarray, min_norm: float = 0.2) -> np.ndarray:
     """Where each clamped strand's natural curl first turns: ``curls`` (S, 3), e.g. the
     examples' fitted curl sides blended like their parameters, made perpendicular to the clamp

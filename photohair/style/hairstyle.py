@@ -2,9 +2,11 @@
 
 ``build_hairstyle`` runs the paper's steps in order: the scalp from the hairline (3.2), evenly
 spread guide roots (3.3), each example stroke's parameters (Section 2) distributed over the guides
-(3.4), the hull offsets and cuts from the volume and cut strokes and the push-back sphere (3.5),
-all guides solved physically with the head as an obstacle, cut guides solved again at their new
-length, and thousands of render strands interpolated from the guides.  The app and the CLI call
+(3.4), the clamp directions of all roots (the root tilt, the sketched direction strokes and the
+partings of issue 16: photohair.style.directions, photohair.style.partings), the hull offsets and
+cuts from the volume and cut strokes and the push-back sphere (3.5), all guides solved physically
+with the head as an obstacle, cut guides solved again at their new length, and thousands of render
+strands interpolated from the guides (not across a parting).  The app and the CLI call
 this same function; ``progress(stage, fraction)`` lets both show progress.
 """
 
@@ -22,12 +24,14 @@ from photohair.head import Head, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
-from photohair.style.clamps import curl_normals, drawn_direction, tilted_directions
+from photohair.style.clamps import curl_normals, drawn_direction
+from photohair.style.directions import clamp_directions
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
 from photohair.style.project_head import hair_colour, load_project_head, project_scalp
 from photohair.style.shape_model import (SHAPE_MIN_TILT_DEG, cut_params, example_points,
                                          hold_blended_shapes, shape_feedback)
 from photohair.style.interpolate import blend_params, interpolation_weights
+from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     clip_at_crossings, cutting_segments_from_volume,
@@ -177,7 +181,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     Raises
     ------
     ScalpError, StrokeError
-        With a message naming the stroke and the problem; nothing is modified.
+        With a message naming the stroke and the problem (e.g. a parting off the scalp, a
+        direction stroke off the head); nothing is modified.
     """
     from photohair.style.updo import build_updo, has_updo
 
@@ -203,6 +208,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     if scalp is None:
         scalp = project_scalp(head, project.hairline.points)
     roots = spread_roots(head, scalp, settings.guides, seed=settings.seed)
+    partings = parting_lines(head, scalp, project.partings)
     timings["scalp_roots_s"] = time.perf_counter() - t
 
     # --- volume, cut and push-back sphere (Section 3.5) --------------------------------
@@ -220,10 +226,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                     else np.zeros((0, 2, 2)))
     layer_range = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     offsets = hull_offsets(roots.positions_m[:, 1], max_offset, layer_range)
-    tilt = np.deg2rad(settings.root_tilt_deg)
-    if settings.strand_model == "shape":  # the drawn root angle is part of the drawn shape
-        tilt = max(tilt, np.deg2rad(SHAPE_MIN_TILT_DEG))
-    hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
     obstacles_extra = []
     sphere = project.face_sphere
     if sphere is not None and sphere.enabled:
@@ -231,8 +233,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     timings["volume_s"] = time.perf_counter() - t
 
     # --- examples: roots on the scalp and inferred parameters (Section 2) -------------
-    # each example is fitted as it will hang: on the head, in its hull layer, clamped along
-    # the scalp normal at its root
+    # each example is fitted as it will hang: on the head, in its hull layer, clamped as the
+    # guides are (photohair.style.directions: the root tilt, direction strokes, partings)
     t = time.perf_counter()
     progress("examples", 0.15)
     strokes = project.strand_strokes
@@ -244,29 +246,37 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     infer_strand = infer or infer_strand
     shape = settings.strand_model == "shape"
 
-    ex_roots, ex_dirs, ex_faces, ex_params, ex_reports, ex_offsets = [], [], [], [], [], []
-    ex_normals = []
-    ex_flows, ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], [], []
+    labels = [f"strand stroke {i + 1} (id {st.id})" for i, st in enumerate(strokes)]
+    located = [locate_root(head, scalp, st.points, label) for st, label in zip(strokes, labels)]
+    ex_roots = np.array([r for r, _, _ in located])
+    ex_normals = np.array([n for _, n, _ in located])
+    ex_faces = [f for _, _, f in located]
+    ex_flows = np.array([drawn_direction(st.points) for st in strokes])
+    weights = interpolation_weights(ex_roots[:, [2, 1]], roots.positions_m[:, [2, 1]])
+    guide_dirs, ex_dirs = clamp_directions(
+        head, roots, ex_roots, ex_normals, ex_flows, weights,
+        tilt_rad=np.deg2rad(settings.root_tilt_deg),
+        min_tilt_rad=np.deg2rad(SHAPE_MIN_TILT_DEG) if shape else 0.0,
+        direction_strokes=project.direction_strokes, partings=partings)
+    tilt = float(np.arccos(np.clip(np.min(np.r_[
+        np.sum(guide_dirs * roots.normals, axis=1), np.sum(ex_dirs * ex_normals, axis=1)]),
+        -1.0, 1.0)))
+    hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
+
+    ex_params, ex_reports, ex_offsets = [], [], []
+    ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
-        label = f"strand stroke {i + 1} (id {st.id})"
-        root, normal, face = locate_root(head, scalp, st.points, label)
-        flow = drawn_direction(st.points)
-        clamp = tilted_directions(normal[None], flow[None], tilt)[0]
+        label, root, clamp = labels[i], ex_roots[i], ex_dirs[i]
         offset = float(hull_offsets(np.array([root[1]]), max_offset, layer_range)[0])
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         obstacles += obstacles_extra
-        ex_flows.append(flow)
         try:
             inference = infer_strand(st.points, root_direction=clamp, root_m=root,
                                      obstacles=obstacles, model=settings.strand_model,
                                      elements=None if shape else settings.elements)
         except StrokeError as exc:
             raise StrokeError(f"{label}: {exc}") from None
-        ex_roots.append(root)
-        ex_normals.append(normal)
-        ex_dirs.append(clamp)
         ex_obstacles.append(obstacles)
-        ex_faces.append(face)
         params = inference.params
         ex_inferred.append(params)
         if overrides and overrides.get(st.id):
@@ -294,15 +304,12 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                 ex_params[k] = params
                 ex_reports[k] = inference.report
                 ex_dense[k] = inference.dense_points_m
-    ex_roots = np.array(ex_roots)
-    ex_dirs = np.array(ex_dirs)
     ex_offsets = np.array(ex_offsets)
     timings["examples_s"] = time.perf_counter() - t
 
     # --- guide parameters (Section 3.4) ------------------------------------------------
     t = time.perf_counter()
     progress("parameters", 0.25)
-    weights = interpolation_weights(ex_roots[:, [2, 1]], roots.positions_m[:, [2, 1]])
     guide_params = blend_params(weights, ex_params)
     G = len(guide_params)
     seeds = root_seeds(settings.seed, np.r_[roots.positions_m, ex_roots])
@@ -318,9 +325,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)
 
-    guide_dirs = roots.normals
-    if tilt > 0:  # the drawn flow is interpolated like the parameters
-        guide_dirs = tilted_directions(roots.normals, weights @ np.array(ex_flows), tilt)
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     if shape:
         def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
@@ -329,7 +333,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
 
         guide_params, guide_curls = hold_blended_shapes(
             guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
-            np.array(ex_normals), ex_dirs, np.array(ex_curls), roots.positions_m,
+            ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m,
             roots.normals, guide_dirs, lay_on_head,
             lambda g: [SignedDistanceObstacle.from_field(dist, offset_m=float(offsets[g]),
                                                          ramp=hull_ramp), *obstacles_extra])
@@ -413,7 +417,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         for k, st in enumerate(strokes))
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
                                   settings.strands, distance_field=dist, seed=settings.seed,
-                                  variation=settings.variation, clumping=settings.clumping)
+                                  variation=settings.variation, clumping=settings.clumping,
+                                  partings=partings if partings else None)
     if len(cut_segments):  # blended strands can cross where no guide does
         strands, _ = clip_at_crossings(strands, cut_segments)
     widths = np.full(len(strands), settings.strand_width_m)
