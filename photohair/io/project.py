@@ -162,10 +162,10 @@ class Settings:
         their parameters.  This is the paper's future-work remedy for short hair that would
         otherwise stand up.
     strand_model : str
-        ``"paper"`` (default): the paper's strand with constant natural curvature and the
-        stiffness fitted to the drawn span.  ``"shape"``: each example strand holds its drawn
-        shape (inverse statics) and each guide holds the blended drawn shapes at its own root
-        (docs/sketch.md; on the head still rougher than the paper's, see there).
+        ``"shape"`` (default): each example strand holds its drawn shape (inverse statics)
+        and each guide holds the examples' blended drawn shapes at its own root
+        (docs/sketch.md).  ``"paper"``: the paper's strand with constant natural curvature and
+        the stiffness fitted to the drawn span.
 
     Raises
     ------
@@ -189,7 +189,7 @@ class Settings:
     variation: float = 0.05
     elements: int = 40
     root_tilt_deg: float = 0.0
-    strand_model: str = "paper"
+    strand_model: str = "shape"
 
     def __post_init__(self) -> None:
         problems: _Problems = []

@@ -160,7 +160,7 @@ def head_obstacle(head, offset_m=0.002) -> SignedDistanceObstacle:
 
 def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int | None = None,
                   overrides: dict | None = None, offset_m: float = 0.005,
-                  extra_obstacles=(), model: str = "paper") -> ExampleStrand:
+                  extra_obstacles=(), model: str = "shape") -> ExampleStrand:
     """One strand stroke -> its inferred parameters and solved 3-D strand on the head.
 
     Parameters
@@ -181,7 +181,7 @@ def solve_example(head, scalp, points_uv, *, stroke_id: str = "", elements: int 
     extra_obstacles : sequence
         More obstacles, e.g. the face sphere.
     model : str
-        ``Settings.strand_model``: "paper" (its default) or "shape"
+        ``Settings.strand_model``: "shape" (its default) or "paper"
         (photohair.sketch.infer_strand).
     """
     root, normal, face = locate_root(head, scalp, points_uv)

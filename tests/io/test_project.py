@@ -545,7 +545,7 @@ def test_pickle_keeps_strokes_read_only():
 def test_strand_model_setting_is_checked_and_saved(tmp_path):
     from photohair.errors import ParameterError
     from photohair.io import Project, Settings, load_project, save_project
-    assert Settings().strand_model == "paper"
+    assert Settings().strand_model == "shape"
     with pytest.raises(ParameterError, match="strand_model"):
         Settings(strand_model="wavy")
     p = Project("head.obj").with_settings(strand_model="shape")
