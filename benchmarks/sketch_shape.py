@@ -70,6 +70,7 @@ def head_strokes(head):
     v = head.mesh.vertices
     us = np.linspace(0.07, -0.095, 200)
     top = np.array([v[np.abs(v[:, 2] - u) < 0.008, 1].max() for u in us])  # the silhouette
+    top = np.polyval(np.polyfit(us, top, 4), us)  # as smooth as a hand draws it
     back = np.column_stack([us, top + 0.008])
     back[:8, 1] = top[:8] - np.linspace(0.012, 0.0, 8)  # the root on the scalp
     fringe = load_project(ROOT / "samples" / "long_wavy.project.json").strand_strokes[1].points
