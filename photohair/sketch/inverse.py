@@ -25,16 +25,29 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import nnls
 
-from photohair.sketch.lift import chamfer_over_length, clamp_transition, side_view, target_curve
+from photohair.sketch.lift import (chamfer_over_length, clamp_transition, curliness_by_quarter,
+                                  side_view, target_curve)
 from photohair.strand import helix_points, solve_statics
+from photohair.strand.statics import helix_samples
 from photohair.strand.inverse import inverse_rest_curvature
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, StrandParams, clip_profile
 from photohair.strand.shape import fit_curve, single_blas
 
-#: Element count of the shape path: about MAX_TURN_RAD of turning per element, in these bounds.
-MIN_SHAPE_ELEMENTS = 30
+#: Element count of the shape path: the fewest whose fitted chain follows the target within
+#: FIT_TOLERANCE (side-view chamfer / L) and FIT_CURLINESS (curliness per quarter), tried from
+#: about FIRST_TURN_RAD of turning per element up by FIT_GROWTH, in these bounds.  A
+#: super-helix element is a helix: a drawn wave or curl needs a few per half turn, not the
+#: dozens a polyline would (and the solve's cost grows faster than the element count).
+MIN_SHAPE_ELEMENTS = 12
 MAX_SHAPE_ELEMENTS = 120
-MAX_TURN_RAD = 0.5
+FIRST_TURN_RAD = 1.0
+FIT_TOLERANCE = 0.002
+FIT_CURLINESS = 0.02
+FIT_GROWTH = 1.4
+#: Longest element, metres, free and against obstacles (the nodes carry the contacts: a strand
+#: lying on the head with nodes 2 cm apart slides off it and needs stiffer hair to stay).
+MAX_ELEMENT_LENGTH_M = 0.025
+MAX_CONTACT_ELEMENT_LENGTH_M = 0.01
 #: Margin on the minimal stiffness factor when the shape needs stiffer hair.
 STIFFNESS_MARGIN = 1.25
 #: Largest stiffness factor used (beyond it the shape is reported unstable as is).
@@ -79,12 +92,46 @@ class ShapeFit:
     solve_s: float
 
 
-def shape_elements(curve: np.ndarray) -> int:
-    """Elements for a target curve (n, 3): ~MAX_TURN_RAD of turning each."""
+def _turning(curve: np.ndarray) -> float:
     t = np.diff(curve, axis=0)
     t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
-    turn = float(np.sum(np.arccos(np.clip(np.sum(t[1:] * t[:-1], axis=1), -1.0, 1.0))))
-    return int(np.clip(math.ceil(turn / MAX_TURN_RAD), MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS))
+    return float(np.sum(np.arccos(np.clip(np.sum(t[1:] * t[:-1], axis=1), -1.0, 1.0))))
+
+
+def shape_elements(curve: np.ndarray, max_element_m: float = MAX_ELEMENT_LENGTH_M) -> int:
+    """First element count tried for a target curve (n, 3): ~FIRST_TURN_RAD of turning each,
+    none longer than ``max_element_m``, in [MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS]."""
+    length = float(np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
+    n = max(math.ceil(_turning(curve) / FIRST_TURN_RAD), math.ceil(length / max_element_m))
+    return int(np.clip(n, MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS))
+
+
+def chain_error(fit, curve: np.ndarray) -> tuple[float, float]:
+    """(side-view chamfer / L, largest curliness difference per quarter) of a fitted chain
+    (photohair.strand.shape.CurveFit, sampled along its helices) against its target curve:
+    what the user will see of the difference."""
+    n = len(fit.curvatures)
+    dense = helix_samples(fit.points_m[None], fit.frames[None], fit.curvatures[None],
+                          np.array([fit.length_m / n]), DENSE_PER_ELEMENT)[0]
+    a, b = side_view(dense), side_view(curve)
+    return (chamfer_over_length(a, b, fit.length_m),
+            float(np.abs(curliness_by_quarter(a) - curliness_by_quarter(b)).max()))
+
+
+def fit_target(curve: np.ndarray, direction, normal, elements: int | None = None,
+               max_element_m: float = MAX_ELEMENT_LENGTH_M):
+    """Super-helix fit of a target curve (photohair.strand.shape.fit_curve) at ``elements``
+    or, when None, at the fewest elements (none longer than ``max_element_m``) that follow it
+    (FIT_TOLERANCE, FIT_CURLINESS)."""
+    if elements is not None:
+        return fit_curve(curve, direction, normal, int(elements))
+    n = shape_elements(curve, max_element_m)
+    while True:
+        fit = fit_curve(curve, direction, normal, n)
+        err, curl = chain_error(fit, curve)
+        if (err <= FIT_TOLERANCE and curl <= FIT_CURLINESS) or n >= MAX_SHAPE_ELEMENTS:
+            return fit
+        n = min(MAX_SHAPE_ELEMENTS, math.ceil(n * FIT_GROWTH))
 
 
 def parametric_fit(base: StrandParams, q: np.ndarray, gforce: np.ndarray):
@@ -134,8 +181,9 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                          obstacles=obstacles)
     total = float(np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
     curve = clamp_transition(curve, direction, min(CLAMP_TRANSITION_M, 0.1 * total))
-    n_el = shape_elements(curve) if elements is None else int(elements)
-    fit = fit_curve(curve, direction, normal, n_el)
+    fit = fit_target(curve, direction, normal, elements,
+                     MAX_CONTACT_ELEMENT_LENGTH_M if len(obstacles) else MAX_ELEMENT_LENGTH_M)
+    n_el = len(fit.curvatures)
     params = base.replace(length_m=fit.length_m, rest_curvature=None)
     e_nat = params.young_modulus_pa
     inv = inverse_rest_curvature(params, root, direction, fit.curvatures, normal,
@@ -147,12 +195,13 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
         scale = min(STIFFNESS_MARGIN * inv.stiffness_factor, MAX_STIFFNESS_FACTOR)
     t1 = time.perf_counter()
     best = None
+    # q0 - q* = (l K)^-1 (G - B lambda) and the pushes lambda minimise a K^-1-weighted norm,
+    # so a stiffness factor a leaves lambda as it is and divides q0 - q* by a
+    change = inv.rest_curvature - fit.curvatures
     for attempt in range(REACH_ATTEMPTS):
         trial = params.replace(young_modulus_pa=e_nat * scale)
-        inv = inverse_rest_curvature(trial, root, direction, fit.curvatures, normal,
-                                     gravity=gravity, obstacles=obstacles,
-                                     check_stability=False)
-        trial = trial.replace(rest_curvature=clip_profile(inv.rest_curvature, MAX_REST_FRACTION))
+        trial = trial.replace(rest_curvature=clip_profile(fit.curvatures + change / scale,
+                                                          MAX_REST_FRACTION))
         res = solve_statics(trial, root[None], np.asarray(direction)[None],
                             np.asarray(normal)[None], elements=n_el, obstacles=obstacles,
                             gravity=gravity)
@@ -171,7 +220,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                     elements=n_el, converged=bool(res.converged[0]),
                     iterations=int(res.iterations[0]), stable=bool(res.stable[0]),
                     stiffness_factor=float(scale), min_eigenvalue=float(min_eig),
-                    max_rest_change_per_m=inv.max_rest_change_per_m,
+                    max_rest_change_per_m=inv.max_rest_change_per_m / scale,
                     contact_nodes=int(np.count_nonzero(inv.contact_forces_n > 0)),
                     contact_force_n=float(inv.contact_forces_n.sum()),
                     target_error_m=fit.max_error_m, shape_error=err,

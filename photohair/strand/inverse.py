@@ -35,7 +35,7 @@ from photohair.errors import ParameterError
 from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
 from photohair.strand.params import StrandParams
-from photohair.strand.shape import single_blas
+from photohair.strand.shape import chain_sweep, single_blas
 from photohair.strand.statics import _prepare
 
 #: A node closer than this (m) to an obstacle's surface (its hull) may be pushed by it.
@@ -101,11 +101,12 @@ def _one(params, root, direction, normal, curvatures, gravity, obstacles=()):
 
 
 @njit(cache=True)
-def _ext_force(om, kzero, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull, kpen,
-               spheres, X, R, DH, AM, grad):
-    """dE_ext/dq at ``om`` (elastic part switched off by zero stiffness)."""
-    return _kernel.strand_energy_grad(om, om, kzero, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                                      sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, grad, True)
+def _gravity_grad(q, l, R0, x0, mass, gvec, X, R, DH, AM, out):
+    """dE_g/dq of one strand at curvatures q into ``out`` (elastic part and contacts off)."""
+    n_el = q.shape[0]
+    _kernel.strand_energy_grad(q, q, np.zeros(3), l, R0, x0, mass, gvec, np.zeros((1, 1, 1)),
+                               np.zeros(3), 1.0, np.zeros(n_el + 1), 0.0, np.zeros((0, 4)), X,
+                               R, DH, AM, out, True)
 
 
 @njit(cache=True)
@@ -113,10 +114,6 @@ def _ext_hessian(om, l, R0, x0, mass, gvec, h, out):
     """Central-difference Hessian (3N, 3N) of the gravity energy at ``om`` (no contacts)."""
     n_el = om.shape[0]
     n = 3 * n_el
-    kzero = np.zeros(3)
-    no_sdf = np.zeros((1, 1, 1))
-    no_sph = np.zeros((0, 4))
-    hull = np.zeros(n_el + 1)
     X = np.zeros((n_el + 1, 3))
     R = np.zeros((n_el + 1, 3, 3))
     DH = np.zeros((n_el, 3, 3))
@@ -128,33 +125,23 @@ def _ext_hessian(om, l, R0, x0, mass, gvec, h, out):
         k = i // 3
         a = i % 3
         trial[k, a] = om[k, a] + h
-        _kernel.strand_energy_grad(trial, trial, kzero, l, R0, x0, mass, gvec, no_sdf,
-                                   np.zeros(3), 1.0, hull, 0.0, no_sph, X, R, DH, AM, gp, True)
+        _gravity_grad(trial, l, R0, x0, mass, gvec, X, R, DH, AM, gp)
         trial[k, a] = om[k, a] - h
-        _kernel.strand_energy_grad(trial, trial, kzero, l, R0, x0, mass, gvec, no_sdf,
-                                   np.zeros(3), 1.0, hull, 0.0, no_sph, X, R, DH, AM, gm, True)
+        _gravity_grad(trial, l, R0, x0, mass, gvec, X, R, DH, AM, gm)
         trial[k, a] = om[k, a]
         for j in range(n):
             out[j, i] = (gp[j // 3, j % 3] - gm[j // 3, j % 3]) / (2.0 * h)
 
 
 def _force_and_points(q, pb, gvec=None, mass=None, obstacles=True):
-    n_el = q.shape[0]
-    X = np.zeros((n_el + 1, 3))
-    R = np.zeros((n_el + 1, 3, 3))
-    DH = np.zeros((n_el, 3, 3))
-    AM = np.zeros((n_el, 3, 3))
-    grad = np.zeros((n_el, 3))
-    sdf = pb.sdf if obstacles else _NO_SDF
-    sph = pb.spheres if obstacles else np.zeros((0, 4))
-    _ext_force(q, np.zeros(3), pb.lengths[0], pb.R0[0], pb.roots[0],
-               pb.mass[0] if mass is None else mass, pb.gvec if gvec is None else gvec, sdf,
-               pb.sdf_origin, pb.sdf_inv_h, pb.hull[0], pb.kpen[0], sph, X, R, DH, AM, grad)
+    """(dE_ext/dq (N, 3), nodes (N+1, 3)) of the batch's one strand at curvatures q: the node
+    loads ``mass`` under ``gvec`` (default: the strand's weight), with the contacts."""
+    X, _, _, _, grad = chain_sweep(
+        q, pb.lengths[0], pb.R0[0], pb.roots[0], mass=pb.mass[0] if mass is None else mass,
+        gvec=pb.gvec if gvec is None else gvec, sdf=pb.sdf if obstacles else None,
+        sdf_origin=pb.sdf_origin, sdf_inv_h=pb.sdf_inv_h, hull=pb.hull[0], kpen=pb.kpen[0],
+        spheres=pb.spheres if obstacles else None, want_grad=True)
     return grad, X
-
-
-_NO_SDF = np.zeros((1, 1, 1))
-_NO_SDF.flags.writeable = False
 
 
 def generalized_force(params: StrandParams, root, direction, curvatures, normal=None, *,
@@ -264,3 +251,35 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
     return InverseResult(rest_curvature=q0, curvatures=q.copy(), gravity_force=g,
                          contact_nodes=nodes, contact_forces_n=lam, contact_normals=normals,
                          min_eigenvalue=min_eig, stiffness_factor=factor)
+
+
+@njit(cache=True)
+def _gravity_forces(q, lengths, R0, roots, mass, gvec, out):
+    """dE_g/dq (S, N, 3) of S strands at curvatures q (S, N, 3): one sweep each."""
+    n_el = q.shape[1]
+    X = np.zeros((n_el + 1, 3))
+    R = np.zeros((n_el + 1, 3, 3))
+    DH = np.zeros((n_el, 3, 3))
+    AM = np.zeros((n_el, 3, 3))
+    for s in range(q.shape[0]):
+        _gravity_grad(q[s], lengths[s], R0[s], roots[s], mass[s], gvec, X, R, DH, AM, out[s])
+
+
+def inverse_rest_curvatures(params, roots, directions, curvatures, normals=None, *,
+                            gravity=(0.0, -9.81, 0.0)) -> np.ndarray:
+    """Rest curvatures (S, N, 3) that make the shapes ``curvatures`` (S, N, 3) equilibria of S
+    strands under gravity alone: ``q0 = q* + (l K)^-1 G`` per strand in one batched sweep
+    (the contact-free, unchecked case of :func:`inverse_rest_curvature`, e.g. a head's guides
+    holding blended shapes; their forward solve checks the result).  Conventions as for
+    :func:`photohair.strand.solve_statics` (``params`` a sequence of S StrandParams)."""
+    q = np.ascontiguousarray(curvatures, dtype=np.float64)
+    if q.ndim != 3 or q.shape[2] != 3 or q.shape[1] < 2:
+        raise ParameterError(f"curvatures must have shape (S, N, 3) with N >= 2, got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ParameterError("curvatures contain NaN or inf")
+    pb = _prepare(params, roots, directions, normals, gravity, q.shape[1], ())
+    if pb.S != q.shape[0]:
+        raise ParameterError(f"curvatures has {q.shape[0]} strands, params {pb.S}")
+    g = np.zeros_like(q)
+    _gravity_forces(q, pb.lengths, pb.R0, pb.roots, pb.mass, pb.gvec, g)
+    return q + g / (pb.lengths[:, None, None] * pb.kdiag[:, None, :])

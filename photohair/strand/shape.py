@@ -43,6 +43,8 @@ class CurveFit:
         Arc length of the curve (= of the strand), metres.
     points_m : (N + 1, 3) ndarray
         The fitted strand's nodes, metres.
+    frames : (N + 1, 3, 3) ndarray
+        Its material frames at the nodes (columns d1, d2, d3).
     rms_error_m, max_error_m : float
         Node distance to the curve at the same arc length, metres.
     """
@@ -50,6 +52,7 @@ class CurveFit:
     curvatures: np.ndarray
     length_m: float
     points_m: np.ndarray
+    frames: np.ndarray
     rms_error_m: float
     max_error_m: float
 
@@ -99,21 +102,37 @@ def _transport(d1: np.ndarray, t_old: np.ndarray, t_new: np.ndarray) -> np.ndarr
     return out / math.sqrt(float(out @ out))
 
 
-def chain(q: np.ndarray, l: float, R0: np.ndarray, x0: np.ndarray):
-    """Nodes X (N+1, 3), frames R (N+1, 3, 3), dh/dq DH (N, 3, 3), A (N, 3, 3) of a chain."""
+def chain_sweep(q: np.ndarray, l: float, R0: np.ndarray, x0: np.ndarray, *, mass=None,
+                gvec=None, sdf=None, sdf_origin=None, sdf_inv_h: float = 1.0, hull=None,
+                kpen: float = 0.0, spheres=None, want_grad: bool = False):
+    """One pass along the super-helix chain at curvatures ``q`` (N, 3), elastic part off: the
+    frames propagated from the clamp R0 at x0 (``_kernel.strand_energy_grad``).  Returns nodes
+    X (N+1, 3), frames R (N+1, 3, 3), dh/dq DH (N, 3, 3), A (N, 3, 3) and, with
+    ``want_grad``, the generalised force dE_ext/dq (N, 3) of the node masses ``mass`` (N+1,)
+    under ``gvec`` plus the penalty contacts (else zeros)."""
+    q = np.ascontiguousarray(q, dtype=np.float64)
     n = q.shape[0]
     X = np.zeros((n + 1, 3))
     R = np.zeros((n + 1, 3, 3))
     DH = np.zeros((n, 3, 3))
     AM = np.zeros((n, 3, 3))
     grad = np.zeros((n, 3))
-    _kernel.strand_energy_grad(np.ascontiguousarray(q), np.ascontiguousarray(q), np.zeros(3),
-                               float(l), R0, x0, np.zeros(n + 1), np.zeros(3),
-                               _NO_SDF, np.zeros(3), 1.0, np.zeros(n + 1), 0.0,
-                               np.zeros((0, 4)), X, R, DH, AM, grad, False)
-    return X, R, DH, AM
+    _kernel.strand_energy_grad(
+        q, q, np.zeros(3), float(l), R0, x0, np.zeros(n + 1) if mass is None else mass,
+        np.zeros(3) if gvec is None else gvec, _NO_SDF if sdf is None else sdf,
+        np.zeros(3) if sdf_origin is None else sdf_origin, float(sdf_inv_h),
+        np.zeros(n + 1) if hull is None else hull, float(kpen),
+        np.zeros((0, 4)) if spheres is None else spheres, X, R, DH, AM, grad, bool(want_grad))
+    return X, R, DH, AM, grad
 
 
+def chain(q: np.ndarray, l: float, R0: np.ndarray, x0: np.ndarray):
+    """Nodes X (N+1, 3), frames R (N+1, 3, 3), dh/dq DH (N, 3, 3), A (N, 3, 3) of a chain."""
+    return chain_sweep(q, l, R0, x0)[:4]
+
+
+#: No distance field: read-only like a DistanceField's values (numba types read-only arrays
+#: separately, so the kernel is compiled once for both).
 _NO_SDF = np.zeros((1, 1, 1))
 _NO_SDF.flags.writeable = False
 _BLAS = None
@@ -208,9 +227,9 @@ def fit_curve(points_m, direction, normal, elements: int) -> CurveFit:
     mu = PRIOR_WEIGHT * l * l
     with single_blas():  # small dense solves: threads only cost
         q = _gauss_newton(q, q_init, l, R0, x0, target, mu)
-    X = chain(q, l, R0, x0)[0]
+    X, R = chain(q, l, R0, x0)[:2]
     err = np.linalg.norm(X - target, axis=1)
-    return CurveFit(curvatures=q, length_m=length, points_m=X,
+    return CurveFit(curvatures=q, length_m=length, points_m=X, frames=R,
                     rms_error_m=float(np.sqrt(np.mean(err ** 2))), max_error_m=float(err.max()))
 
 

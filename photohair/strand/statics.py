@@ -179,12 +179,14 @@ def default_normals(directions: np.ndarray, gravity: np.ndarray) -> np.ndarray:
 
 def auto_elements(params: Sequence[StrandParams]) -> int:
     """Element count: enough that no element turns by more than MAX_TURN_PER_ELEMENT in the
-    natural shape, clipped to [MIN_ELEMENTS, MAX_ELEMENTS]; at least the rows of any
-    rest-curvature profile (its resolution)."""
-    turn = max(p.curvature_per_m * p.length_m for p in params if p.rest_curvature is None) \
-        if any(p.rest_curvature is None for p in params) else 0.0
-    n = int(np.clip(math.ceil(turn / MAX_TURN_PER_ELEMENT), MIN_ELEMENTS, MAX_ELEMENTS))
+    natural shape, clipped to [MIN_ELEMENTS, MAX_ELEMENTS], and at least the rows of any
+    rest-curvature profile (its resolution); strands that all carry profiles are solved at
+    their resolution (the largest row count), which their shape model chose."""
     rows = [len(p.rest_curvature) for p in params if p.rest_curvature is not None]
+    if len(rows) == len(params):
+        return max(rows)
+    turn = max(p.curvature_per_m * p.length_m for p in params if p.rest_curvature is None)
+    n = int(np.clip(math.ceil(turn / MAX_TURN_PER_ELEMENT), MIN_ELEMENTS, MAX_ELEMENTS))
     return max([n, *rows])
 
 
@@ -317,7 +319,8 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles) -
 def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.81, 0.0),
                   elements: int | None = None, obstacles=(), check_stability: bool = True,
                   max_iterations: int = 3000, seed: int = 0,
-                  perturbation: float = 1e-6, tolerance: float | None = None) -> StaticsResult:
+                  perturbation: float = 1e-6, tolerance: float | None = None,
+                  initial=None) -> StaticsResult:
     """Static rest shapes of S strands clamped at their roots.
 
     Parameters
@@ -353,6 +356,14 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     perturbation : float
         Relative size of that perturbation of the natural curvatures (0: none, which keeps
         symmetric set-ups on their symmetric, possibly unstable, branch).
+    initial : (S, elements, 3) array, optional
+        Curvatures (k1, k2, tau) to start from instead of the natural shape: a shape known to
+        be close to an equilibrium, e.g. the target whose rest curvature inverse statics
+        computed (photohair.strand.inverse).  The solve then starts there under full gravity
+        (the gravity ramp is the continuation from the natural shape, not needed here), with
+        the same perturbation, tolerance, at least one accepted step and the same stability
+        check, so ``converged`` and ``stable`` mean what they mean from the natural shape: the
+        result is a checked equilibrium, the one nearest the start.
 
     Returns
     -------
@@ -373,8 +384,16 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
     freq = np.array([2.0, 3.0, 5.0]) * np.pi
     wiggle = np.sin(u[None, :, None] * freq[None, None, :] + phases[:, None, :])
     kscale = np.maximum(np.max(np.linalg.norm(om0, axis=2), axis=1), 1.0 / total_len)
-    om_init = np.ascontiguousarray(om0 + perturbation * kscale[:, None, None] * wiggle)
-    ramp = gravity_ramp(pb.plist, pb.gvec)
+    start, ramp = om0, gravity_ramp(pb.plist, pb.gvec)
+    if initial is not None:
+        start = np.asarray(initial, dtype=np.float64)
+        if start.shape != om0.shape:
+            raise ParameterError(f"initial must have shape {om0.shape} (strands, elements, 3), "
+                                 f"got {start.shape}")
+        if not np.all(np.isfinite(start)):
+            raise ParameterError("initial contains NaN or inf")
+        ramp = np.ones(1)
+    om_init = np.ascontiguousarray(start + perturbation * kscale[:, None, None] * wiggle)
 
     out_X = np.zeros((S, n_el + 1, 3))
     out_R = np.zeros((S, n_el + 1, 3, 3))
@@ -430,9 +449,16 @@ def helix_points(result: StaticsResult, per_element: int = 4) -> np.ndarray:
     ``_kernel``); this samples it at sigma = l j / per_element, so that rendered curls are
     smooth without more elements.  Returns (S, N * per_element + 1, 3) metres, root first.
     """
-    om = result.curvatures
+    return helix_samples(result.points, result.frames, result.curvatures,
+                         result.element_length_m, per_element)
+
+
+def helix_samples(points, frames, curvatures, element_length_m, per_element: int = 4):
+    """:func:`helix_points` of chains given as nodes (S, N+1, 3), frames (S, N+1, 3, 3),
+    curvatures (S, N, 3) and element lengths (S,)."""
+    om = np.asarray(curvatures)
     S, n_el, _ = om.shape
-    lengths = result.element_length_m
+    lengths = np.asarray(element_length_m, dtype=np.float64).reshape(S)
     sig = lengths[:, None] * (np.arange(1, per_element + 1) / per_element)[None, :]  # (S, P)
     w2 = np.sum(om * om, axis=2)  # (S, N)
     w = np.sqrt(w2)
@@ -451,8 +477,8 @@ def helix_points(result: StaticsResult, per_element: int = 4) -> np.ndarray:
     e3 = np.array([0.0, 0.0, 1.0])
     h = (sig[:, None, :, None] * e3 + c1[..., None] * u[:, :, None, :]
          + c2[..., None] * wv[:, :, None, :])  # (S, N, P, 3) in the element's start frame
-    Rk = result.frames[:, :n_el]  # (S, N, 3, 3)
-    pts = result.points[:, :n_el, None, :] + np.einsum("snab,snpb->snpa", Rk, h)
-    out = np.concatenate([result.points[:, :1], pts.reshape(S, n_el * per_element, 3)], axis=1)
+    Rk = frames[:, :n_el]  # (S, N, 3, 3)
+    pts = points[:, :n_el, None, :] + np.einsum("snab,snpb->snpa", Rk, h)
+    out = np.concatenate([points[:, :1], pts.reshape(S, n_el * per_element, 3)], axis=1)
     return out
 

@@ -133,3 +133,24 @@ def test_paper_model_is_still_available():
     assert inf.params.rest_curvature is None and inf.report.strand_model == "paper"
     with pytest.raises(Exception, match="model"):
         infer_strand(CASES["helix"], model="nope")
+
+
+def test_few_elements_follow_the_drawing():
+    # a super-helix element is a helix: a drawing needs a few per half turn (the fewest whose
+    # chain follows the target are used), and the solved strand still looks like the stroke
+    from photohair.sketch.inverse import FIT_TOLERANCE, chain_error, fit_target
+    for name in ("helix", "tight_helix", "wave", "lower_half_curls"):
+        inf = infer_strand(CASES[name])
+        assert inf.report.elements <= 45, (name, inf.report.elements)
+        assert chamfer_over_length(_side(inf, CASES[name]), CASES[name],
+                                   inf.report.drawn_length_m) < 0.01
+    # the fit alone: its chain follows the lifted target within the tolerance, on few elements
+    m = measure_stroke(CASES["tight_helix"])
+    curve = target_curve(m, np.zeros(3))
+    d = curve[3] - curve[0]
+    d /= np.linalg.norm(d)
+    n = np.cross(d, [1.0, 0.0, 0.0])
+    n /= np.linalg.norm(n)
+    fit = fit_target(curve, d, n)
+    assert chain_error(fit, curve)[0] <= FIT_TOLERANCE
+    assert len(fit.curvatures) < 60

@@ -11,7 +11,8 @@ import pytest
 
 from photohair.errors import ParameterError
 from photohair.strand import SphereObstacle, StrandParams, solve_statics, strand_energies
-from photohair.strand.inverse import generalized_force, inverse_rest_curvature
+from photohair.strand.inverse import (generalized_force, inverse_rest_curvature,
+                                     inverse_rest_curvatures)
 from photohair.strand.params import resample_profile
 from photohair.strand.shape import chain, fit_curve, node_jacobian
 
@@ -148,6 +149,35 @@ def test_inverse_then_forward_returns_the_shape(make):
     sag = solve_statics(p.replace(rest_curvature=fit.curvatures), curve[0][None], d[None],
                         n[None], elements=60)
     assert np.abs(sag.points[0] - fit.points_m).max() > 5e-3 * fit.length_m
+
+
+def test_batched_inverse_holds_each_shape_from_the_natural_shape():
+    # three shapes, three strands of different length, weight and clamp, in one call: each
+    # forward solve (natural shape, gravity ramp) returns its own shape
+    curves = [_wave(0.2), _helix(0.15), _hook(0.2)]
+    ps, roots, dirs, normals, fits = [], [], [], [], []
+    for k, c in enumerate(curves):
+        c = c + [0.05 * k, 0.0, 0.0]
+        d, n = _frame(c)
+        fit = fit_curve(c, d, n, 60)
+        ps.append(StrandParams(fit.length_m, density_kg_m3=1300.0 * (1 + 0.2 * k)))
+        roots.append(c[0])
+        dirs.append(d)
+        normals.append(n)
+        fits.append(fit)
+    q = np.stack([f.curvatures for f in fits])
+    q0 = inverse_rest_curvatures(ps, roots, dirs, q, normals)
+    for k in range(3):
+        one = inverse_rest_curvature(ps[k], roots[k], dirs[k], q[k], normals[k],
+                                     check_stability=False)
+        assert np.allclose(q0[k], one.rest_curvature, rtol=1e-12, atol=1e-9)
+    held = [p.replace(rest_curvature=r) for p, r in zip(ps, q0)]
+    res = solve_statics(held, roots, dirs, normals, elements=60)
+    assert res.converged.all()
+    for k in range(3):
+        assert np.abs(res.points[k] - fits[k].points_m).max() < 1e-3 * ps[k].length_m
+    with pytest.raises(ParameterError, match="strands"):
+        inverse_rest_curvatures(ps[:2], roots[:2], dirs[:2], q, normals[:2])
 
 
 def test_combed_back_over_a_sphere_is_held_by_contact():

@@ -199,3 +199,36 @@ def test_helix_points_follow_the_exact_arc():
     ref = np.c_[0 * s, (1 - np.cos(kappa * s)) / kappa, np.sin(kappa * s) / kappa]
     np.testing.assert_allclose(dense[0], ref, atol=1e-12)
     np.testing.assert_allclose(dense[0, ::5], r.points[0], atol=1e-15)
+
+
+# --- warm starts ------------------------------------------------------------------------------
+def test_warm_start_at_the_equilibrium_returns_it_in_few_steps(horizontal_clamp):
+    # started at the shape the cold solve (natural shape, gravity ramp) found, the solve ends
+    # there again, checked, in a fraction of the iterations
+    roots, dirs, normals = horizontal_clamp
+    p = StrandParams(0.2, 60.0, 0.2)
+    cold = solve_statics(p, roots, dirs, normals, elements=40)
+    warm = solve_statics(p, roots, dirs, normals, elements=40, initial=cold.curvatures)
+    assert cold.converged[0] and warm.converged[0] and warm.stable[0]
+    assert np.abs(warm.points - cold.points).max() < 1e-4 * p.length_m
+    assert 1 <= warm.iterations[0] < 0.2 * cold.iterations[0]
+
+
+def test_warm_start_on_an_unstable_equilibrium_is_not_reported_stable():
+    # a heavy column started exactly upright (an equilibrium, a saddle above Greenhill's load):
+    # the check finds the negative curvature and the strand droops, as from the natural shape
+    p = params_for_gamma(1.1 * 7.837, 0.05)
+    r = solve_statics(p, [[0, 0, 0]], [[0, 1.0, 0]], [[1.0, 0, 0]], elements=40,
+                      initial=np.zeros((1, 40, 3)))
+    tip = r.points[0, -1]
+    assert r.converged[0] and r.stable[0]
+    assert np.hypot(tip[0], tip[2]) > 0.1 * p.length_m
+
+
+def test_warm_start_shape_is_checked():
+    with pytest.raises(ParameterError, match="initial"):
+        solve_statics(StrandParams(0.1), [[0, 0, 0]], [[0, -1.0, 0]], elements=20,
+                      initial=np.zeros((1, 19, 3)))
+    with pytest.raises(ParameterError, match="initial"):
+        solve_statics(StrandParams(0.1), [[0, 0, 0]], [[0, -1.0, 0]], elements=20,
+                      initial=np.full((1, 20, 3), np.nan))
