@@ -109,23 +109,29 @@ def _sdf_lookup(sdf, origin, inv_h, p0, p1, p2, reach):
     wx = _cr_weights(fx - i)
     wy = _cr_weights(fy - j)
     wz = _cr_weights(fz - k)
+    # separable: along z, then y, then x (a quarter of the multiplications of 64 full taps)
     val = 0.0
     gx = 0.0
     gy = 0.0
     gz = 0.0
     for a in range(4):
-        xa = wx[a]
-        dxa = wx[a + 4]
+        by = 0.0  # sum_b wy_b sum_c wz_c v
+        dby = 0.0  # sum_b wy'_b sum_c wz_c v
+        bz = 0.0  # sum_b wy_b sum_c wz'_c v
         for b in range(4):
-            yb = wy[b]
-            dyb = wy[b + 4]
+            cz = 0.0
+            dz = 0.0
             for c in range(4):
                 v = sdf[i - 1 + a, j - 1 + b, k - 1 + c]
-                zc = wz[c]
-                val += xa * yb * zc * v
-                gx += dxa * yb * zc * v
-                gy += xa * dyb * zc * v
-                gz += xa * yb * wz[c + 4] * v
+                cz += wz[c] * v
+                dz += wz[c + 4] * v
+            by += wy[b] * cz
+            dby += wy[b + 4] * cz
+            bz += wy[b] * dz
+        val += wx[a] * by
+        gx += wx[a + 4] * by
+        gy += wx[a] * dby
+        gz += wx[a] * bz
     return val, gx * inv_h, gy * inv_h, gz * inv_h
 
 

@@ -35,7 +35,7 @@ from photohair.errors import ParameterError
 from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
 from photohair.strand.params import StrandParams
-from photohair.strand.shape import chain_sweep, single_blas
+from photohair.strand.shape import chain_sweep, node_jacobian, single_blas
 from photohair.strand.statics import _prepare
 
 #: A node closer than this (m) to an obstacle's surface (its hull) may be pushed by it.
@@ -133,24 +133,15 @@ def _ext_hessian(om, l, R0, x0, mass, gvec, h, out):
             out[j, i] = (gp[j // 3, j % 3] - gm[j // 3, j % 3]) / (2.0 * h)
 
 
-def _force_and_points(q, pb, gvec=None, mass=None, obstacles=True):
-    """(dE_ext/dq (N, 3), nodes (N+1, 3)) of the batch's one strand at curvatures q: the node
-    loads ``mass`` under ``gvec`` (default: the strand's weight), with the contacts."""
-    X, _, _, _, grad = chain_sweep(
-        q, pb.lengths[0], pb.R0[0], pb.roots[0], mass=pb.mass[0] if mass is None else mass,
-        gvec=pb.gvec if gvec is None else gvec, sdf=pb.sdf if obstacles else None,
-        sdf_origin=pb.sdf_origin, sdf_inv_h=pb.sdf_inv_h, hull=pb.hull[0], kpen=pb.kpen[0],
-        spheres=pb.spheres if obstacles else None, want_grad=True)
-    return grad, X
-
-
 def generalized_force(params: StrandParams, root, direction, curvatures, normal=None, *,
                       gravity=(0.0, -9.81, 0.0), obstacles=()) -> np.ndarray:
     """dE_ext/dq (N, 3) of one strand at super-helix curvatures ``curvatures`` (N, 3): the
     gravity (and penalty contact) part of the solver's energy gradient, N m.  Same conventions
     as :func:`photohair.strand.solve_statics` (root, clamp direction, curl normal = d1)."""
     q, pb = _one(params, root, direction, normal, curvatures, gravity, obstacles)
-    return _force_and_points(q, pb)[0]
+    return chain_sweep(q, pb.lengths[0], pb.R0[0], pb.roots[0], mass=pb.mass[0], gvec=pb.gvec,
+                       sdf=pb.sdf, sdf_origin=pb.sdf_origin, sdf_inv_h=pb.sdf_inv_h,
+                       hull=pb.hull[0], kpen=pb.kpen[0], spheres=pb.spheres, want_grad=True)[4]
 
 
 def gravity_hessian(params: StrandParams, root, direction, curvatures, normal=None, *,
@@ -226,17 +217,16 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
     n_el = q.shape[0]
     l = float(pb.lengths[0])
     kflat = np.tile(l * pb.kdiag[0], n_el)  # diag of l K, element-major
-    g, X = _force_and_points(q, pb, obstacles=False)
+    X, R, DH, AM, g = chain_sweep(q, l, pb.R0[0], pb.roots[0], mass=pb.mass[0], gvec=pb.gvec,
+                                  want_grad=True)
     gflat = g.reshape(-1)
     nodes, normals = _contact_candidates(X, pb, obstacles)
     lam = np.zeros(len(nodes))
     cols = np.zeros((gflat.size, len(nodes)))
     if len(nodes):
-        for c, (j, nv) in enumerate(zip(nodes, normals)):
-            unit = np.zeros(n_el + 1)
-            unit[j] = 1.0
-            # a unit push n at node j: its potential's gradient is -J_j^T n
-            cols[:, c] = -_force_and_points(q, pb, gvec=nv, mass=unit, obstacles=False)[0].ravel()
+        # a unit push n at node j: its potential's gradient is -J_j^T n (J = dx/dq)
+        J = node_jacobian(X, R, DH, AM).reshape(n_el + 1, 3, 3 * n_el)
+        cols = np.einsum("cai,ca->ic", J[nodes], normals)
         isq = 1.0 / np.sqrt(kflat)
         with single_blas():
             lam, _ = nnls(cols * isq[:, None], gflat * isq)
