@@ -27,6 +27,7 @@ from photohair.errors import StrokeError
 from photohair.strand import SphereObstacle
 from photohair.style.braid import braid_shapes, solve_braid
 from photohair.style.ponytail import assign_roots, place_tie, solve_tied_guides
+from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, push_out_of_head, resample_polylines
 from photohair.style.tail import build_tail, continue_strands, resample_by_length, tail_shapes
 from photohair.style.volume import clip_at_crossings, cutting_segments_from_volume, stroke_segments
@@ -230,7 +231,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     strands, strand_tie = interpolate_strands(
         guides_m, roots.positions_m, roots.triangles, n_loose, distance_field=dist,
         seed=settings.seed, variation=settings.variation, clumping=settings.clumping,
-        groups=group)
+        groups=group, partings=parting_lines(head, base.scalp, project.partings) or None)
     out = np.zeros((len(strands), M, 3))
     loose = strand_tie < 0
     cut_segments = _cut_segments(project, base.scalp)

@@ -181,3 +181,20 @@ def test_the_command_line_builds_a_parted_project_and_names_a_bad_parting(tmp_pa
     err = capsys.readouterr().err
     assert rc == 2 and "parting stroke 1 (id face, top view) leaves the scalp" in err, err
     assert not (tmp_path / "out2" / "hair.hair").exists()
+
+
+def test_a_parting_in_a_tied_style_keeps_its_line_of_scalp():
+    """A centre parting with a ponytail (issue 16 items 2 and 4 together): the render strands of
+    the tied style keep out of the parting's strip too."""
+    project = load_project(SAMPLES / "photo_bob_synthetic.project.json").with_settings(
+        guides=60, strands=2000)
+    tie = Stroke("tie", [[-0.113, 0.068]], id="t1", params={"radius_m": 0.015})
+    tail = Stroke("strand", [[-0.113, 0.068], [-0.12, 0.0], [-0.125, -0.08], [-0.12, -0.15]],
+                  id="tail", params={"tie_id": "t1"})
+    part = Stroke("parting", [[0.0, -0.07], [0.0, -0.03], [0.0, 0.01], [0.0, 0.04]], view="top",
+                  id="pa")
+    hs = build_hairstyle(project.with_stroke(tie).with_stroke(tail).with_stroke(part))
+    assert hs.updo is not None and len(hs.strands_m) == 2000
+    line = parting_lines(hs.head, hs.scalp, [part]).lines[0]
+    dist, _, _ = _across(line, hs.strands_m[:, 0])
+    assert dist.min() >= line.gap_m - 2e-4
