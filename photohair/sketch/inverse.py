@@ -42,7 +42,7 @@ MIN_SHAPE_ELEMENTS = 12
 MAX_SHAPE_ELEMENTS = 120
 FIRST_TURN_RAD = 1.0
 FIT_TOLERANCE = 0.002
-FIT_CURLINESS = 0.02
+FIT_CURLINESS = 0.05
 FIT_GROWTH = 1.4
 #: Longest element, metres, free and against obstacles (the nodes carry the contacts: a strand
 #: lying on the head with nodes 2 cm apart slides off it and needs stiffer hair to stay).

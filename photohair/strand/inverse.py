@@ -154,8 +154,23 @@ def gravity_hessian(params: StrandParams, root, direction, curvatures, normal=No
     return 0.5 * (out + out.T)
 
 
-def _contact_candidates(X: np.ndarray, pb, obstacles) -> tuple[np.ndarray, np.ndarray]:
-    """Nodes within CONTACT_GAP_M of an obstacle's surface (its hull), with outward normals."""
+@njit(cache=True)
+def _near_field(sdf, origin, inv_h, X, hull, gap, phi, grad):
+    """Signed distance and gradient at nodes 1.. of X where within ``gap`` of the hull
+    (phi = +inf elsewhere)."""
+    for j in range(1, X.shape[0]):
+        v, g0, g1, g2 = _kernel._sdf_lookup(sdf, origin, inv_h, X[j, 0], X[j, 1], X[j, 2],
+                                            hull[j] + gap)
+        phi[j] = v
+        grad[j, 0] = g0
+        grad[j, 1] = g1
+        grad[j, 2] = g2
+
+
+def _contact_candidates(X: np.ndarray, pb, obstacles, s: int = 0
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes of strand ``s`` within CONTACT_GAP_M of an obstacle's surface (its hull), with
+    outward normals."""
     nodes, normals = [], []
     for ob in obstacles:
         if isinstance(ob, SphereObstacle):
@@ -165,17 +180,40 @@ def _contact_candidates(X: np.ndarray, pb, obstacles) -> tuple[np.ndarray, np.nd
             nodes += list(near + 1)
             normals += list(v[near] / np.maximum(d[near, None], 1e-12))
         elif isinstance(ob, SignedDistanceObstacle):
-            for j in range(1, len(X)):
-                phi, g0, g1, g2 = _kernel._sdf_lookup(pb.sdf, pb.sdf_origin, pb.sdf_inv_h,
-                                                      X[j, 0], X[j, 1], X[j, 2],
-                                                      pb.hull[0][j] + CONTACT_GAP_M)
-                if math.isfinite(phi) and phi - pb.hull[0][j] < CONTACT_GAP_M:
-                    g = np.array([g0, g1, g2])
-                    gn = np.linalg.norm(g)
-                    if gn > 1e-9:
-                        nodes.append(j)
-                        normals.append(g / gn)
+            phi = np.full(len(X), np.inf)
+            grad = np.zeros((len(X), 3))
+            _near_field(pb.sdf, pb.sdf_origin, pb.sdf_inv_h, X, pb.hull[s], CONTACT_GAP_M, phi,
+                        grad)
+            gn = np.linalg.norm(grad, axis=1)
+            near = np.nonzero(np.isfinite(phi) & (phi - pb.hull[s] < CONTACT_GAP_M)
+                              & (gn > 1e-9))[0]
+            nodes += list(near)
+            normals += list(grad[near] / gn[near, None])
     return np.array(nodes, dtype=np.int64), np.array(normals, dtype=np.float64).reshape(-1, 3)
+
+
+def _hold(q, pb, s, obstacles):
+    """Inverse statics of strand ``s`` of a prepared batch at curvatures q (N, 3): (q0, the
+    gravity force G (N, 3), contact nodes, normals, pushes, push columns B (3N, c), diag of
+    l K (3N,))."""
+    n_el = q.shape[0]
+    l = float(pb.lengths[s])
+    kflat = np.tile(l * pb.kdiag[s], n_el)  # diag of l K, element-major
+    X, R, DH, AM, g = chain_sweep(q, l, pb.R0[s], pb.roots[s], mass=pb.mass[s], gvec=pb.gvec,
+                                  want_grad=True)
+    gflat = g.reshape(-1)
+    nodes, normals = _contact_candidates(X, pb, obstacles, s)
+    lam = np.zeros(len(nodes))
+    cols = np.zeros((gflat.size, len(nodes)))
+    if len(nodes):
+        # a unit push n at node j: its potential's gradient is -J_j^T n (J = dx/dq)
+        J = node_jacobian(X, R, DH, AM).reshape(n_el + 1, 3, 3 * n_el)
+        cols = np.einsum("cai,ca->ic", J[nodes], normals)
+        isq = 1.0 / np.sqrt(kflat)
+        with single_blas():
+            lam, _ = nnls(cols * isq[:, None], gflat * isq)
+    total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
+    return q + (total / kflat).reshape(n_el, 3), g, nodes, normals, lam, cols, kflat
 
 
 def _stiffness_factor(hg: np.ndarray, kflat: np.ndarray, constraints: np.ndarray | None):
@@ -214,24 +252,7 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
         Compute the Hessian check (else min_eigenvalue and stiffness_factor are nan).
     """
     q, pb = _one(params, root, direction, normal, curvatures, gravity, obstacles)
-    n_el = q.shape[0]
-    l = float(pb.lengths[0])
-    kflat = np.tile(l * pb.kdiag[0], n_el)  # diag of l K, element-major
-    X, R, DH, AM, g = chain_sweep(q, l, pb.R0[0], pb.roots[0], mass=pb.mass[0], gvec=pb.gvec,
-                                  want_grad=True)
-    gflat = g.reshape(-1)
-    nodes, normals = _contact_candidates(X, pb, obstacles)
-    lam = np.zeros(len(nodes))
-    cols = np.zeros((gflat.size, len(nodes)))
-    if len(nodes):
-        # a unit push n at node j: its potential's gradient is -J_j^T n (J = dx/dq)
-        J = node_jacobian(X, R, DH, AM).reshape(n_el + 1, 3, 3 * n_el)
-        cols = np.einsum("cai,ca->ic", J[nodes], normals)
-        isq = 1.0 / np.sqrt(kflat)
-        with single_blas():
-            lam, _ = nnls(cols * isq[:, None], gflat * isq)
-    total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
-    q0 = q + (total / kflat).reshape(n_el, 3)
+    q0, g, nodes, normals, lam, cols, kflat = _hold(q, pb, 0, obstacles)
     min_eig, factor = math.nan, math.nan
     if check_stability:
         hg = gravity_hessian(params, root, direction, q, normal, gravity=gravity)
@@ -256,20 +277,23 @@ def _gravity_forces(q, lengths, R0, roots, mass, gvec, out):
 
 
 def inverse_rest_curvatures(params, roots, directions, curvatures, normals=None, *,
-                            gravity=(0.0, -9.81, 0.0)) -> np.ndarray:
+                            gravity=(0.0, -9.81, 0.0), obstacles=()) -> np.ndarray:
     """Rest curvatures (S, N, 3) that make the shapes ``curvatures`` (S, N, 3) equilibria of S
-    strands under gravity alone: ``q0 = q* + (l K)^-1 G`` per strand in one batched sweep
-    (the contact-free, unchecked case of :func:`inverse_rest_curvature`, e.g. a head's guides
-    holding blended shapes; their forward solve checks the result).  Conventions as for
-    :func:`photohair.strand.solve_statics` (``params`` a sequence of S StrandParams)."""
+    strands: :func:`inverse_rest_curvature` without the stability check, for a batch (e.g. a
+    head's guides holding blended shapes; their forward solve checks the result), in one
+    prepared batch.  ``obstacles`` as for :func:`photohair.strand.solve_statics` (a
+    SignedDistanceObstacle may carry one hull offset per strand); without them one compiled
+    sweep does all strands.  Conventions as for solve_statics (``params``: S StrandParams)."""
     q = np.ascontiguousarray(curvatures, dtype=np.float64)
     if q.ndim != 3 or q.shape[2] != 3 or q.shape[1] < 2:
         raise ParameterError(f"curvatures must have shape (S, N, 3) with N >= 2, got {q.shape}")
     if not np.all(np.isfinite(q)):
         raise ParameterError("curvatures contain NaN or inf")
-    pb = _prepare(params, roots, directions, normals, gravity, q.shape[1], ())
+    pb = _prepare(params, roots, directions, normals, gravity, q.shape[1], obstacles)
     if pb.S != q.shape[0]:
         raise ParameterError(f"curvatures has {q.shape[0]} strands, params {pb.S}")
+    if len(obstacles):
+        return np.stack([_hold(q[s], pb, s, obstacles)[0] for s in range(pb.S)])
     g = np.zeros_like(q)
     _gravity_forces(q, pb.lengths, pb.R0, pb.roots, pb.mass, pb.gvec, g)
     return q + g / (pb.lengths[:, None, None] * pb.kdiag[:, None, :])

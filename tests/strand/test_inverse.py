@@ -205,3 +205,25 @@ def test_combed_back_over_a_sphere_is_held_by_contact():
     res = solve_statics(held, curve[0][None], d[None], n[None], elements=40, obstacles=[sphere])
     assert res.converged[0]
     assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
+
+
+def test_batched_inverse_with_contacts_is_each_strands_own():
+    # the sphere test's combed-back shape for two strands of different weight in one batch:
+    # each gets the rest curvature (pushes chosen by its own NNLS) of its single inverse
+    radius = 0.1
+    th = np.deg2rad(np.linspace(-40, 120, 400))
+    curve = np.stack([np.zeros_like(th), radius * np.cos(th), -radius * np.sin(th)], 1)
+    d, _ = _frame(curve)
+    n = curve[0] - (curve[0] @ d) * d
+    n /= np.linalg.norm(n)
+    fit = fit_curve(curve, d, n, 40)
+    sphere = SphereObstacle(np.zeros(3), radius, stiffness_n_m=10.0)
+    ps = [StrandParams(fit.length_m), StrandParams(fit.length_m, density_kg_m3=2000.0)]
+    q0 = inverse_rest_curvatures(ps, [curve[0]] * 2, [d] * 2, np.stack([fit.curvatures] * 2),
+                                 [n] * 2, obstacles=[sphere])
+    for k, p in enumerate(ps):
+        one = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n, obstacles=[sphere],
+                                     check_stability=False)
+        assert len(one.contact_nodes) > 20
+        assert np.allclose(q0[k], one.rest_curvature, rtol=1e-10, atol=1e-9)
+    assert not np.allclose(q0[0], q0[1])  # the heavier one needs another rest shape
