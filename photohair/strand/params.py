@@ -71,7 +71,7 @@ def _as_profile(value) -> tuple | None:
     if big > MAX_REST_CURVATURE_PER_M:
         raise ParameterError(f"StrandParams.rest_curvature has |entry| {big:.4g} 1/m, more than "
                              f"{MAX_REST_CURVATURE_PER_M:g} 1/m (a curl radius under 1 mm)")
-    return tuple(tuple(float(v) for v in row) for row in arr)
+    return tuple(map(tuple, arr.tolist()))  # Python floats
 
 
 def clip_profile(profile, fraction: float = 0.9) -> np.ndarray:

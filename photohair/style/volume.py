@@ -20,7 +20,10 @@ extruded along X, as in the paper.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from photohair.errors import StrokeError
 
@@ -112,8 +115,7 @@ def stroke_segments(uv) -> np.ndarray:
     return np.stack([uv[:-1], uv[1:]], axis=1) if len(uv) >= 2 else np.zeros((0, 2, 2))
 
 
-def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
-                           chunk: int = 512) -> np.ndarray:
+def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
     """Arc length (m) at which each strand's side-view projection first crosses any of the
     segments; +inf for strands that cross none.
 
@@ -123,8 +125,6 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
         Strand polylines, metres, root first.
     segments_uv : (k, 2, 2) array
         Cutting segments in the side view.
-    chunk : int
-        Strands per batch (bounds the (chunk, n, k) work arrays for many render strands).
     """
     P = np.asarray(strands_m, dtype=np.float64)
     S, n, _ = P.shape
@@ -139,32 +139,39 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
     seg = seg[near]
     if len(seg) == 0:
         return out
-    step = max(1, int(chunk * 64 / max(len(seg), 1)))
-    for s0 in range(0, S, step):
-        out[s0:s0 + step] = _first_crossings(P[s0:s0 + step], seg)
-    return out
+    return _first_crossings(np.ascontiguousarray(P), np.ascontiguousarray(seg))
 
 
-def _cross(x, y):
-    return x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]
-
-
+@njit(cache=True)
 def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
-    S = len(P)
-    p = P[:, :-1, [2, 1]]  # (S, n-1, 2) side-view start of each strand segment
-    r = P[:, 1:, [2, 1]] - p
-    q = seg[:, 0]  # (k, 2)
-    s = seg[:, 1] - seg[:, 0]
-    rxs = _cross(r[:, :, None, :], s[None, None, :, :])  # (S, n-1, k)
-    qp = q[None, None, :, :] - p[:, :, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tt = _cross(qp, s[None, None]) / rxs
-        uu = _cross(qp, r[:, :, None, :]) / rxs
-    hit = (np.abs(rxs) > 1e-15) & (tt >= 0) & (tt <= 1) & (uu >= 0) & (uu <= 1)
-    seg_len = np.linalg.norm(np.diff(P, axis=1), axis=2)  # (S, n-1) 3-D lengths
-    cum = np.concatenate([np.zeros((S, 1)), np.cumsum(seg_len, axis=1)], axis=1)
-    at = np.where(hit, cum[:, :-1, None] + tt * seg_len[:, :, None], np.inf)
-    return at.min(axis=(1, 2))
+    """First crossing arc length (S,) of each strand (S, n, 3) with the segments (k, 2, 2):
+    the strand's segments walked root first, stopping at the first one that crosses."""
+    S, n = P.shape[0], P.shape[1]
+    out = np.full(S, np.inf)
+    for s in range(S):
+        cum = 0.0
+        for i in range(n - 1):
+            p0, p1 = P[s, i, 2], P[s, i, 1]  # side view (u, v) = (z, y)
+            r0, r1 = P[s, i + 1, 2] - p0, P[s, i + 1, 1] - p1
+            d0 = P[s, i + 1, 0] - P[s, i, 0]
+            seg_len = math.sqrt(d0 * d0 + r0 * r0 + r1 * r1)
+            best = np.inf
+            for k in range(seg.shape[0]):
+                q0, q1 = seg[k, 0, 0], seg[k, 0, 1]
+                s0, s1 = seg[k, 1, 0] - q0, seg[k, 1, 1] - q1
+                rxs = r0 * s1 - r1 * s0
+                if abs(rxs) <= 1e-15:
+                    continue
+                w0, w1 = q0 - p0, q1 - p1
+                tt = (w0 * s1 - w1 * s0) / rxs
+                uu = (w0 * r1 - w1 * r0) / rxs
+                if 0.0 <= tt <= 1.0 and 0.0 <= uu <= 1.0 and tt < best:
+                    best = tt
+            if best < np.inf:
+                out[s] = cum + best * seg_len
+                break
+            cum += seg_len
+    return out
 
 
 def distance_to_segments(points_uv: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
