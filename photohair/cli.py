@@ -85,8 +85,7 @@ def _say(args, text: str) -> None:
 
 def _with_overrides(project, args):
     """The project with the --guides / --strands / --seed options applied (not saved)."""
-    changes = {k: getattr(args, k) for k in ("guides", "strands", "seed")
-               if getattr(args, k, None) is not None}
+    changes = _overrides_of(args)
     return project.with_settings(**changes) if changes else project
 
 
@@ -125,6 +124,22 @@ def _fraction(text: str) -> float:
     return v
 
 
+def _project_command(sub, name: str, func, *, help: str, description: str,
+                     output_help: str, output_required: bool = True):
+    """A command on one project file: ``photohair NAME PROJECT -o OUTPUT [-q] [-v]``; the
+    caller adds the command's own options to the parser returned."""
+    p = sub.add_parser(name, help=help, description=description)
+    p.add_argument("project", help="project file (.project.json)")
+    p.add_argument("-o", "--output", required=output_required, default=None, help=output_help)
+    _add_verbosity(p)
+    p.set_defaults(func=func)
+    return p
+
+
+def _add_mask(p) -> None:
+    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
+
+
 def _add_overrides(p) -> None:
     p.add_argument("--guides", type=int, default=None, help="override the number of guides")
     p.add_argument("--strands", type=int, default=None,
@@ -158,6 +173,7 @@ def parse_formats(text: str) -> list[str]:
 
 
 def _overrides_of(args) -> dict:
+    """The --guides / --strands / --seed options given, as settings."""
     return {k: getattr(args, k) for k in ("guides", "strands", "seed")
             if getattr(args, k, None) is not None}
 
@@ -360,14 +376,20 @@ def _beside(project_path: str, suffix: str) -> Path:
     return p.with_name(stem + suffix)
 
 
-def cmd_propose(args) -> int:
+def _not_the_project(out: Path, project_path: str, why: str) -> None:
+    """Refuse an output file that is the project given (``why`` says what the command does)."""
     from photohair.errors import OutputError
+
+    if out.resolve() == Path(project_path).resolve():
+        raise OutputError(f"-o {out}: {why}; give another file name")
+
+
+def cmd_propose(args) -> int:
     from photohair.io import save_project
     from photohair.validate.photo_project import propose_project
 
     out = Path(args.output) if args.output else _beside(args.project, ".proposed.project.json")
-    if out.resolve() == Path(args.project).resolve():
-        raise OutputError(f"-o {out}: propose writes a new project; give another file name")
+    _not_the_project(out, args.project, "propose writes a new project")
     new, proposal = propose_project(args.project, mask=_mask_arg(args.mask))
     save_project(new, out)
     for note in proposal.notes:
@@ -382,8 +404,7 @@ def cmd_fit(args) -> int:
     from photohair.validate.fit import fit_project, write_fit
 
     out = Path(args.output)
-    if out.resolve() == Path(args.project).resolve():
-        raise OutputError(f"-o {out}: the fit never overwrites the project it fits; give another file name")
+    _not_the_project(out, args.project, "the fit never overwrites the project it fits")
     if not out.parent.is_dir():
         raise OutputError(f"-o {out}: folder {out.parent} does not exist")
     if not args.budget > 0:
@@ -426,13 +447,12 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
-    p = sub.add_parser("build", help="solve guides and render strands of a project; export them",
-                       description="Build the full head of hair of a project file: scalp, "
-                                   "guide strands solved physically, render strands; writes "
-                                   "USD, Alembic, cyHair .hair, PLY and OBJ exports in the head "
-                                   "mesh file's frame, and summary.json (which records it).")
-    p.add_argument("project", help="project file (.project.json)")
-    p.add_argument("-o", "--output", required=True, help="output folder")
+    p = _project_command(
+        sub, "build", cmd_build, help="solve guides and render strands of a project; export them",
+        description="Build the full head of hair of a project file: scalp, guide strands solved "
+                    "physically, render strands; writes USD, Alembic, cyHair .hair, PLY and OBJ "
+                    "exports in the head mesh file's frame, and summary.json (which records it).",
+        output_help="output folder")
     p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
                    help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)}; abc needs "
                         f"pip install 'photohair[alembic]')")
@@ -443,62 +463,51 @@ def build_parser() -> argparse.ArgumentParser:
                    help="Y: photohair's axes (default); Z: rotated to Z up, face toward -Y")
     p.add_argument("--units", choices=("m", "cm"), default="m",
                    help="metres (default) or centimetres (Unreal, Maya)")
-    _add_verbosity(p)
     p.add_argument("--min-converged", type=_fraction, default=0.5, metavar="FRACTION",
                    help="fail (exit 3) when fewer guides than this fraction converge "
                         "(default 0.5; any unconverged guide is a warning)")
     _add_overrides(p)
-    p.set_defaults(func=cmd_build)
 
-    p = sub.add_parser("render", help="render a project's hair offscreen (RGBA, mask, depth)",
-                       description="Build a project and render it with pyrender offscreen to "
-                                   "PNG with alpha, with the hair mask and depth beside each "
-                                   "image (NAME_mask.png: 255 = hair; NAME_depth.png: 16-bit, "
-                                   "0.1 mm from the camera plane, 0 = empty). Without "
-                                   "--camera: front, side, back and three-quarter views.")
-    p.add_argument("project")
-    p.add_argument("-o", "--output", required=True)
+    p = _project_command(
+        sub, "render", cmd_render, help="render a project's hair offscreen (RGBA, mask, depth)",
+        description="Build a project and render it with pyrender offscreen to PNG with alpha, "
+                    "with the hair mask and depth beside each image (NAME_mask.png: 255 = hair; "
+                    "NAME_depth.png: 16-bit, 0.1 mm from the camera plane, 0 = empty). Without "
+                    "--camera: front, side, back and three-quarter views.",
+        output_help="output folder")
     p.add_argument("--size", type=int, default=1024, help="image size in pixels (16..8192)")
     p.add_argument("--camera", default=None,
                    help="side (orthographic side view), orbit:AZ,EL (degrees; several joined "
                         "with ';') or photo (the registered photo camera, at the photo's size)")
     p.add_argument("--no-mask", action="store_true", dest="no_mask",
                    help="write only the images, no mask and depth")
-    _add_verbosity(p)
     _add_overrides(p)
-    p.set_defaults(func=cmd_render)
 
-    p = sub.add_parser("report", help="photo project -> side-by-side validation report",
-                       description="Run the full photo pipeline (registration, strokes, colour, "
-                                   "build, render from the photo's camera, metrics) and write "
-                                   "report.html and report.json.")
-    p.add_argument("project")
-    p.add_argument("-o", "--output", required=True)
-    _add_verbosity(p)
-    p.set_defaults(func=cmd_report)
+    _project_command(
+        sub, "report", cmd_report, help="photo project -> side-by-side validation report",
+        description="Run the full photo pipeline (registration, strokes, colour, build, render "
+                    "from the photo's camera, metrics) and write report.html and report.json.",
+        output_help="output folder")
 
-    p = sub.add_parser("propose", help="photo project -> volume, cut and hairline strokes proposed from the photo",
-                       description="Propose strokes from the registered photo's hair mask: the volume "
-                                   "stroke along its outline, cut strokes where the hair ends, a hairline "
-                                   "where the photo shows one, the face sphere from the head's landmarks. "
-                                   "Writes a new project (NAME.proposed.project.json by default).")
-    p.add_argument("project")
-    p.add_argument("-o", "--output", default=None, help="the new project file")
-    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
-    _add_verbosity(p)
-    p.set_defaults(func=cmd_propose)
+    p = _project_command(
+        sub, "propose", cmd_propose,
+        help="photo project -> volume, cut and hairline strokes proposed from the photo",
+        description="Propose strokes from the registered photo's hair mask: the volume stroke "
+                    "along its outline, cut strokes where the hair ends, a hairline where the "
+                    "photo shows one, the face sphere from the head's landmarks. Writes a new "
+                    "project (NAME.proposed.project.json by default).",
+        output_help="the new project file", output_required=False)
+    _add_mask(p)
 
-    p = sub.add_parser("fit", help="photo project -> a project fitted to the photo",
-                       description="Refine the volume, cut lines, example lengths and face sphere toward "
-                                   "the photo (silhouette IoU + orientation, the strokes as the prior) "
-                                   "within a time budget; writes FITTED.project.json, FITTED.fit.json and "
-                                   "FITTED.fit.png (before | after).  The project given is not changed.")
-    p.add_argument("project")
-    p.add_argument("-o", "--output", required=True, help="the fitted project file")
+    p = _project_command(
+        sub, "fit", cmd_fit, help="photo project -> a project fitted to the photo",
+        description="Refine the volume, cut lines, example lengths and face sphere toward the "
+                    "photo (silhouette IoU + orientation, the strokes as the prior) within a "
+                    "time budget; writes FITTED.project.json, FITTED.fit.json and FITTED.fit.png "
+                    "(before | after).  The project given is not changed.",
+        output_help="the fitted project file")
     p.add_argument("--budget", type=float, default=60.0, help="time budget in seconds (default 60)")
-    p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
-    _add_verbosity(p)
-    p.set_defaults(func=cmd_fit)
+    _add_mask(p)
 
     p = sub.add_parser("gui", help="open the desktop app", description="Open the Dear PyGui app.")
     p.add_argument("project", nargs="?", default=None)

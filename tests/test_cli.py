@@ -14,6 +14,7 @@ import pytest
 import photohair.style
 from photohair.cli import main
 from photohair.io.atomic import is_complete, output_lock, read_marker
+from tests.processes import children
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLE = ROOT / "samples" / "short_straight.project.json"
@@ -92,19 +93,6 @@ def test_build_writes_usda_and_a_marker(tmp_path):
                                 ("hair.usda", "hair.hair", "hair.guides.hair")]
 
 
-def _children_of(pid: int) -> list[int]:
-    kids = []
-    for d in os.listdir("/proc"):
-        if d.isdigit():
-            try:
-                stat = Path(f"/proc/{d}/stat").read_text()
-            except OSError:
-                continue
-            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                kids.append(int(d))
-    return kids
-
-
 @pytest.mark.parametrize("display", [None, ":917"])
 def test_gui_without_a_display_exits_1_with_a_message(display):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
@@ -115,7 +103,7 @@ def test_gui_without_a_display_exits_1_with_a_message(display):
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     kids_seen = set()
     while p.poll() is None and time.perf_counter() - t0 < 60:
-        kids_seen.update(_children_of(p.pid))
+        kids_seen.update(children(p.pid))
         time.sleep(0.05)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 1, err

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from photohair.app.state import ExampleView, HairstyleView
+from photohair.parent_watch import die_with_parent
 
 __all__ = ["init_worker", "warm_up", "scalp_job", "example_job", "build_job", "head_for"]
 
@@ -32,34 +33,11 @@ NICE_QUICK = 0
 NICE_FULL = 4
 
 
-#: How often a worker checks that the app that started it is still alive, seconds.
-PARENT_POLL_S = 0.5
-
-
-def _die_with_parent(parent_pid: int) -> None:
-    """End this worker as soon as its parent is gone (killed, crashed): a watchdog thread.
-
-    A worker process whose app was killed with SIGKILL would otherwise live on (holding its
-    memory, and the multiprocessing resource tracker with it).  The thread compares the parent
-    pid with the one at start (a dead parent's children are re-parented); it also covers the
-    spawn race where the parent died before the thread started.
-    """
-    import threading
-
-    def watch() -> None:
-        while True:
-            if os.getppid() != parent_pid:
-                os._exit(0)
-            time.sleep(PARENT_POLL_S)
-
-    threading.Thread(target=watch, name="photohair-parent-watch", daemon=True).start()
-
-
 def init_worker(progress_queue=None, nice: int = 0, parent_pid: int | None = None) -> None:
     """Process initializer: die with the app, remember the progress queue, lower the priority."""
     global _PROGRESS
     if parent_pid is not None:
-        _die_with_parent(parent_pid)
+        die_with_parent(parent_pid)
     _PROGRESS = progress_queue
     if nice:
         try:

@@ -300,10 +300,10 @@ def execute(task: BatchTask) -> dict:
     The row has ``status`` ``"ok"`` or ``"failed"`` (with ``error``, the message, and
     ``error_type``), ``wall_s``, the worker, the guide counts and the kind's numbers.
     """
-    from photohair.batch import worker
+    from photohair.batch.worker import ensure_warm, state as worker_state
     from photohair.io.atomic import atomic_output_dir
 
-    worker.ensure_warm()
+    ensure_warm()
     t0 = time.perf_counter()
     row = _base_record(task)
     try:
@@ -326,5 +326,5 @@ def execute(task: BatchTask) -> dict:
         if not isinstance(exc, (PhotohairError, OSError)):
             row["traceback"] = "".join(traceback.format_exception(exc)[-6:])
     row["wall_s"] = time.perf_counter() - t0
-    row["worker_warm_s"] = worker.state().get("warm_s")
+    row["worker_warm_s"] = worker_state().get("warm_s")
     return row

@@ -11,8 +11,8 @@ creates the GL context of the thread that will render.  :func:`ensure_warm`, cal
 makes that thread's GL context and numba thread count on first use (Dask runs tasks on its own
 executor threads; the GL context and numba's thread count are per thread).
 
-A worker of the local pool also watches its parent: when the batch process dies (killed,
-crashed), the worker exits within a second instead of running on.
+A worker of the local pool also watches its parent (:mod:`photohair.parent_watch`): when the
+batch process dies (killed, crashed), the worker exits within a second instead of running on.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ import os
 import sys
 import threading
 import time
+
+from photohair.parent_watch import die_with_parent
 
 __all__ = ["configure", "warm_up", "ensure_warm", "state", "init_pool_worker"]
 
@@ -123,20 +125,11 @@ def ensure_warm() -> None:
     _warm_thread()
 
 
-def _watch_parent(parent_pid: int, period_s: float = 0.5) -> None:
-    while True:
-        if os.getppid() != parent_pid:
-            os._exit(1)
-        time.sleep(period_s)
-
-
 def init_pool_worker(numba_threads: int | None, warm_project: str | None,
                      parent_pid: int | None = None) -> None:
     """Initializer of the local process pool's workers: watch the parent (``parent_pid``, the
     batch process, given so that a parent that died before this ran is noticed too), configure,
     warm up."""
-    parent = parent_pid if parent_pid is not None else os.getppid()
-    threading.Thread(target=_watch_parent, args=(parent,), daemon=True,
-                     name="photohair-parent-watch").start()
+    die_with_parent(parent_pid)
     configure(numba_threads, warm_project)
     warm_up(gl=True)

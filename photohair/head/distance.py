@@ -31,6 +31,7 @@ skipped silently).
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from collections import OrderedDict
@@ -47,11 +48,19 @@ from scipy.spatial import cKDTree
 
 from photohair.errors import MeshError, ParameterError
 
-__all__ = ["DistanceField", "distance_field", "default_cache_dir", "clear_memory_cache"]
+__all__ = ["DistanceField", "distance_field", "mesh_hash", "default_cache_dir", "clear_memory_cache"]
 
 _CACHE_VERSION = 1
 _MEMORY_CACHE: "OrderedDict[tuple, DistanceField]" = OrderedDict()
 _MEMORY_CACHE_SIZE = 4
+
+
+def mesh_hash(mesh: trimesh.Trimesh) -> str:
+    """Return a SHA-1 hex digest of a mesh's vertices (float64) and faces (int64)."""
+    h = hashlib.sha1()
+    h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    return h.hexdigest()
 
 
 @dataclass(frozen=True, eq=False)
@@ -421,8 +430,6 @@ def distance_field(
     ParameterError
         Bad ``spacing_m`` / ``margin_m`` or a grid over 60 million nodes.
     """
-    from photohair.head.mesh import mesh_hash
-
     if not isinstance(mesh, trimesh.Trimesh):
         mesh = mesh.mesh
     spacing_m = float(spacing_m)

@@ -14,14 +14,11 @@ side view, in side-view coordinates (u, v) = (z, y), metres, in the centred head
   the head's half-width; the landmark is its front edge (largest z) at its median height.
 
 The midline landmarks come from the sagittal section (the mesh cut by the plane x = 0), whose
-front/back envelope is the side-view profile.  Run ``python -m photohair.head.landmarks`` to
-recompute ``samples/heads/makehuman/landmarks.json`` for the bundled head.
+front/back envelope is the side-view profile.  ``python docs/scripts/make_head_landmarks.py``
+recomputes ``samples/heads/makehuman/landmarks.json`` for the bundled head.
 """
 
 from __future__ import annotations
-
-import json
-import sys
 
 import numpy as np
 import trimesh
@@ -111,26 +108,3 @@ def compute_landmarks(mesh: trimesh.Trimesh) -> dict:
         "ear": ear,
     }
     return {k: (float(p[0]), float(p[1])) for k, p in out.items()}
-
-
-def main(argv=None) -> int:
-    """Recompute the bundled head's ``landmarks.json`` (prints the values)."""
-    from photohair.head.mesh import DEFAULT_HEAD_PATH, load_head
-
-    head = load_head(DEFAULT_HEAD_PATH, name="makehuman", landmarks_path=None)
-    # load_head may have read the stored file: recompute from the geometry
-    marks = compute_landmarks(head.mesh)
-    data = {
-        "mesh": DEFAULT_HEAD_PATH.name,
-        "frame": "centred head frame (bounding-box centre at y = z = 0); side view (u, v) = (z, y), metres",
-        "translation_m": [float(t) for t in head.translation_m],
-        "landmarks": {k: [round(a, 5) for a in marks[k]] for k in LANDMARK_NAMES},
-    }
-    out = DEFAULT_HEAD_PATH.parent / "landmarks.json"
-    out.write_text(json.dumps(data, indent=2) + "\n")
-    print(json.dumps(data, indent=2))
-    return 0
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

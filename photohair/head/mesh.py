@@ -14,22 +14,19 @@ bounding box goes to y = z = 0; x is kept, because the sagittal plane must stay 
 from __future__ import annotations
 
 import functools
-import hashlib
 import json
 import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Mapping
+from typing import Mapping
 
 import numpy as np
 import trimesh
 
 from photohair.errors import MeshError
+from photohair.head.distance import DistanceField, distance_field, mesh_hash
 from photohair.samples import SAMPLES_DIR
-
-if TYPE_CHECKING:  # pragma: no cover
-    from photohair.head.distance import DistanceField
 
 __all__ = [
     "MeshReport",
@@ -118,14 +115,12 @@ class Head:
         return mesh_hash(self.mesh)
 
     @functools.cached_property
-    def distance_field(self) -> "DistanceField":
+    def distance_field(self) -> DistanceField:
         """Signed distance field of the head, built on first use with the default settings.
 
         Cached in memory per mesh hash and on disk (see
         :func:`photohair.head.distance.distance_field`).
         """
-        from photohair.head.distance import distance_field
-
         return distance_field(self.mesh)
 
     @property
@@ -138,14 +133,6 @@ class Head:
         """(3,) the highest vertex of the mesh (largest y), metres."""
         v = self.mesh.vertices
         return np.asarray(v[np.argmax(v[:, 1])], dtype=np.float64)
-
-
-def mesh_hash(mesh: trimesh.Trimesh) -> str:
-    """Return a SHA-1 hex digest of a mesh's vertices (float64) and faces (int64)."""
-    h = hashlib.sha1()
-    h.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
-    h.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
-    return h.hexdigest()
 
 
 def _read_mesh(path: Path) -> trimesh.Trimesh:

@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from photohair.errors import ExportError
-from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, FileFrame, as_curves, colours_attr, expand,
-                                 frame_of, srgb_to_linear, widths_attr)
+from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, CurveSet, FileFrame, expand, frame_of,
+                                 groom_sets, srgb_to_linear)
 
 __all__ = ["write_alembic", "alembic_available", "GROOM_VERSION", "MISSING_EXTRA"]
 
@@ -66,11 +66,12 @@ def _c3f_array(imath, rgb: np.ndarray):
     return arr
 
 
-def _write_curves(Abc, AbcGeom, imath, parent, name, curves, widths, colours, frame, guide):
+def _write_curves(Abc, AbcGeom, imath, parent, name, cs: CurveSet, frame, guide):
     Scope = AbcGeom.GeometryScope
+    curves = cs.curves
     pts = np.ascontiguousarray(frame.points(curves.points), dtype=np.float32)
     # widths once per vertex: Unreal reads constant or vertex scope, Blender only vertex scope
-    w = np.ascontiguousarray(frame.lengths(expand(*widths, curves)), dtype=np.float32)
+    w = np.ascontiguousarray(frame.lengths(expand(*cs.widths, curves)), dtype=np.float32)
     S = curves.n_strands
     # Alembic's samples point into these imath arrays without owning them: keep every array
     # referenced (``keep``) until its sample has been written by ``set``.
@@ -93,8 +94,8 @@ def _write_curves(Abc, AbcGeom, imath, parent, name, curves, widths, colours, fr
         arr = keep[pname] = imath.IntArrayFromBuffer(values)
         ip = AbcGeom.OInt32GeomParam(arb, pname, False, Scope.kUniformScope, 1)
         ip.set(AbcGeom.OInt32GeomParamSample(arr, Scope.kUniformScope))
-    if colours is not None:
-        cinterp, c = colours
+    if cs.colours is not None:
+        cinterp, c = cs.colours
         lin = srgb_to_linear(c)
         if cinterp == "constant":
             cinterp, lin = "uniform", np.broadcast_to(lin, (S, 3))
@@ -105,7 +106,7 @@ def _write_curves(Abc, AbcGeom, imath, parent, name, curves, widths, colours, fr
     return obj
 
 
-def _write_archive(tmp, curves, widths, cols, gcurves, gwidths, gcols, frame, tool):
+def _write_archive(tmp, strand_set: CurveSet, guide_set: CurveSet | None, frame, tool):
     Abc, AbcGeom, imath = _modules()
     archive = Abc.OArchive(tmp)  # Ogawa
     xform = AbcGeom.OXform(archive.getTop(), "hair")
@@ -115,11 +116,10 @@ def _write_archive(tmp, curves, widths, cols, gcurves, gwidths, gcols, frame, to
     Abc.OStringProperty(props, "groom_tool").setValue(tool)
     Abc.OStringProperty(props, "groom_properties").setValue(
         "photohair hair: " + frame.describe() + "; colours linear RGB")
-    objs = [_write_curves(Abc, AbcGeom, imath, xform, "strands", curves, widths, cols, frame,
-                          guide=False)]
-    if gcurves is not None:
-        objs.append(_write_curves(Abc, AbcGeom, imath, xform, "guides", gcurves, gwidths, gcols,
-                                  frame, guide=True))
+    objs = [_write_curves(Abc, AbcGeom, imath, xform, "strands", strand_set, frame, guide=False)]
+    if guide_set is not None:
+        objs.append(_write_curves(Abc, AbcGeom, imath, xform, "guides", guide_set, frame,
+                                  guide=True))
     # the archive is written out when its last reference goes: children first, then the archive
     del objs, props, xform, archive
     gc.collect()
@@ -141,17 +141,10 @@ def write_alembic(path, strands, *, guides=None, widths_m=DEFAULT_WIDTH_M, colou
         raise ExportError(f"{path}: an Alembic file must end in .abc")
     _modules()
     frame = frame_of(frame)
-    curves = as_curves(strands)
-    widths = widths_attr(widths_m, curves)
-    cols = colours_attr(colours, curves)
-    gcurves = gwidths = gcols = None
-    if guides is not None:
-        gcurves = as_curves(guides, "guides")
-        gwidths = widths_attr(guide_widths_m, gcurves, "guide_widths_m")
-        gcols = colours_attr(guide_colours, gcurves, "guide_colours")
+    strand_set, guide_set = groom_sets(strands, guides, widths_m=widths_m, colours=colours,
+                                       guide_widths_m=guide_widths_m, guide_colours=guide_colours)
     from photohair import __version__
 
     with AtomicTarget(path) as tmp:
-        _write_archive(tmp, curves, widths, cols, gcurves, gwidths, gcols, frame,
-                       f"photohair {__version__}")
+        _write_archive(tmp, strand_set, guide_set, frame, f"photohair {__version__}")
     return path

@@ -8,12 +8,11 @@ JSON Schema (:mod:`photohair.io.schema`); :func:`raise_if` turns the problems in
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from photohair.io.schema import limits, show as _show
+from photohair.io.schema import is_finite as _is_finite, limits, show as _show
 
 __all__ = ["Problems", "BAD", "MAX_LISTED_PROBLEMS", "raise_if"]
 
@@ -22,21 +21,6 @@ MAX_LISTED_PROBLEMS = _MAX_LISTED_PROBLEMS = 40
 
 Problems = _Problems = list  # list[tuple[str, str]]: (JSON path, message)
 BAD = _BAD = object()    # returned by a checker for a value that has a problem (already recorded)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_))
-
-
-def _is_finite(value: Any) -> bool:
-    """A real number (not a bool) that is finite as a float (huge JSON integers are not)."""
-    if not _is_number(value):
-        return False
-    try:
-        return math.isfinite(float(value))
-    except OverflowError:
-        return False
 
 
 def _finite_float(value: Any, path: str, problems: _Problems, what: str = "a finite number"):

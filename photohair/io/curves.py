@@ -4,7 +4,7 @@ Every export (``photohair.io.exports`` and the per-format writers) takes strands
 ``(S, n, 3)`` array or a list of ``(n_i, 3)`` arrays, root first, metres, in photohair's frame
 (+Y up, the face toward +Z, docs/conventions.md); widths and colours constant, per strand or per
 vertex.  This module checks and flattens them (:func:`as_curves`, :func:`widths_attr`,
-:func:`colours_attr`), says where the points go in the file (:class:`FileFrame`: the head mesh
+:func:`colours_attr`; :func:`curve_set` and :func:`groom_sets` do all three for a writer), says where the points go in the file (:class:`FileFrame`: the head mesh
 file's own frame, up axis, metres or centimetres) and writes each file atomically
 (:class:`AtomicTarget`).
 """
@@ -20,8 +20,8 @@ import numpy as np
 
 from photohair.errors import ExportError
 
-__all__ = ["Curves", "FileFrame", "AtomicTarget", "as_curves", "widths_attr", "colours_attr",
-           "expand", "is_scalar", "DEFAULT_WIDTH_M", "srgb_to_linear", "frame_of", "UNITS"]
+__all__ = ["Curves", "CurveSet", "FileFrame", "AtomicTarget", "as_curves", "widths_attr",
+           "colours_attr", "curve_set", "groom_sets", "expand", "is_scalar", "DEFAULT_WIDTH_M", "srgb_to_linear", "frame_of", "UNITS"]
 
 #: Default strand diameter, metres (a typical hair fibre, 60 um; the Settings default).
 DEFAULT_WIDTH_M = 6e-5
@@ -148,6 +148,39 @@ def colours_attr(colours, curves, what="colours"):
     if colours is None:
         return None
     return per_item(colours, curves, what, (3,), 0.0, 1.0, False)
+
+
+@dataclass(frozen=True)
+class CurveSet:
+    """Strands (or guides) checked for a writer, with their widths and colours.
+
+    ``widths`` and ``colours`` are ``(interpolation, array)`` as :func:`per_item` returns them
+    ("constant", "uniform" = per strand, "vertex"); ``colours`` is None when none were given.
+    """
+
+    curves: Curves
+    widths: tuple
+    colours: tuple | None
+
+
+def curve_set(strands, widths_m=DEFAULT_WIDTH_M, colours=None, *,
+              guides: bool = False) -> CurveSet:
+    """Check and flatten strands with their widths and colours (messages name ``guide_*``
+    arguments when ``guides``)."""
+    what, prefix = ("guides", "guide_") if guides else ("strands", "")
+    curves = as_curves(strands, what)
+    return CurveSet(curves, widths_attr(widths_m, curves, f"{prefix}widths_m"),
+                    colours_attr(colours, curves, f"{prefix}colours"))
+
+
+def groom_sets(strands, guides=None, *, widths_m=DEFAULT_WIDTH_M, colours=None,
+               guide_widths_m=DEFAULT_WIDTH_M,
+               guide_colours=None) -> tuple[CurveSet, CurveSet | None]:
+    """The render strands and the guides (None without guides) of a groom export, checked."""
+    strand_set = curve_set(strands, widths_m, colours)
+    guide_set = None if guides is None else curve_set(guides, guide_widths_m, guide_colours,
+                                                      guides=True)
+    return strand_set, guide_set
 
 
 def expand(interp: str, arr: np.ndarray, curves: Curves) -> np.ndarray:

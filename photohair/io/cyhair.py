@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from photohair.errors import ExportError
-from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, FileFrame, as_curves, colours_attr, expand,
-                                 frame_of, srgb_to_linear, widths_attr)
+from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, FileFrame, curve_set, expand, frame_of,
+                                 srgb_to_linear)
 
 __all__ = ["HAIR_HEADER_FORMAT", "HAIR_HEADER_SIZE", "HAIR_SEGMENTS_BIT", "HAIR_POINTS_BIT",
            "HAIR_THICKNESS_BIT", "HAIR_TRANSPARENCY_BIT", "HAIR_COLORS_BIT", "HairFileData",
@@ -89,8 +89,8 @@ def write_hair_file(path, strands, *, widths_m=DEFAULT_WIDTH_M, colours=None,
     """
     path = Path(path)
     frame = frame_of(frame)
-    curves = as_curves(strands)
-    data = _hair_bytes(curves, widths_attr(widths_m, curves), colours_attr(colours, curves), frame)
+    cs = curve_set(strands, widths_m, colours)
+    data = _hair_bytes(cs.curves, cs.widths, cs.colours, frame)
     with AtomicTarget(path) as tmp:
         with open(tmp, "wb") as f:
             f.write(data)

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, Curves, FileFrame, as_curves, colours_attr, expand,
-                                 frame_of, widths_attr)
+from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, Curves, FileFrame, as_curves, colours_attr,
+                                 curve_set, expand, frame_of)
 
 __all__ = ["write_ply", "write_obj", "strand_edges"]
 
@@ -42,9 +42,8 @@ def write_ply(path, strands, *, widths_m=DEFAULT_WIDTH_M, colours=None,
 
     path = Path(path)
     frame = frame_of(frame)
-    curves = as_curves(strands)
-    winterp, w = widths_attr(widths_m, curves)
-    cols = colours_attr(colours, curves)
+    cs = curve_set(strands, widths_m, colours)
+    curves, (winterp, w), cols = cs.curves, cs.widths, cs.colours
     pts = frame.points(curves.points)
     dtype = [("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("width", "<f4")]
     if cols is not None:

@@ -23,7 +23,10 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-__all__ = ["SCHEMA_RESOURCE", "project_schema", "schema_problems", "limits", "show"]
+import numpy as np
+
+__all__ = ["SCHEMA_RESOURCE", "project_schema", "schema_problems", "limits", "show",
+           "is_number", "is_finite"]
 
 #: The schema file inside the package.
 SCHEMA_RESOURCE = "schemas/project.schema.json"
@@ -41,12 +44,15 @@ def show(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+def is_number(value: Any) -> bool:
+    """A real number, Python's or numpy's, that is not a boolean."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_))
 
 
-def _is_finite(value: Any) -> bool:
-    if not _is_number(value):
+def is_finite(value: Any) -> bool:
+    """A real number (not a bool) that is finite as a float (huge JSON integers are not)."""
+    if not is_number(value):
         return False
     try:
         return math.isfinite(float(value))
@@ -96,7 +102,7 @@ def limits(pointer: str) -> tuple:
 
 def _x_finite(validator, value, instance, schema):
     from jsonschema import ValidationError
-    if value and _is_number(instance) and not _is_finite(instance):
+    if value and is_number(instance) and not is_finite(instance):
         yield ValidationError("not finite", validator="x-finite")
 
 
@@ -104,7 +110,7 @@ def _x_vector(validator, n, instance, schema):
     from jsonschema import ValidationError
     if instance is None and schema.get("x-nullable"):
         return
-    ok = isinstance(instance, list) and len(instance) == n and all(_is_finite(c)
+    ok = isinstance(instance, list) and len(instance) == n and all(is_finite(c)
                                                                    for c in instance)
     if ok and ("minimum" in schema or "maximum" in schema):
         lo, hi = schema.get("minimum", -math.inf), schema.get("maximum", math.inf)

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from photohair.errors import ExportError
-from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, FileFrame, as_curves, colours_attr, expand,
-                                 frame_of, srgb_to_linear, widths_attr)
+from photohair.io.curves import (DEFAULT_WIDTH_M, AtomicTarget, CurveSet, FileFrame, expand, frame_of,
+                                 groom_sets, srgb_to_linear)
 
 __all__ = ["write_usd", "USD_EXTENSIONS"]
 
@@ -35,24 +35,25 @@ def _vertex_or_constant(interp: str, arr: np.ndarray, curves) -> tuple:
     return interp, arr
 
 
-def _define_curves(stage, prim_path, curves, widths, colours, frame: FileFrame, purpose=None):
+def _define_curves(stage, prim_path, cs: CurveSet, frame: FileFrame, purpose=None):
     from pxr import UsdGeom, Vt
 
+    curves = cs.curves
     pts = frame.points(curves.points).astype(np.float32)
     c = UsdGeom.BasisCurves.Define(stage, prim_path)
     c.CreateTypeAttr(UsdGeom.Tokens.linear)
     c.CreateWrapAttr(UsdGeom.Tokens.nonperiodic)
     c.CreateCurveVertexCountsAttr(Vt.IntArray.FromNumpy(curves.counts.astype(np.int32)))
     c.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(np.ascontiguousarray(pts)))
-    winterp, w = _vertex_or_constant(*widths, curves)
+    winterp, w = _vertex_or_constant(*cs.widths, curves)
     w = frame.lengths(w).astype(np.float32)
     c.CreateWidthsAttr(Vt.FloatArray.FromNumpy(np.ascontiguousarray(w)))
     c.SetWidthsInterpolation(getattr(UsdGeom.Tokens, winterp))
     half = float(w.max()) / 2.0
     lo, hi = pts.min(axis=0) - half, pts.max(axis=0) + half
     c.CreateExtentAttr(Vt.Vec3fArray.FromNumpy(np.stack([lo, hi]).astype(np.float32)))
-    if colours is not None:
-        cinterp, col = colours
+    if cs.colours is not None:
+        cinterp, col = cs.colours
         pv = c.CreateDisplayColorPrimvar(getattr(UsdGeom.Tokens, cinterp))
         lin = np.ascontiguousarray(srgb_to_linear(col), dtype=np.float32)
         pv.Set(Vt.Vec3fArray.FromNumpy(lin))
@@ -89,14 +90,8 @@ def write_usd(path, strands, *, guides=None, widths_m=DEFAULT_WIDTH_M, colours=N
     if path.suffix.lower() not in USD_EXTENSIONS:
         raise ExportError(f"{path}: a USD file must end in .usda, .usdc or .usd")
     frame = frame_of(frame)
-    curves = as_curves(strands)
-    widths = widths_attr(widths_m, curves)
-    cols = colours_attr(colours, curves)
-    gcurves = gwidths = gcols = None
-    if guides is not None:
-        gcurves = as_curves(guides, "guides")
-        gwidths = widths_attr(guide_widths_m, gcurves, "guide_widths_m")
-        gcols = colours_attr(guide_colours, gcurves, "guide_colours")
+    strand_set, guide_set = groom_sets(strands, guides, widths_m=widths_m, colours=colours,
+                                       guide_widths_m=guide_widths_m, guide_colours=guide_colours)
 
     stage = Usd.Stage.CreateInMemory()
     UsdGeom.SetStageMetersPerUnit(stage, frame.meters_per_unit)
@@ -107,10 +102,9 @@ def write_usd(path, strands, *, guides=None, widths_m=DEFAULT_WIDTH_M, colours=N
     stage.GetRootLayer().documentation = (
         "photohair hair: render strands /hair/strands, guides /hair/guides (purpose guide); "
         + frame.describe())
-    _define_curves(stage, "/hair/strands", curves, widths, cols, frame)
-    if gcurves is not None:
-        _define_curves(stage, "/hair/guides", gcurves, gwidths, gcols, frame,
-                       purpose=UsdGeom.Tokens.guide)
+    _define_curves(stage, "/hair/strands", strand_set, frame)
+    if guide_set is not None:
+        _define_curves(stage, "/hair/guides", guide_set, frame, purpose=UsdGeom.Tokens.guide)
     with AtomicTarget(path) as tmp:
         fmt = {".usda": "usda", ".usdc": "usdc", ".usd": "usdc"}[path.suffix.lower()]
         if not stage.GetRootLayer().Export(tmp, args={"format": fmt}):

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.processes import alive, children
+
 ROOT = Path(__file__).resolve().parents[2]
 
 APP = r"""
@@ -24,27 +26,6 @@ time.sleep(600)
 """
 
 
-def _children(pid: int) -> set:
-    out = set()
-    for d in os.listdir("/proc"):
-        if d.isdigit():
-            try:
-                stat = Path(f"/proc/{d}/stat").read_text()
-            except OSError:
-                continue
-            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
-                out.add(int(d))
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("round_", range(2))
 def test_kill_9_of_the_app_ends_its_workers_and_resource_tracker(round_):
@@ -54,19 +35,19 @@ def test_kill_9_of_the_app_ends_its_workers_and_resource_tracker(round_):
     kids: set = set()
     try:
         assert app.stdout.readline().strip() == "ready"
-        kids = _children(app.pid)
+        kids = children(app.pid)
         assert len(kids) >= 3, kids  # two workers and the resource tracker
         os.kill(app.pid, signal.SIGKILL)
         app.wait(10)
         t0 = time.monotonic()
-        while any(_alive(k) for k in kids) and time.monotonic() - t0 < 15:
+        while any(alive(k) for k in kids) and time.monotonic() - t0 < 15:
             time.sleep(0.1)
-        left = [k for k in kids if _alive(k)]
+        left = [k for k in kids if alive(k)]
         assert left == [], f"still running {time.monotonic() - t0:.1f} s after kill -9: {left}"
         assert time.monotonic() - t0 < 5.0
     finally:  # leave nothing behind, even when the test fails
-        for k in kids | (_children(app.pid) if app.poll() is None else set()):
-            if _alive(k):
+        for k in kids | (children(app.pid) if app.poll() is None else set()):
+            if alive(k):
                 os.kill(k, signal.SIGKILL)
         if app.poll() is None:
             app.kill()
