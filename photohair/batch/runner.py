@@ -60,14 +60,14 @@ def _frame(rows: list[dict], as_frame: bool | None):
     if as_frame is False:
         return rows
     try:
-        import pandas as pd
+        import pandas  # noqa: F401
     except ImportError:
         if as_frame:
             raise BatchError("as_frame=True needs pandas, which is not installed") from None
         return rows
-    from photohair.batch.table import ordered_columns
+    from photohair.batch.table import data_frame
 
-    return pd.DataFrame(rows, columns=ordered_columns(rows))
+    return data_frame(rows)
 
 
 def exit_code(rows) -> int:
@@ -120,7 +120,9 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
     Returns
     -------
     list of dict or pandas.DataFrame
-        One row per project, in the inputs' order.
+        One row per project, in the inputs' order (the DataFrame:
+        :func:`photohair.batch.table.data_frame`, the columns of ``batch.csv``; the dicts
+        also hold the ``traceback`` of an unexpected failure).
 
     Raises
     ------

@@ -22,7 +22,8 @@ from urllib.parse import quote
 
 from photohair.batch.tasks import REPORT_METRICS
 
-__all__ = ["COLUMNS", "write_tables", "write_index", "ordered_columns"]
+__all__ = ["COLUMNS", "INTEGER_COLUMNS", "write_tables", "write_index", "ordered_columns",
+           "data_frame"]
 
 #: The table's first columns, in this order (other keys follow, sorted).
 COLUMNS = ("name", "kind", "status", "error", "error_type", "warning", "wall_s", "guides",
@@ -30,8 +31,16 @@ COLUMNS = ("name", "kind", "status", "error", "error_type", "warning", "wall_s",
            "export_s", "report_s", *REPORT_METRICS, "silhouette_iou_before",
            "orientation_deg_before", "fit_s", "fit_evaluations", "fit_stopped", "fitted_project", "previous_status", "project", "output",
            "main_file", "thumbnail", "worker")
+#: Columns of whole numbers (counts of guides and strands, fit evaluations).
+INTEGER_COLUMNS = ("guides", "guides_converged", "guides_stable", "guides_cut", "strands",
+                   "fit_evaluations")
+#: Columns of real numbers besides the seconds (every ``*_s`` column): the image metrics.
+_FLOAT_COLUMNS = (*REPORT_METRICS, "silhouette_iou_before", "orientation_deg_before")
 #: Columns of the HTML index (label, key, number format).
-_INDEX_COLUMNS = (("status", "status", None), ("seconds", "wall_s", ".1f"),
+#: The error message stands next to the status, so that a failed row says why within the first
+#: screen width (the metrics columns run far to the right).
+_INDEX_COLUMNS = (("status", "status", None), ("error", "error", None),
+                  ("seconds", "wall_s", ".1f"),
                   ("guides", "guides", "d"), ("converged", "guides_converged", "d"),
                   ("stable", "guides_stable", "d"), ("strands", "strands", "d"),
                   ("IoU before fit", "silhouette_iou_before", ".3f"),
@@ -40,7 +49,7 @@ _INDEX_COLUMNS = (("status", "status", None), ("seconds", "wall_s", ".1f"),
                   ("orientation (deg)", "orientation_deg", ".1f"),
                   ("colour dE", "colour_ciede2000", ".2f"), ("chamfer (px)", "chamfer_px", ".1f"),
                   ("SSIM", "ssim", ".3f"), ("fit evaluations", "fit_evaluations", "d"),
-                  ("fit stopped", "fit_stopped", None), ("error", "error", None))
+                  ("fit stopped", "fit_stopped", None))
 
 
 def _atomic_text(path: Path, text: str) -> None:
@@ -65,6 +74,25 @@ def ordered_columns(rows) -> list[str]:
     for r in rows:
         keys.update(r)
     return [c for c in COLUMNS if c in keys] + sorted(keys - set(COLUMNS) - {"traceback"})
+
+
+def data_frame(rows):
+    """The table as a pandas DataFrame: one row per project, the columns of ``batch.csv``.
+
+    Counts (:data:`INTEGER_COLUMNS`) are pandas' nullable ``Int64`` and seconds and metrics
+    ``float64``, whatever a project lacked (a failed one has no guides: ``<NA>``, no metrics:
+    NaN); text columns are what pandas makes of strings.  Needs pandas.
+    """
+    import pandas as pd
+
+    cols = ordered_columns(rows)
+    frame = pd.DataFrame([{k: r.get(k) for k in cols} for r in rows], columns=cols)
+    for c in cols:
+        if c in INTEGER_COLUMNS:
+            frame[c] = frame[c].astype("Int64")
+        elif c in _FLOAT_COLUMNS or c.endswith("_s"):
+            frame[c] = pd.to_numeric(frame[c], errors="coerce").astype("float64")
+    return frame
 
 
 def write_tables(out: Path, rows: list[dict], meta: dict) -> tuple[Path, Path]:
@@ -92,7 +120,8 @@ td,th{border:1px solid #ddd;padding:3px 7px;text-align:left;vertical-align:middl
 th{cursor:pointer;background:#f0f0f0;user-select:none;white-space:nowrap}
 th.asc::after{content:' \\25B2'} th.desc::after{content:' \\25BC'}
 td.num{text-align:right;font-variant-numeric:tabular-nums}
-td.err{color:#a00;max-width:420px;font-size:12px}
+td.err{color:#a00;min-width:16em;max-width:32em;font-size:12px;white-space:pre-line;overflow-wrap:anywhere}
+td.err .etype{font-weight:600}
 tr.failed{background:#fff1f1} tr.skipped td.status{color:#777}
 img.thumb{height:80px;display:block}
 """
@@ -143,6 +172,16 @@ def _cell(v, fmt) -> str:
     return f'<td data-v="{dv}">{html.escape(str(v))}</td>'
 
 
+def _error_cell(row: dict) -> str:
+    """A failed project's message (its lines kept, escaped), after its error type; sorted by
+    the message."""
+    msg = str(row["error"]).strip()
+    kind = row.get("error_type")
+    label = f'<span class=etype>{html.escape(str(kind))}</span>: ' if kind else ""
+    return (f'<td class=err data-v="{html.escape(msg, quote=True)}">{label}'
+            f"{html.escape(msg)}</td>")
+
+
 def write_index(out: Path, rows: list[dict], meta: dict) -> Path:
     """Write ``out/index.html``: one row per project with its thumbnail and a link to its report
     (or summary), every column sortable; returns its path."""
@@ -167,9 +206,10 @@ def write_index(out: Path, rows: list[dict], meta: dict) -> Path:
                if ok_outputs and thumb else "")
         cells = [f'<td data-v="{html.escape(name, quote=True)}">{link}</td>', f"<td>{pic}</td>"]
         for _label, k, fmt in used:
-            c = _cell(r.get(k), fmt)
             if k == "error" and r.get(k):
-                c = c.replace("<td ", "<td class=err ", 1)
+                cells.append(_error_cell(r))
+                continue
+            c = _cell(r.get(k), fmt)
             if k == "status":
                 c = c.replace("<td ", "<td class=status ", 1)
             cells.append(c)

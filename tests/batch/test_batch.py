@@ -19,6 +19,9 @@ from photohair.batch.tasks import THUMBNAIL_NAME
 from photohair.errors import BatchError, OutputLockedError
 from photohair.io.atomic import MARKER_NAME, output_lock, read_marker
 
+from tests.browser import run_chromium
+from tests.processes import alive, children
+
 from .conftest import BROKEN_MESSAGE, BUILD_SAMPLES, ROOT, cli, small_copy
 
 FORMATS = "hair,ply"
@@ -107,6 +110,58 @@ def test_csv_json_and_index(built):
     assert "onclick=\"sortBy(this)\"" in page and BROKEN_MESSAGE in page
 
 
+def test_library_returns_a_data_frame_or_records(built, projects, tmp_path, monkeypatch):
+    """``run()`` without ``as_frame``: a pandas DataFrame when pandas is installed (the columns
+    of batch.csv, a row per project in the inputs' order, counts as integers, seconds as
+    floats, the numbers of batch.json), the list of dicts when it is not."""
+    import shutil
+
+    pd = pytest.importorskip("pandas", reason="pandas is in the test extra (pip install "
+                                              "'photohair[test]')")
+    out = tmp_path / "out"
+    shutil.copytree(built[0], out)  # the good projects are up to date there: skipped, fast
+    formats = FORMATS.split(",")
+    frame = run([projects], out, kind="build", workers=1, formats=formats)
+    assert isinstance(frame, pd.DataFrame)
+    data = json.loads((out / "batch.json").read_text())
+    assert list(frame.columns) == data["columns"]
+    assert list(frame["name"]) == sorted([*BUILD_SAMPLES, "broken"]) and frame.index.is_unique
+    assert list(frame["status"]) == ["failed", "skipped", "skipped", "skipped"]
+    for col in ("guides", "guides_converged", "guides_stable", "strands"):
+        assert frame[col].dtype == pd.Int64Dtype(), (col, frame[col].dtype)
+    for col in ("wall_s", "build_s", "solve_s"):
+        assert frame[col].dtype == np.float64, (col, frame[col].dtype)
+    for col in ("name", "status", "error", "project"):
+        assert pd.api.types.is_string_dtype(frame[col]), (col, frame[col].dtype)
+    # the broken project has no guides (<NA>, not 0 or NaN-as-float) and says why
+    by = frame.set_index("name")
+    assert by.at["broken", "guides"] is pd.NA and BROKEN_MESSAGE in by.at["broken", "error"]
+    assert by.at["curly", "guides"] == 12 and np.isnan(by.at["broken", "build_s"])
+    # every cell is the number or text of batch.json
+    for row, ref in zip(frame.to_dict("records"), data["projects"]):
+        for k in data["columns"]:
+            v, r = row[k], ref.get(k)
+            if r is None:
+                assert pd.isna(v), (ref["name"], k, v)
+            elif isinstance(r, float):
+                assert v == pytest.approx(r, rel=1e-12), (ref["name"], k)
+            else:
+                assert v == r and type(v) is not float, (ref["name"], k, v, r)
+    assert exit_code(frame) == 1
+
+    # without pandas: the records (here all up to date, so nothing runs)
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` raises ImportError
+    good = [projects / f"{n}.project.json" for n in BUILD_SAMPLES]
+    rows = run(good, out, kind="build", workers=1, formats=formats)
+    assert isinstance(rows, list) and all(isinstance(r, dict) for r in rows)
+    assert [r["name"] for r in rows] == sorted(BUILD_SAMPLES)  # the inputs, sorted
+    assert [r["guides"] for r in rows] == [12, 12, 12] and exit_code(rows) == 0
+    with pytest.raises(BatchError, match="needs pandas"):
+        run(good, out, kind="build", workers=1, formats=formats, as_frame=True)
+
+
 def test_rerun_skips_then_redoes_a_changed_project(built, projects):
     """Up to date = same project digest, options and version: a re-run skips all, an edited
     project is redone alone, --force redoes it anyway."""
@@ -167,22 +222,6 @@ def test_up_to_date_needs_same_options_files_and_version(built, monkeypatch):
     assert up_to_date(task) is not None
 
 
-def _children(pid: int) -> list[int]:
-    try:
-        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
-    except OSError:
-        return []
-    return [int(x) for x in text.split()]
-
-
-def _alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 @pytest.mark.slow
 def test_killed_batch_loses_nothing_finished(tmp_path):
     """SIGKILL the batch half way: the finished projects are complete and the re-run redoes only
@@ -200,7 +239,7 @@ def test_killed_batch_loses_nothing_finished(tmp_path):
     workers: set[int] = set()
     try:
         while time.time() < deadline:
-            workers.update(c for c in _children(proc.pid) if c not in workers)
+            workers.update(c for c in children(proc.pid) if c not in workers)
             done = [n for n in names if (out / n / MARKER_NAME).is_file()]
             if len(done) >= 2:
                 break
@@ -208,7 +247,7 @@ def test_killed_batch_loses_nothing_finished(tmp_path):
             time.sleep(0.05)
         else:
             pytest.fail("no project finished in time")
-        workers.update(_children(proc.pid))
+        workers.update(children(proc.pid))
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait(timeout=30)
     finally:
@@ -222,9 +261,9 @@ def test_killed_batch_loses_nothing_finished(tmp_path):
             assert (d / MARKER_NAME).is_file(), d
     # the workers notice their parent is gone and exit
     t = time.time()
-    while any(_alive(w) for w in workers) and time.time() - t < 10:
+    while any(alive(w) for w in workers) and time.time() - t < 10:
         time.sleep(0.1)
-    assert workers and not any(_alive(w) for w in workers)
+    assert workers and not any(alive(w) for w in workers)
     stamps = {n: (out / n / MARKER_NAME).stat().st_mtime_ns for n in finished}
     rows = run([folder], out, kind="build", workers=2, formats=["hair"], as_frame=False)
     by = {r["name"]: r for r in rows}
@@ -325,15 +364,6 @@ def test_report_batch_metrics_and_links(reported):
     assert thumb.shape[0] == 160 and abs(thumb.shape[1] - 160 * photo_w / photo_h) <= 1
 
 
-def _chromium():
-    import shutil
-
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        if shutil.which(name):
-            return shutil.which(name)
-    pytest.skip("Chromium is not installed (scripts/apt-deps.sh installs it)")
-
-
 @pytest.mark.browser
 def test_index_sorts_in_chromium(reported, tmp_path):
     """The index in a real browser: thumbnails decode, and the address sorts the table (the same
@@ -363,11 +393,8 @@ def test_index_sorts_in_chromium(reported, tmp_path):
                         ("name", sorted(rows, reverse=True)),
                         ("silhouette_iou", ["photo_bob_synthetic", "short_straight"])):  # empty last
         url = (out / "index.html").resolve().as_uri() + f"#sort={key}:desc"
-        res = subprocess.run([_chromium(), "--headless", "--no-sandbox", "--disable-gpu",
-                              "--no-first-run", "--disable-background-networking",
-                              f"--user-data-dir={tmp_path / 'profile'}", "--dump-dom",
-                              "--virtual-time-budget=5000", url],
-                             capture_output=True, text=True, timeout=90)
+        res = run_chromium(["--dump-dom", "--virtual-time-budget=5000"], url,
+                           tmp_path / "profile")
         assert res.returncode == 0, res.stderr[-2000:]
         dom = Dom()
         dom.feed(res.stdout)

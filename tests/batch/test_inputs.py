@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import re
+from html.parser import HTMLParser
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from photohair.batch.inputs import expand_inputs, project_names
@@ -95,3 +97,113 @@ def test_tables_keep_every_row_and_number(tmp_path):
     assert '<a href="a/report.html">a</a>' in page and 'src="a/thumbnail.png"' in page
     assert "it &lt;broke&gt;" in page and "<broke>" not in page  # escaped
     assert 'data-key="silhouette_iou"' in page and 'data-v="0.7"' in page
+
+
+# ---------------------------------------------------------------- the index's error column
+ERROR_ROWS = [
+    {"name": "alice", "kind": "build", "status": "ok", "wall_s": 2.5, "guides": 12},
+    {"name": "bob", "kind": "build", "status": "failed", "error_type": "ProjectFileError",
+     "error": "3 problems:\n  $.settings.guides: must be an integer >= 3, got 0\n"
+              "  $.head.mesh: \"<my head>.obj\" & co not found", "wall_s": 0.1},
+    {"name": "carol", "kind": "build", "status": "failed", "error_type": "NotConverged",
+     "error": "9 of 12 guides did not converge (the build failed); outputs kept in "
+              "/very/long/path/" + "x" * 120, "wall_s": 4.0},
+    {"name": "dave", "kind": "build", "status": "not run"},
+]
+
+
+class _IndexTable(HTMLParser):
+    """The index's header keys and, per row, (class, [(data-v, text) per cell])."""
+
+    def __init__(self):
+        super().__init__()
+        self.keys, self.rows, self.body = [], [], {}
+        self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "th":
+            self.keys.append(a.get("data-key"))
+        elif tag == "tr" and "class" in a:
+            self.rows.append((a["class"], []))
+        elif tag == "td" and self.rows:
+            self._cell = [a.get("data-v"), "", a.get("class")]
+            self.rows[-1][1].append(self._cell)
+        elif tag == "body":
+            self.body = a
+
+    def handle_endtag(self, tag):
+        if tag == "td":
+            self._cell = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell[1] += data
+
+
+def _index(tmp_path, rows=ERROR_ROWS) -> tuple[Path, _IndexTable]:
+    meta = {"kind": "build", "counts": {"ok": 1, "failed": 2, "not run": 1}}
+    page = write_index(tmp_path, rows, meta)
+    table = _IndexTable()
+    table.feed(page.read_text())
+    return page, table
+
+
+def test_index_error_column_next_to_status_escaped_lines_kept(tmp_path):
+    page, table = _index(tmp_path)
+    # the message stands beside the status, before the numbers that run off to the right
+    assert table.keys[:5] == ["name", None, "status", "error", "wall_s"]
+    col = table.keys.index("error")
+    by = {cells[0][0]: (cls, cells) for cls, cells in table.rows}
+    assert list(by) == ["alice", "bob", "carol", "dave"]
+    for row in ERROR_ROWS:
+        cls, cells = by[row["name"]]
+        value, text, css = cells[col]
+        if row.get("error"):
+            assert cls == "failed" and css == "err"
+            assert value == row["error"]  # what the column sorts by: the whole message
+            assert text == f"{row['error_type']}: {row['error']}"  # every line, unescaped back
+        else:
+            assert value == "" and text == ""  # no message: sorted last
+    source = page.read_text()
+    assert "&lt;my head&gt;.obj" in source and "<my head>" not in source
+    assert "&quot;&lt;my head&gt;.obj&quot; &amp; co" in source
+    # no error anywhere: no error column
+    _, ok_only = _index(tmp_path, ERROR_ROWS[:1])
+    assert "error" not in ok_only.keys
+
+
+@pytest.mark.browser
+def test_index_errors_readable_and_sortable_in_chromium(tmp_path):
+    """In a real browser at a laptop's width: the failed rows' messages are drawn inside the
+    first screen (red text in the failed rows), and sorting by the message keeps empty cells
+    last (descending: carol's "9 of ..." before bob's "3 problems")."""
+    from PIL import Image
+
+    from tests.browser import run_chromium
+
+    page, _ = _index(tmp_path)
+    url = page.resolve().as_uri()
+    res = run_chromium(["--dump-dom", "--virtual-time-budget=5000"], url + "#sort=error:desc",
+                       tmp_path / "profile")
+    assert res.returncode == 0, res.stderr[-2000:]
+    dom = _IndexTable()
+    dom.feed(res.stdout)
+    assert dom.body.get("data-sorted") == "error:desc"
+    assert [cells[0][0] for _, cells in dom.rows] == ["carol", "bob", "alice", "dave"]
+
+    shot = tmp_path / "index.png"
+    res = run_chromium(["--hide-scrollbars", "--window-size=1024,480", f"--screenshot={shot}"],
+                       url, tmp_path / "profile")
+    assert res.returncode == 0 and shot.is_file(), res.stderr[-2000:]
+    img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+    assert img.shape[:2] == (480, 1024)
+    # the error text (#a00 on the failed rows' pale red) is the only saturated red on the page
+    red = (img[..., 0] > 120) & (img[..., 1] < 70) & (img[..., 2] < 70)
+    rows_y = np.flatnonzero(red.any(axis=1))
+    assert red.sum() > 400, "no error text drawn in the first screen"
+    # wrapped and kept on their lines, not cut to one: bob's three problem lines and carol's
+    # long message take seven lines of 12 px text (about 115 px; one line each would be 30)
+    assert rows_y.max() - rows_y.min() > 80, (rows_y.min(), rows_y.max())
+    # within the screen's width, beside the status column (not off to the right)
+    assert np.flatnonzero(red.any(axis=0)).max() < 1000
