@@ -24,9 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import nnls
+from scipy.spatial import cKDTree
 
-from photohair.sketch.lift import (chamfer_over_length, clamp_transition, curliness_by_quarter,
-                                  side_view, target_curve)
+from photohair.sketch.lift import (CHAMFER_STEP_M, clamp_transition, curliness_by_quarter,
+                                   side_view, target_curve)
 from photohair.strand import helix_points, solve_statics
 from photohair.strand.statics import helix_samples
 from photohair.strand.inverse import inverse_rest_curvature
@@ -106,20 +107,44 @@ def shape_elements(curve: np.ndarray, max_element_m: float = MAX_ELEMENT_LENGTH_
     return int(np.clip(n, MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS))
 
 
-def chain_error(fit, curve: np.ndarray) -> tuple[float, float]:
+class SideViewError:
+    """The side-view error of strands against one target curve (n, 3), the target's half done
+    once: :func:`photohair.sketch.lift.chamfer_over_length` (same densification, same value)
+    and the curliness per quarter."""
+
+    def __init__(self, curve: np.ndarray, length_m: float):
+        self.length_m = float(length_m)
+        self.ref = _densified(side_view(curve))
+        self.tree = cKDTree(self.ref)
+        self.curl = curliness_by_quarter(side_view(curve))
+
+    def __call__(self, points_m: np.ndarray) -> tuple[float, float]:
+        """(chamfer / L, largest curliness difference per quarter) of a strand (m, 3)."""
+        uv = side_view(points_m)
+        a = _densified(uv)
+        d = 0.5 * (self.tree.query(a)[0].mean() + cKDTree(a).query(self.ref)[0].mean())
+        return (float(d / self.length_m),
+                float(np.abs(curliness_by_quarter(uv) - self.curl).max()))
+
+
+def _densified(uv: np.ndarray) -> np.ndarray:
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(uv, axis=0), axis=1))])
+    t = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1] / CHAMFER_STEP_M)) + 1))
+    return np.stack([np.interp(t, s, uv[:, a]) for a in range(2)], axis=1)
+
+
+def chain_error(fit, curve, error: SideViewError | None = None) -> tuple[float, float]:
     """(side-view chamfer / L, largest curliness difference per quarter) of a fitted chain
     (photohair.strand.shape.CurveFit, sampled along its helices) against its target curve:
     what the user will see of the difference."""
     n = len(fit.curvatures)
     dense = helix_samples(fit.points_m[None], fit.frames[None], fit.curvatures[None],
                           np.array([fit.length_m / n]), DENSE_PER_ELEMENT)[0]
-    a, b = side_view(dense), side_view(curve)
-    return (chamfer_over_length(a, b, fit.length_m),
-            float(np.abs(curliness_by_quarter(a) - curliness_by_quarter(b)).max()))
+    return (error or SideViewError(curve, fit.length_m))(dense)
 
 
 def fit_target(curve: np.ndarray, direction, normal, elements: int | None = None,
-               max_element_m: float = MAX_ELEMENT_LENGTH_M):
+               max_element_m: float = MAX_ELEMENT_LENGTH_M, error: SideViewError | None = None):
     """Super-helix fit of a target curve (photohair.strand.shape.fit_curve) at ``elements``
     or, when None, at the fewest elements (none longer than ``max_element_m``) that follow it
     (FIT_TOLERANCE, FIT_CURLINESS)."""
@@ -128,7 +153,7 @@ def fit_target(curve: np.ndarray, direction, normal, elements: int | None = None
     n = shape_elements(curve, max_element_m)
     while True:
         fit = fit_curve(curve, direction, normal, n)
-        err, curl = chain_error(fit, curve)
+        err, curl = chain_error(fit, curve, error)
         if (err <= FIT_TOLERANCE and curl <= FIT_CURLINESS) or n >= MAX_SHAPE_ELEMENTS:
             return fit
         n = min(MAX_SHAPE_ELEMENTS, math.ceil(n * FIT_GROWTH))
@@ -181,8 +206,10 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                          obstacles=obstacles)
     total = float(np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
     curve = clamp_transition(curve, direction, min(CLAMP_TRANSITION_M, 0.1 * total))
+    error = SideViewError(curve, np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
     fit = fit_target(curve, direction, normal, elements,
-                     MAX_CONTACT_ELEMENT_LENGTH_M if len(obstacles) else MAX_ELEMENT_LENGTH_M)
+                     MAX_CONTACT_ELEMENT_LENGTH_M if len(obstacles) else MAX_ELEMENT_LENGTH_M,
+                     error)
     n_el = len(fit.curvatures)
     params = base.replace(length_m=fit.length_m, rest_curvature=None)
     e_nat = params.young_modulus_pa
@@ -206,7 +233,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                             np.asarray(normal)[None], elements=n_el, obstacles=obstacles,
                             gravity=gravity)
         dense = helix_points(res, per_element=DENSE_PER_ELEMENT)[0]
-        err = chamfer_over_length(side_view(dense), side_view(curve), fit.length_m)
+        err = error(dense)[0]
         if best is None or err < best[0]:
             best = (err, trial, res, dense, inv, scale)
         if err <= REACH_TOLERANCE or scale >= MAX_STIFFNESS_FACTOR:

@@ -154,3 +154,17 @@ def test_few_elements_follow_the_drawing():
     fit = fit_target(curve, d, n)
     assert chain_error(fit, curve)[0] <= FIT_TOLERANCE
     assert len(fit.curvatures) < 60
+
+
+def test_side_view_error_is_the_chamfer_metric():
+    # the shape path's cached side-view error against one target equals the benchmark's metric
+    from photohair.sketch.inverse import SideViewError
+    curve = np.column_stack([0.01 * np.sin(8 * np.pi * S), -0.25 * S, 0.02 * S])
+    other = curve + [0.0, 0.002, 0.001] * np.cos(3 * S)[:, None]
+    L = np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()
+    err, curl = SideViewError(curve, L)(other)
+    assert err == pytest.approx(chamfer_over_length(side_view(other), side_view(curve), L),
+                                rel=1e-12)
+    assert curl == pytest.approx(np.abs(curliness_by_quarter(side_view(other))
+                                        - curliness_by_quarter(side_view(curve))).max())
+    assert err > 1e-4
