@@ -1,13 +1,18 @@
 """photohair.app: the desktop app (Dear PyGui), paper Section 3.1 and issue 7.
 
-Two viewports: a fixed side-view canvas where the user draws the hairline, example strands,
-the volume and cut strokes (over the head's side view or a registered photo), and a result view
-that shows the solved strands and, after an update, the whole head of hair, from a camera the
-user orbits.  The layers, thinnest on top:
+Two viewports: the fixed sketch views (the side view, where the user draws the hairline,
+example strands, the volume and cut strokes over the head or a registered photo, and the top
+view of issue 16 for partings and root directions, in tabs), and a result view that shows the
+solved strands and, after an update, the whole head of hair, from a camera the user orbits.
+The layers, thinnest on top:
 
-* :mod:`~photohair.app.ui`         the window, built in one function; thin callbacks;
-* :mod:`~photohair.app.controller` the actions (plain data in, state out; worker threads);
-* :mod:`~photohair.app.transform`  screen pixels <-> side-view metres <-> photo pixels;
+* :mod:`~photohair.app.ui`         the window, built in one function; thin callbacks
+  (:mod:`~photohair.app.canvas` one sketch view, :mod:`~photohair.app.panels`,
+  :mod:`~photohair.app.dialogs`);
+* :mod:`~photohair.app.controller` the actions (plain data in, state out), with
+  :mod:`~photohair.app.derived` (worker jobs), :mod:`~photohair.app.photo_actions` and
+  :mod:`~photohair.app.files`;
+* :mod:`~photohair.app.transform`  screen pixels <-> view metres <-> photo pixels;
 * :mod:`~photohair.app.state`      all state in one object.
 
 ``main(project_path)`` is what ``photohair gui [PROJECT]`` calls.  See docs/app.md.
