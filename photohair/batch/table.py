@@ -120,7 +120,7 @@ td,th{border:1px solid #ddd;padding:3px 7px;text-align:left;vertical-align:middl
 th{cursor:pointer;background:#f0f0f0;user-select:none;white-space:nowrap}
 th.asc::after{content:' \\25B2'} th.desc::after{content:' \\25BC'}
 td.num{text-align:right;font-variant-numeric:tabular-nums}
-td.err{color:#a00;min-width:16em;max-width:32em;font-size:12px;white-space:pre-line;overflow-wrap:anywhere}
+td.err{color:#a00;min-width:20em;max-width:36em;font-size:12px;white-space:pre-line;overflow-wrap:anywhere}
 td.err .etype{font-weight:600}
 tr.failed{background:#fff1f1} tr.skipped td.status{color:#777}
 img.thumb{height:80px;display:block}

@@ -4,9 +4,9 @@ Every export (``photohair.io.exports`` and the per-format writers) takes strands
 ``(S, n, 3)`` array or a list of ``(n_i, 3)`` arrays, root first, metres, in photohair's frame
 (+Y up, the face toward +Z, docs/conventions.md); widths and colours constant, per strand or per
 vertex.  This module checks and flattens them (:func:`as_curves`, :func:`widths_attr`,
-:func:`colours_attr`; :func:`curve_set` and :func:`groom_sets` do all three for a writer), says where the points go in the file (:class:`FileFrame`: the head mesh
-file's own frame, up axis, metres or centimetres) and writes each file atomically
-(:class:`AtomicTarget`).
+:func:`colours_attr`; :func:`curve_set` and :func:`groom_sets` do all three for a writer),
+says where the points go in the file (:class:`FileFrame`: the head mesh file's own frame, up
+axis, metres or centimetres) and writes each file atomically (:class:`AtomicTarget`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ import numpy as np
 from photohair.errors import ExportError
 
 __all__ = ["Curves", "CurveSet", "FileFrame", "AtomicTarget", "as_curves", "widths_attr",
-           "colours_attr", "curve_set", "groom_sets", "expand", "is_scalar", "DEFAULT_WIDTH_M", "srgb_to_linear", "frame_of", "UNITS"]
+           "colours_attr", "curve_set", "groom_sets", "expand", "is_scalar", "DEFAULT_WIDTH_M",
+           "srgb_to_linear", "frame_of", "UNITS"]
 
 #: Default strand diameter, metres (a typical hair fibre, 60 um; the Settings default).
 DEFAULT_WIDTH_M = 6e-5
