@@ -181,16 +181,25 @@ _REGISTRATION_KEYS = ("scale_px_per_m", "rotation_rad", "translation_px", "mirro
 _COLOUR_KEYS = ("shadow", "base", "highlight")
 
 
-def _check_registration(value, path, problems):
+def _optional_object(value, path, problems, known, required):
+    """An object that may be null: None for null, BAD for anything but an object (recorded),
+    else the object, with its unknown and missing keys recorded."""
     if value is None:
         return None
     if not isinstance(value, dict):
-        problems.append((path, f"expected null or an object with keys "
-                               f"{', '.join(_REGISTRATION_KEYS)}, got {_show(value)}"))
+        problems.append((path, f"expected null or an object with keys {', '.join(known)}, got "
+                               f"{_show(value)}"))
         return _BAD
-    _unknown_keys(value, _REGISTRATION_KEYS, path, problems)
+    _unknown_keys(value, known, path, problems)
+    _missing_keys(value, required, path, problems)
+    return value
+
+
+def _check_registration(value, path, problems):
+    value = _optional_object(value, path, problems, _REGISTRATION_KEYS, _REGISTRATION_KEYS)
+    if value is None or value is _BAD:
+        return value
     out: dict = {}
-    _missing_keys(value, _REGISTRATION_KEYS, path, problems)
     if "scale_px_per_m" in value:
         out["scale_px_per_m"] = _float_range(value["scale_px_per_m"], f"{path}.scale_px_per_m",
                                              problems, *limits("photo.registration.scale_px_per_m"))
@@ -235,15 +244,10 @@ def _check_weights(value, landmarks, path, problems):
 
 
 def _check_hair_colour_block(value, path, problems):
-    if value is None:
-        return None
-    if not isinstance(value, dict):
-        problems.append((path, f"expected null or an object with keys shadow, base, highlight, "
-                               f"source, got {_show(value)}"))
-        return _BAD
-    _unknown_keys(value, _COLOUR_KEYS + ("source",), path, problems)
+    value = _optional_object(value, path, problems, _COLOUR_KEYS + ("source",), _COLOUR_KEYS)
+    if value is None or value is _BAD:
+        return value
     out: dict = {}
-    _missing_keys(value, _COLOUR_KEYS, path, problems)
     for key in _COLOUR_KEYS:
         if key not in value:
             out[key] = _BAD
