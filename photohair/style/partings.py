@@ -212,12 +212,22 @@ class Partings:
             False for strands in a bare strip, or with no guide on their side.
         """
         w = np.array(weights, dtype=np.float64)
-        N = len(w)
-        cut = self.crosses(np.repeat(roots_m, 3, axis=0),
-                           np.asarray(vertex_roots_m).reshape(-1, 3)).reshape(N, 3)
-        w[cut] = 0.0
+        roots = np.asarray(roots_m, dtype=np.float64).reshape(-1, 3)
+        verts = np.asarray(vertex_roots_m, dtype=np.float64).reshape(-1, 3, 3)
+        keep = np.ones(len(w), dtype=bool)
+        # only a strand whose root is nearer a line than its farthest guide (plus the crossing
+        # test's tolerance, see crosses) can blend across it
+        reach = 1.25 * np.linalg.norm(verts - roots[:, None], axis=2).max(axis=1) + 0.002
+        for line in self.lines:
+            d, _, _ = line.nearest(roots)
+            keep &= d >= line.gap_m
+            near = np.flatnonzero(d < reach)
+            if len(near):
+                cut = Partings((line,)).crosses(np.repeat(roots[near], 3, axis=0),
+                                                verts[near].reshape(-1, 3)).reshape(-1, 3)
+                w[near] = np.where(cut, 0.0, w[near])
         total = w.sum(axis=1)
-        keep = (total > 1e-9) & ~self.in_gap(roots_m)
+        keep &= total > 1e-9
         w[keep] /= total[keep, None]
         return w, keep
 
