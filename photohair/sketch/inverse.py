@@ -24,17 +24,31 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import nnls
+from scipy.spatial import cKDTree
 
-from photohair.sketch.lift import chamfer_over_length, clamp_transition, side_view, target_curve
+from photohair.sketch.lift import (CHAMFER_STEP_M, clamp_transition, curliness_by_quarter,
+                                   side_view, target_curve)
 from photohair.strand import helix_points, solve_statics
+from photohair.strand.statics import helix_samples
 from photohair.strand.inverse import inverse_rest_curvature
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, StrandParams, clip_profile
 from photohair.strand.shape import fit_curve, single_blas
 
-#: Element count of the shape path: about MAX_TURN_RAD of turning per element, in these bounds.
-MIN_SHAPE_ELEMENTS = 30
+#: Element count of the shape path: the fewest whose fitted chain follows the target within
+#: FIT_TOLERANCE (side-view chamfer / L) and FIT_CURLINESS (curliness per quarter), tried from
+#: about FIRST_TURN_RAD of turning per element up by FIT_GROWTH, in these bounds.  A
+#: super-helix element is a helix: a drawn wave or curl needs a few per half turn, not the
+#: dozens a polyline would (and the solve's cost grows faster than the element count).
+MIN_SHAPE_ELEMENTS = 12
 MAX_SHAPE_ELEMENTS = 120
-MAX_TURN_RAD = 0.5
+FIRST_TURN_RAD = 1.0
+FIT_TOLERANCE = 0.002
+FIT_CURLINESS = 0.05
+FIT_GROWTH = 1.4
+#: Longest element, metres, free and against obstacles (the nodes carry the contacts: a strand
+#: lying on the head with nodes 2 cm apart slides off it and needs stiffer hair to stay).
+MAX_ELEMENT_LENGTH_M = 0.025
+MAX_CONTACT_ELEMENT_LENGTH_M = 0.01
 #: Margin on the minimal stiffness factor when the shape needs stiffer hair.
 STIFFNESS_MARGIN = 1.25
 #: Largest stiffness factor used (beyond it the shape is reported unstable as is).
@@ -79,12 +93,70 @@ class ShapeFit:
     solve_s: float
 
 
-def shape_elements(curve: np.ndarray) -> int:
-    """Elements for a target curve (n, 3): ~MAX_TURN_RAD of turning each."""
+def _turning(curve: np.ndarray) -> float:
     t = np.diff(curve, axis=0)
     t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-300)
-    turn = float(np.sum(np.arccos(np.clip(np.sum(t[1:] * t[:-1], axis=1), -1.0, 1.0))))
-    return int(np.clip(math.ceil(turn / MAX_TURN_RAD), MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS))
+    return float(np.sum(np.arccos(np.clip(np.sum(t[1:] * t[:-1], axis=1), -1.0, 1.0))))
+
+
+def shape_elements(curve: np.ndarray, max_element_m: float = MAX_ELEMENT_LENGTH_M) -> int:
+    """First element count tried for a target curve (n, 3): ~FIRST_TURN_RAD of turning each,
+    none longer than ``max_element_m``, in [MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS]."""
+    length = float(np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
+    n = max(math.ceil(_turning(curve) / FIRST_TURN_RAD), math.ceil(length / max_element_m))
+    return int(np.clip(n, MIN_SHAPE_ELEMENTS, MAX_SHAPE_ELEMENTS))
+
+
+class SideViewError:
+    """The side-view error of strands against one target curve (n, 3), the target's half done
+    once: :func:`photohair.sketch.lift.chamfer_over_length` (same densification, same value)
+    and the curliness per quarter."""
+
+    def __init__(self, curve: np.ndarray, length_m: float):
+        self.length_m = float(length_m)
+        self.ref = _densified(side_view(curve))
+        self.tree = cKDTree(self.ref)
+        self.curl = curliness_by_quarter(side_view(curve))
+
+    def __call__(self, points_m: np.ndarray) -> tuple[float, float]:
+        """(chamfer / L, largest curliness difference per quarter) of a strand (m, 3)."""
+        uv = side_view(points_m)
+        a = _densified(uv)
+        d = 0.5 * (self.tree.query(a)[0].mean() + cKDTree(a).query(self.ref)[0].mean())
+        return (float(d / self.length_m),
+                float(np.abs(curliness_by_quarter(uv) - self.curl).max()))
+
+
+def _densified(uv: np.ndarray) -> np.ndarray:
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(uv, axis=0), axis=1))])
+    t = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1] / CHAMFER_STEP_M)) + 1))
+    return np.stack([np.interp(t, s, uv[:, a]) for a in range(2)], axis=1)
+
+
+def chain_error(fit, curve, error: SideViewError | None = None) -> tuple[float, float]:
+    """(side-view chamfer / L, largest curliness difference per quarter) of a fitted chain
+    (photohair.strand.shape.CurveFit, sampled along its helices) against its target curve:
+    what the user will see of the difference."""
+    n = len(fit.curvatures)
+    dense = helix_samples(fit.points_m[None], fit.frames[None], fit.curvatures[None],
+                          np.array([fit.length_m / n]), DENSE_PER_ELEMENT)[0]
+    return (error or SideViewError(curve, fit.length_m))(dense)
+
+
+def fit_target(curve: np.ndarray, direction, normal, elements: int | None = None,
+               max_element_m: float = MAX_ELEMENT_LENGTH_M, error: SideViewError | None = None):
+    """Super-helix fit of a target curve (photohair.strand.shape.fit_curve) at ``elements``
+    or, when None, at the fewest elements (none longer than ``max_element_m``) that follow it
+    (FIT_TOLERANCE, FIT_CURLINESS)."""
+    if elements is not None:
+        return fit_curve(curve, direction, normal, int(elements))
+    n = shape_elements(curve, max_element_m)
+    while True:
+        fit = fit_curve(curve, direction, normal, n)
+        err, curl = chain_error(fit, curve, error)
+        if (err <= FIT_TOLERANCE and curl <= FIT_CURLINESS) or n >= MAX_SHAPE_ELEMENTS:
+            return fit
+        n = min(MAX_SHAPE_ELEMENTS, math.ceil(n * FIT_GROWTH))
 
 
 def parametric_fit(base: StrandParams, q: np.ndarray, gforce: np.ndarray):
@@ -134,8 +206,11 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                          obstacles=obstacles)
     total = float(np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
     curve = clamp_transition(curve, direction, min(CLAMP_TRANSITION_M, 0.1 * total))
-    n_el = shape_elements(curve) if elements is None else int(elements)
-    fit = fit_curve(curve, direction, normal, n_el)
+    error = SideViewError(curve, np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
+    fit = fit_target(curve, direction, normal, elements,
+                     MAX_CONTACT_ELEMENT_LENGTH_M if len(obstacles) else MAX_ELEMENT_LENGTH_M,
+                     error)
+    n_el = len(fit.curvatures)
     params = base.replace(length_m=fit.length_m, rest_curvature=None)
     e_nat = params.young_modulus_pa
     inv = inverse_rest_curvature(params, root, direction, fit.curvatures, normal,
@@ -147,17 +222,18 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
         scale = min(STIFFNESS_MARGIN * inv.stiffness_factor, MAX_STIFFNESS_FACTOR)
     t1 = time.perf_counter()
     best = None
+    # q0 - q* = (l K)^-1 (G - B lambda) and the pushes lambda minimise a K^-1-weighted norm,
+    # so a stiffness factor a leaves lambda as it is and divides q0 - q* by a
+    change = inv.rest_curvature - fit.curvatures
     for attempt in range(REACH_ATTEMPTS):
         trial = params.replace(young_modulus_pa=e_nat * scale)
-        inv = inverse_rest_curvature(trial, root, direction, fit.curvatures, normal,
-                                     gravity=gravity, obstacles=obstacles,
-                                     check_stability=False)
-        trial = trial.replace(rest_curvature=clip_profile(inv.rest_curvature, MAX_REST_FRACTION))
+        trial = trial.replace(rest_curvature=clip_profile(fit.curvatures + change / scale,
+                                                          MAX_REST_FRACTION))
         res = solve_statics(trial, root[None], np.asarray(direction)[None],
                             np.asarray(normal)[None], elements=n_el, obstacles=obstacles,
                             gravity=gravity)
         dense = helix_points(res, per_element=DENSE_PER_ELEMENT)[0]
-        err = chamfer_over_length(side_view(dense), side_view(curve), fit.length_m)
+        err = error(dense)[0]
         if best is None or err < best[0]:
             best = (err, trial, res, dense, inv, scale)
         if err <= REACH_TOLERANCE or scale >= MAX_STIFFNESS_FACTOR:
@@ -171,7 +247,7 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
                     elements=n_el, converged=bool(res.converged[0]),
                     iterations=int(res.iterations[0]), stable=bool(res.stable[0]),
                     stiffness_factor=float(scale), min_eigenvalue=float(min_eig),
-                    max_rest_change_per_m=inv.max_rest_change_per_m,
+                    max_rest_change_per_m=inv.max_rest_change_per_m / scale,
                     contact_nodes=int(np.count_nonzero(inv.contact_forces_n > 0)),
                     contact_force_n=float(inv.contact_forces_n.sum()),
                     target_error_m=fit.max_error_m, shape_error=err,

@@ -35,7 +35,7 @@ from photohair.errors import ParameterError
 from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
 from photohair.strand.params import StrandParams
-from photohair.strand.shape import single_blas
+from photohair.strand.shape import chain_sweep, node_jacobian, single_blas
 from photohair.strand.statics import _prepare
 
 #: A node closer than this (m) to an obstacle's surface (its hull) may be pushed by it.
@@ -101,11 +101,12 @@ def _one(params, root, direction, normal, curvatures, gravity, obstacles=()):
 
 
 @njit(cache=True)
-def _ext_force(om, kzero, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull, kpen,
-               spheres, X, R, DH, AM, grad):
-    """dE_ext/dq at ``om`` (elastic part switched off by zero stiffness)."""
-    return _kernel.strand_energy_grad(om, om, kzero, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                                      sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, grad, True)
+def _gravity_grad(q, l, R0, x0, mass, gvec, X, R, DH, AM, out):
+    """dE_g/dq of one strand at curvatures q into ``out`` (elastic part and contacts off)."""
+    n_el = q.shape[0]
+    _kernel.strand_energy_grad(q, q, np.zeros(3), l, R0, x0, mass, gvec, np.zeros((1, 1, 1)),
+                               np.zeros(3), 1.0, np.zeros(n_el + 1), 0.0, np.zeros((0, 4)), X,
+                               R, DH, AM, out, True)
 
 
 @njit(cache=True)
@@ -113,10 +114,6 @@ def _ext_hessian(om, l, R0, x0, mass, gvec, h, out):
     """Central-difference Hessian (3N, 3N) of the gravity energy at ``om`` (no contacts)."""
     n_el = om.shape[0]
     n = 3 * n_el
-    kzero = np.zeros(3)
-    no_sdf = np.zeros((1, 1, 1))
-    no_sph = np.zeros((0, 4))
-    hull = np.zeros(n_el + 1)
     X = np.zeros((n_el + 1, 3))
     R = np.zeros((n_el + 1, 3, 3))
     DH = np.zeros((n_el, 3, 3))
@@ -128,33 +125,12 @@ def _ext_hessian(om, l, R0, x0, mass, gvec, h, out):
         k = i // 3
         a = i % 3
         trial[k, a] = om[k, a] + h
-        _kernel.strand_energy_grad(trial, trial, kzero, l, R0, x0, mass, gvec, no_sdf,
-                                   np.zeros(3), 1.0, hull, 0.0, no_sph, X, R, DH, AM, gp, True)
+        _gravity_grad(trial, l, R0, x0, mass, gvec, X, R, DH, AM, gp)
         trial[k, a] = om[k, a] - h
-        _kernel.strand_energy_grad(trial, trial, kzero, l, R0, x0, mass, gvec, no_sdf,
-                                   np.zeros(3), 1.0, hull, 0.0, no_sph, X, R, DH, AM, gm, True)
+        _gravity_grad(trial, l, R0, x0, mass, gvec, X, R, DH, AM, gm)
         trial[k, a] = om[k, a]
         for j in range(n):
             out[j, i] = (gp[j // 3, j % 3] - gm[j // 3, j % 3]) / (2.0 * h)
-
-
-def _force_and_points(q, pb, gvec=None, mass=None, obstacles=True):
-    n_el = q.shape[0]
-    X = np.zeros((n_el + 1, 3))
-    R = np.zeros((n_el + 1, 3, 3))
-    DH = np.zeros((n_el, 3, 3))
-    AM = np.zeros((n_el, 3, 3))
-    grad = np.zeros((n_el, 3))
-    sdf = pb.sdf if obstacles else _NO_SDF
-    sph = pb.spheres if obstacles else np.zeros((0, 4))
-    _ext_force(q, np.zeros(3), pb.lengths[0], pb.R0[0], pb.roots[0],
-               pb.mass[0] if mass is None else mass, pb.gvec if gvec is None else gvec, sdf,
-               pb.sdf_origin, pb.sdf_inv_h, pb.hull[0], pb.kpen[0], sph, X, R, DH, AM, grad)
-    return grad, X
-
-
-_NO_SDF = np.zeros((1, 1, 1))
-_NO_SDF.flags.writeable = False
 
 
 def generalized_force(params: StrandParams, root, direction, curvatures, normal=None, *,
@@ -163,7 +139,9 @@ def generalized_force(params: StrandParams, root, direction, curvatures, normal=
     gravity (and penalty contact) part of the solver's energy gradient, N m.  Same conventions
     as :func:`photohair.strand.solve_statics` (root, clamp direction, curl normal = d1)."""
     q, pb = _one(params, root, direction, normal, curvatures, gravity, obstacles)
-    return _force_and_points(q, pb)[0]
+    return chain_sweep(q, pb.lengths[0], pb.R0[0], pb.roots[0], mass=pb.mass[0], gvec=pb.gvec,
+                       sdf=pb.sdf, sdf_origin=pb.sdf_origin, sdf_inv_h=pb.sdf_inv_h,
+                       hull=pb.hull[0], kpen=pb.kpen[0], spheres=pb.spheres, want_grad=True)[4]
 
 
 def gravity_hessian(params: StrandParams, root, direction, curvatures, normal=None, *,
@@ -176,8 +154,23 @@ def gravity_hessian(params: StrandParams, root, direction, curvatures, normal=No
     return 0.5 * (out + out.T)
 
 
-def _contact_candidates(X: np.ndarray, pb, obstacles) -> tuple[np.ndarray, np.ndarray]:
-    """Nodes within CONTACT_GAP_M of an obstacle's surface (its hull), with outward normals."""
+@njit(cache=True)
+def _near_field(sdf, origin, inv_h, X, hull, gap, phi, grad):
+    """Signed distance and gradient at nodes 1.. of X where within ``gap`` of the hull
+    (phi = +inf elsewhere)."""
+    for j in range(1, X.shape[0]):
+        v, g0, g1, g2 = _kernel._sdf_lookup(sdf, origin, inv_h, X[j, 0], X[j, 1], X[j, 2],
+                                            hull[j] + gap)
+        phi[j] = v
+        grad[j, 0] = g0
+        grad[j, 1] = g1
+        grad[j, 2] = g2
+
+
+def _contact_candidates(X: np.ndarray, pb, obstacles, s: int = 0
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes of strand ``s`` within CONTACT_GAP_M of an obstacle's surface (its hull), with
+    outward normals."""
     nodes, normals = [], []
     for ob in obstacles:
         if isinstance(ob, SphereObstacle):
@@ -187,17 +180,40 @@ def _contact_candidates(X: np.ndarray, pb, obstacles) -> tuple[np.ndarray, np.nd
             nodes += list(near + 1)
             normals += list(v[near] / np.maximum(d[near, None], 1e-12))
         elif isinstance(ob, SignedDistanceObstacle):
-            for j in range(1, len(X)):
-                phi, g0, g1, g2 = _kernel._sdf_lookup(pb.sdf, pb.sdf_origin, pb.sdf_inv_h,
-                                                      X[j, 0], X[j, 1], X[j, 2],
-                                                      pb.hull[0][j] + CONTACT_GAP_M)
-                if math.isfinite(phi) and phi - pb.hull[0][j] < CONTACT_GAP_M:
-                    g = np.array([g0, g1, g2])
-                    gn = np.linalg.norm(g)
-                    if gn > 1e-9:
-                        nodes.append(j)
-                        normals.append(g / gn)
+            phi = np.full(len(X), np.inf)
+            grad = np.zeros((len(X), 3))
+            _near_field(pb.sdf, pb.sdf_origin, pb.sdf_inv_h, X, pb.hull[s], CONTACT_GAP_M, phi,
+                        grad)
+            gn = np.linalg.norm(grad, axis=1)
+            near = np.nonzero(np.isfinite(phi) & (phi - pb.hull[s] < CONTACT_GAP_M)
+                              & (gn > 1e-9))[0]
+            nodes += list(near)
+            normals += list(grad[near] / gn[near, None])
     return np.array(nodes, dtype=np.int64), np.array(normals, dtype=np.float64).reshape(-1, 3)
+
+
+def _hold(q, pb, s, obstacles):
+    """Inverse statics of strand ``s`` of a prepared batch at curvatures q (N, 3): (q0, the
+    gravity force G (N, 3), contact nodes, normals, pushes, push columns B (3N, c), diag of
+    l K (3N,))."""
+    n_el = q.shape[0]
+    l = float(pb.lengths[s])
+    kflat = np.tile(l * pb.kdiag[s], n_el)  # diag of l K, element-major
+    X, R, DH, AM, g = chain_sweep(q, l, pb.R0[s], pb.roots[s], mass=pb.mass[s], gvec=pb.gvec,
+                                  want_grad=True)
+    gflat = g.reshape(-1)
+    nodes, normals = _contact_candidates(X, pb, obstacles, s)
+    lam = np.zeros(len(nodes))
+    cols = np.zeros((gflat.size, len(nodes)))
+    if len(nodes):
+        # a unit push n at node j: its potential's gradient is -J_j^T n (J = dx/dq)
+        J = node_jacobian(X, R, DH, AM).reshape(n_el + 1, 3, 3 * n_el)
+        cols = np.einsum("cai,ca->ic", J[nodes], normals)
+        isq = 1.0 / np.sqrt(kflat)
+        with single_blas():
+            lam, _ = nnls(cols * isq[:, None], gflat * isq)
+    total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
+    return q + (total / kflat).reshape(n_el, 3), g, nodes, normals, lam, cols, kflat
 
 
 def _stiffness_factor(hg: np.ndarray, kflat: np.ndarray, constraints: np.ndarray | None):
@@ -236,25 +252,7 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
         Compute the Hessian check (else min_eigenvalue and stiffness_factor are nan).
     """
     q, pb = _one(params, root, direction, normal, curvatures, gravity, obstacles)
-    n_el = q.shape[0]
-    l = float(pb.lengths[0])
-    kflat = np.tile(l * pb.kdiag[0], n_el)  # diag of l K, element-major
-    g, X = _force_and_points(q, pb, obstacles=False)
-    gflat = g.reshape(-1)
-    nodes, normals = _contact_candidates(X, pb, obstacles)
-    lam = np.zeros(len(nodes))
-    cols = np.zeros((gflat.size, len(nodes)))
-    if len(nodes):
-        for c, (j, nv) in enumerate(zip(nodes, normals)):
-            unit = np.zeros(n_el + 1)
-            unit[j] = 1.0
-            # a unit push n at node j: its potential's gradient is -J_j^T n
-            cols[:, c] = -_force_and_points(q, pb, gvec=nv, mass=unit, obstacles=False)[0].ravel()
-        isq = 1.0 / np.sqrt(kflat)
-        with single_blas():
-            lam, _ = nnls(cols * isq[:, None], gflat * isq)
-    total = gflat - cols @ lam  # gravity plus the pushes, as generalised forces
-    q0 = q + (total / kflat).reshape(n_el, 3)
+    q0, g, nodes, normals, lam, cols, kflat = _hold(q, pb, 0, obstacles)
     min_eig, factor = math.nan, math.nan
     if check_stability:
         hg = gravity_hessian(params, root, direction, q, normal, gravity=gravity)
@@ -264,3 +262,38 @@ def inverse_rest_curvature(params: StrandParams, root, direction, curvatures, no
     return InverseResult(rest_curvature=q0, curvatures=q.copy(), gravity_force=g,
                          contact_nodes=nodes, contact_forces_n=lam, contact_normals=normals,
                          min_eigenvalue=min_eig, stiffness_factor=factor)
+
+
+@njit(cache=True)
+def _gravity_forces(q, lengths, R0, roots, mass, gvec, out):
+    """dE_g/dq (S, N, 3) of S strands at curvatures q (S, N, 3): one sweep each."""
+    n_el = q.shape[1]
+    X = np.zeros((n_el + 1, 3))
+    R = np.zeros((n_el + 1, 3, 3))
+    DH = np.zeros((n_el, 3, 3))
+    AM = np.zeros((n_el, 3, 3))
+    for s in range(q.shape[0]):
+        _gravity_grad(q[s], lengths[s], R0[s], roots[s], mass[s], gvec, X, R, DH, AM, out[s])
+
+
+def inverse_rest_curvatures(params, roots, directions, curvatures, normals=None, *,
+                            gravity=(0.0, -9.81, 0.0), obstacles=()) -> np.ndarray:
+    """Rest curvatures (S, N, 3) that make the shapes ``curvatures`` (S, N, 3) equilibria of S
+    strands: :func:`inverse_rest_curvature` without the stability check, for a batch (e.g. a
+    head's guides holding blended shapes; their forward solve checks the result), in one
+    prepared batch.  ``obstacles`` as for :func:`photohair.strand.solve_statics` (a
+    SignedDistanceObstacle may carry one hull offset per strand); without them one compiled
+    sweep does all strands.  Conventions as for solve_statics (``params``: S StrandParams)."""
+    q = np.ascontiguousarray(curvatures, dtype=np.float64)
+    if q.ndim != 3 or q.shape[2] != 3 or q.shape[1] < 2:
+        raise ParameterError(f"curvatures must have shape (S, N, 3) with N >= 2, got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ParameterError("curvatures contain NaN or inf")
+    pb = _prepare(params, roots, directions, normals, gravity, q.shape[1], obstacles)
+    if pb.S != q.shape[0]:
+        raise ParameterError(f"curvatures has {q.shape[0]} strands, params {pb.S}")
+    if len(obstacles):
+        return np.stack([_hold(q[s], pb, s, obstacles)[0] for s in range(pb.S)])
+    g = np.zeros_like(q)
+    _gravity_forces(q, pb.lengths, pb.R0, pb.roots, pb.mass, pb.gvec, g)
+    return q + g / (pb.lengths[:, None, None] * pb.kdiag[:, None, :])
