@@ -24,6 +24,7 @@ from photohair.head import Head, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
+from photohair.strand.params import resample_profile
 from photohair.style.clamps import curl_normals, drawn_direction
 from photohair.style.directions import clamp_directions
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
@@ -314,16 +315,19 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     G = len(guide_params)
     seeds = root_seeds(settings.seed, np.r_[roots.positions_m, ex_roots])
     # the shape model's profiles set the resolution (their curls would average out on fewer)
+    # (the examples' own resolution: at another one a guide rooted where an example is would
+    # hold a resampled profile, not the example's)
     n_el = settings.elements
-    if shape:
-        n_el = max([n_el, *(len(p.rest_curvature) for p in ex_params
-                            if p.rest_curvature is not None)])
+    profiles = [len(p.rest_curvature) for p in ex_params if p.rest_curvature is not None]
+    if shape and profiles:
+        n_el = max(profiles)
 
-    def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0)):
+    def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None):
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
-                             obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)
+                             obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
+                             initial=initial)
 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     if shape:
@@ -331,7 +335,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
             return solve(params, roots.positions_m, guide_dirs, curls, offsets, seeds[:G],
                          gravity=(0.0, 0.0, 0.0)).curvatures
 
-        guide_params, guide_curls = hold_blended_shapes(
+        guide_params, guide_curls, laid = hold_blended_shapes(
             guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
             ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m,
             roots.normals, guide_dirs, lay_on_head,
@@ -347,7 +351,15 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     all_dirs = np.r_[guide_dirs, ex_dirs]
     all_curls = np.r_[guide_curls, curl_normals(ex_dirs, np.array(ex_curls))]
     all_offsets = np.r_[offsets, ex_offsets]
-    res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds)
+    initial = None
+    if shape:  # the shape model's strands start at the shapes they hold (the equilibrium
+        # nearest it, checked as from the natural shape; from there a guide of marginal
+        # stiffness could settle on another one than its example did)
+        initial = np.concatenate([laid, [p.rest_profile(n_el) if r.target_curvature is None
+                                         else resample_profile(np.asarray(r.target_curvature),
+                                                               n_el)
+                                         for p, r in zip(ex_params, ex_reports)]])
+    res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds, initial=initial)
     dense = helix_points(res, per_element=2)
     lengths = np.array([p.length_m for p in all_params])
     converged = res.converged.copy()

@@ -80,7 +80,8 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     curvatures of the guides solved weightless with the blended shape as their rest shape, so
     that where a shape blended from other roots would pass through the head it bends around
     it), then held under gravity with the pushes of ``obstacles_of(g)`` where it lies on them,
-    as the examples' shapes are.  Stiffness: the examples' blended geometrically (a 100x and a
+    as the examples' shapes are; the laid shapes (G, N, 3) are returned with the params and
+    curl normals, for the guides' solve to start from.  Stiffness: the examples' blended geometrically (a 100x and a
     1x natural example give 10x); the inverse step uses the inferred stiffness, the guide the
     slider's, so a softer slider makes the guides sag as it makes the example sag."""
     m = len(guide_params[0].rest_curvature)
@@ -113,7 +114,7 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
                                      obstacles=obstacles_of(g), check_stability=False)
         out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature),
                              young_modulus_pa=float(e_slider[g])))
-    return out, curls
+    return out, curls, np.asarray(blended)
 
 
 def example_points(batch, inferred, shape: bool, overridden: bool):
