@@ -46,6 +46,12 @@ TIED_MAX_OFFSET_M = 0.006
 TIED_TILT_RAD = np.deg2rad(75.0)
 #: A tie whose centre is farther than this from the skin is refused (m).
 MAX_TIE_DISTANCE_M = 0.06
+#: Cell (m) of the scalp's side-view silhouette that keeps the paths on the scalp.
+SCALP_CELL_M = 0.002
+#: Paths may leave the scalp this close to the tie (m); elsewhere off-scalp points are lifted
+#: by this step per round (m).
+TIE_FREE_ZONE_M = 0.03
+LIFT_STEP_M = 0.004
 #: Points of the paths over the head.
 PATH_POINTS = 40
 
@@ -162,28 +168,68 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.maximum(n, 1e-12)
 
 
+def _slerp(u0: np.ndarray, u1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(G, len(t), 3) unit directions along the great arcs from u0 to u1 (G, 3)."""
+    ang = np.arccos(np.clip(np.sum(u0 * u1, axis=1), -1.0, 1.0))[:, None]
+    t = np.asarray(t)[None, :]
+    sin = np.maximum(np.sin(ang), 1e-9)
+    w0 = np.where(ang > 1e-6, np.sin((1.0 - t) * ang) / sin, 1.0 - t)
+    w1 = np.where(ang > 1e-6, np.sin(t * ang) / sin, t)
+    return _unit(w0[..., None] * u0[:, None] + w1[..., None] * u1[:, None])
+
+
+def scalp_side_mask(head, scalp, cell_m: float = SCALP_CELL_M, margin_m: float = 0.01):
+    """A lookup ``inside(points (n, 3)) -> (n,) bool``: whether a point's side-view projection
+    (z, y) falls on the scalp's side-view silhouette (its triangles rasterised on a
+    ``cell_m`` grid, grown by ``margin_m``)."""
+    import cv2
+
+    tri = head.mesh.triangles[scalp.face_ids][:, :, [2, 1]]  # (k, 3, 2) side view
+    lo = tri.reshape(-1, 2).min(axis=0) - 2 * margin_m
+    hi = tri.reshape(-1, 2).max(axis=0) + 2 * margin_m
+    shape = np.ceil((hi - lo) / cell_m).astype(int) + 1
+    grid = np.zeros((shape[1], shape[0]), np.uint8)
+    px = np.round((tri - lo) / cell_m).astype(np.int32)
+    cv2.fillPoly(grid, list(px), 1)
+    k = max(1, int(round(margin_m / cell_m)))
+    grid = cv2.dilate(grid, np.ones((2 * k + 1, 2 * k + 1), np.uint8))
+
+    def inside(points):
+        q = np.round((np.asarray(points)[:, [2, 1]] - lo) / cell_m).astype(int)
+        ok = (q[:, 0] >= 0) & (q[:, 1] >= 0) & (q[:, 0] < shape[0]) & (q[:, 1] < shape[1])
+        out = np.zeros(len(q), dtype=bool)
+        out[ok] = grid[q[ok, 1], q[ok, 0]] > 0
+        return out
+
+    return inside
+
+
 def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, distance_field,
                offset_m=BASE_OFFSET_M, points: int = PATH_POINTS,
-               iterations: int = 40) -> tuple[np.ndarray, np.ndarray]:
+               iterations: int = 15, over_scalp=None) -> tuple[np.ndarray, np.ndarray]:
     """Paths over the head from each root to a tie, lying on the hull of ``offset_m`` (one,
     or one per root).
 
-    Start: the arc around ``hub_m`` (the head's centre) from the root to the tie, snapped onto
-    the hull; then ``iterations`` rounds of shortening (each point toward the mean of its
-    neighbours) and snapping back out of the hull: a taut string over the head.
+    Start: the arc around ``hub_m`` (the head's centre) from the root over the top of the head
+    to the tie, snapped onto the hull; then ``iterations`` rounds of shortening (each point toward the mean of its
+    neighbours) and snapping back onto the hull: a string pulled tight over the head.  With
+    ``over_scalp`` (:func:`scalp_side_mask`) points that leave the scalp (down the face, over the
+    cheek), away from the tie, are lifted (combed hair stays on the scalp).
     Returns (paths (G, points, 3), lengths (G,)) in metres."""
     roots = np.asarray(roots_m, dtype=np.float64)
     a = roots - hub_m
     b = np.broadcast_to(np.asarray(center_m, dtype=np.float64) - hub_m, a.shape)
     ra, rb = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1)
     ua, ub = a / ra[:, None], b / rb[:, None]
+    # the arc passes over the top of the head: through the mid-direction lifted by how far apart
+    # root and tie are (a root opposite the tie would otherwise go down the face)
     cos = np.clip(np.sum(ua * ub, axis=1), -1.0, 1.0)
-    ang = np.arccos(cos)
+    mid = _unit(ua + ub + (1.0 - cos)[:, None] * np.array([0.0, 1.0, 0.0]))
+    half = points // 2 + 1
+    t1 = np.linspace(0.0, 1.0, half)
+    t2 = np.linspace(0.0, 1.0, points - half + 1)[1:]
+    dirs = np.concatenate([_slerp(ua, mid, t1), _slerp(mid, ub, t2)], axis=1)
     t = np.linspace(0.0, 1.0, points)[None, :]
-    sin = np.maximum(np.sin(ang), 1e-6)[:, None]
-    wa = np.where(ang[:, None] > 1e-4, np.sin((1.0 - t) * ang[:, None]) / sin, 1.0 - t)
-    wb = np.where(ang[:, None] > 1e-4, np.sin(t * ang[:, None]) / sin, t)
-    dirs = _unit(wa[..., None] * ua[:, None] + wb[..., None] * ub[:, None])
     rad = (1.0 - t) * ra[:, None] + t * rb[:, None]
     P = hub_m + dirs * rad[..., None]
     P[:, 0], P[:, -1] = roots, center_m
@@ -205,7 +251,13 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     snap(P, True)  # the arc onto the hull
     for _ in range(iterations):
         P[:, 1:-1] = 0.5 * P[:, 1:-1] + 0.25 * (P[:, :-2] + P[:, 2:])
-        snap(P, False)
+        if over_scalp is not None:
+            flat = P[:, 1:-1].reshape(-1, 3)
+            away = np.linalg.norm(flat - center_m, axis=1) > TIE_FREE_ZONE_M
+            off_scalp = away & ~over_scalp(flat)
+            flat[off_scalp, 1] += LIFT_STEP_M
+            P[:, 1:-1] = flat.reshape(P[:, 1:-1].shape)
+        snap(P, True)
     lengths = np.linalg.norm(np.diff(P, axis=1), axis=2).sum(axis=1)
     return P, lengths
 
@@ -218,6 +270,17 @@ def tilted_toward(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np
     out = normals.copy()
     out[ok] = np.cos(tilt_rad) * normals[ok] + np.sin(tilt_rad) * _unit(f[ok])
     return _unit(out)
+
+
+#: A tied guide whose middle is within this of the tie's sagittal slice goes "over the middle".
+ROUTE_MIDDLE_M = 0.015
+
+
+def route_sides(polylines, center_m: np.ndarray) -> np.ndarray:
+    """(g,) -1 / 0 / +1: the side of the tie's x each polyline's middle lies on (0 within
+    ROUTE_MIDDLE_M)."""
+    mid = np.array([p[len(p) // 2, 0] for p in polylines]) - center_m[0]
+    return np.where(np.abs(mid) <= ROUTE_MIDDLE_M, 0, np.sign(mid)).astype(np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,6 +299,10 @@ class TiedGuides:
         Distance of each guide's last node to the tie's centre.
     offsets_m : (g,) ndarray
         Hull offset of each guide (its layer on the head).
+    route : (g,) int ndarray
+        Which way each goes to the tie: -1 / +1 around the -x / +x side of the head, 0 over
+        the middle (render strands do not blend guides that go opposite ways: their average
+        would cut through the head).
     """
 
     index: np.ndarray
@@ -245,20 +312,23 @@ class TiedGuides:
     stable: np.ndarray
     tip_distance_m: np.ndarray
     offsets_m: np.ndarray
+    route: np.ndarray
 
 
 def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, *,
                       elements: int, seed: int = 0, tolerance: float | None = 1e-5,
-                      obstacles_extra=(), height_range_m=None) -> TiedGuides:
+                      obstacles_extra=(), height_range_m=None, scalp=None) -> TiedGuides:
     """Solve the guides ``index`` (their ``params``, ``roots_m`` (g, 3), scalp ``normals``
     (g, 3)) held by ``tie``: each as long as its taut path over the head to the tie less a
     little slack, clamped tilted toward the path, started on the path, its tip held in the
     tie's ball (``TIE_HOLD_FRACTION`` of the radius) and the head's thin hull acting (layered
-    by root height over ``height_range_m``, default the roots' own range)."""
+    by root height over ``height_range_m``, default the roots' own range); with the ``scalp``
+    the paths stay over it."""
     dist = head.distance_field
     hub = np.asarray(head.mesh.bounds.mean(axis=0))
     offsets = hull_offsets(np.asarray(roots_m)[:, 1], TIED_MAX_OFFSET_M, height_range_m)
-    paths, lengths = taut_paths(roots_m, tie.center_m, hub, dist, offsets)
+    over = None if scalp is None else scalp_side_mask(head, scalp)
+    paths, lengths = taut_paths(roots_m, tie.center_m, hub, dist, offsets, over_scalp=over)
     L = np.maximum(lengths - TIE_SLACK_FRACTION * tie.radius_m, 0.01)
     k5 = max(1, int(round(0.005 / np.maximum(lengths.mean(), 1e-3) * (paths.shape[1] - 1))))
     flows = paths[:, min(k5, paths.shape[1] - 1)] - paths[:, 0]
@@ -279,8 +349,8 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
     dense = helix_points(res, per_element=2)
     tip = np.linalg.norm(res.points[:, -1] - tie.center_m, axis=1)
     return TiedGuides(np.asarray(index), [d for d in dense], plist, res.converged.copy(),
-                      res.stable.copy(), tip, offsets)
+                      res.stable.copy(), tip, offsets, route_sides(dense, tie.center_m))
 
 
 __all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
-           "solve_tied_guides", "view_uv", "tilted_toward"]
+           "solve_tied_guides", "view_uv", "tilted_toward", "route_sides", "scalp_side_mask"]

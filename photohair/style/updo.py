@@ -180,6 +180,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     converged = base.guide_converged.copy()
     stable = base.guide_stable.copy()
     tip = np.full(G, np.nan)
+    blend = np.full(G, -1)  # render strands blend only guides of one tie going one way
     layers = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     for k, tie in enumerate(ties):
         idx = np.nonzero(group == k)[0]
@@ -188,12 +189,14 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
         tg = solve_tied_guides(idx, [params[i] for i in idx], roots.positions_m[idx],
                                roots.normals[idx], tie, head, elements=settings.elements,
                                seed=settings.seed, tolerance=GUIDE_TOLERANCE,
-                               obstacles_extra=extra, height_range_m=layers)
+                               obstacles_extra=extra, height_range_m=layers,
+                               scalp=base.scalp)
         lengths = np.array([p.length_m for p in tg.params])
         guides_m[idx] = resample_polylines(tg.polylines, lengths, m)
         for j, i in enumerate(idx):
             params[i] = tg.params[j]
         converged[idx], stable[idx], tip[idx] = tg.converged, tg.stable, tg.tip_distance_m
+        blend[idx] = 3 * k + 1 + tg.route
     timings["ties_s"] = time.perf_counter() - t
 
     # --- tails and braids ------------------------------------------------------------------
@@ -227,10 +230,11 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     n_scalp_braid = int(np.clip(SCALP_BRAID_FRACTION * settings.strands, SCALP_BRAID_MIN,
                                 SCALP_BRAID_MAX)) if scalp_braids else 0
     n_loose = max(settings.strands - n_scalp_braid * len(scalp_braids), 1)
-    strands, strand_tie = interpolate_strands(
+    strands, strand_blend = interpolate_strands(
         guides_m, roots.positions_m, roots.triangles, n_loose, distance_field=dist,
         seed=settings.seed, variation=settings.variation, clumping=settings.clumping,
-        groups=group)
+        groups=blend)
+    strand_tie = np.where(strand_blend < 0, -1, strand_blend // 3)
     out = np.zeros((len(strands), M, 3))
     loose = strand_tie < 0
     cut_segments = _cut_segments(project, base.scalp)

@@ -54,13 +54,14 @@ def test_tied_guides_lie_tight_on_the_head_and_never_enter_it(tied):
     phi = dist.sample(pts)
     assert phi.min() > -0.0005, phi.min()  # the grid's accuracy, no deeper
     # tight: away from the tie (which sits on the hair, off the skin) the guides lie on their
-    # layer of the head (2-6 mm off the skin; over the ears and where they lift to the tie up
-    # to 1.5 cm further; a loose strand hangs centimetres off it) ...
+    # layer of the head (2-6 mm off the skin), half of all points within 2 mm of it; a taut
+    # strand bridges hollows: the nape's hair pulled up to a high tie stands up to 3-4 cm off the
+    # hollow of the neck below the ear (a loose strand hangs further off everywhere) ...
     far = [np.linalg.norm(p - tie.center_m, axis=1) > 0.03 for p in tg.polylines]
     above = np.concatenate([dist.sample(p[f]) - off
                             for p, f, off in zip(tg.polylines, far, tg.offsets_m)])
     assert np.median(np.abs(above)) < 0.002
-    assert np.max(above) < 0.02
+    assert np.max(above) < 0.04
     # ... under tension: the tie pulls each (its end at the edge of the held ball, not inside)
     assert np.mean(tg.tip_distance_m >= 0.95 * TIE_HOLD_FRACTION * tie.radius_m) > 0.9
     # each guide is about as long as its path over the head (tight: little slack)
