@@ -41,7 +41,7 @@ LOOSE_PERIODS, LOOSE_MAX_FRACTION = 1.0, 0.3
 #: Length of the band where the bundles close to the centre (the elastic), metres.
 BAND_M = 0.01
 #: Points per period along the centre line (at least CENTRE_POINTS_MIN in all).
-POINTS_PER_PERIOD, CENTRE_POINTS_MIN = 24, 96
+POINTS_PER_PERIOD, CENTRE_POINTS_MIN = 16, 96
 #: Clamp tilt (rad from the normal) of a braid rooted on the scalp toward its drawn direction.
 SCALP_BRAID_TILT_RAD = np.deg2rad(60.0)
 
