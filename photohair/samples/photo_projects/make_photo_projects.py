@@ -32,6 +32,13 @@ def _bob_registration() -> Registration:
     return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
 
 
+def _ponytail_registration() -> Registration:
+    """Exact camera of the synthetic ponytail01 side view (its _meta.json; face on the left)."""
+    a, b, p, res = -0.2256645, 0.460084, 1258.4088501534914, 512
+    ty, tz = -0.719265, -0.064455  # translation of the centred head (landmarks.json)
+    return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
+
+
 TRACES = {
     "photo_bob_synthetic": {
         "photo": "synthetic_bob01_side.png",
@@ -47,6 +54,24 @@ TRACES = {
         "volume": [(55, 150), (120, 72), (230, 28), (350, 38), (440, 92), (472, 165), (476, 280), (445, 375),
                    (392, 424)],
         "settings": {"guides": 100, "strands": 3000},
+    },
+    "photo_ponytail_synthetic": {
+        "photo": "synthetic_ponytail01_side.png",
+        "registration": _ponytail_registration,
+        "landmarks_px": {},
+        "hairline": [(104, 80), (128, 113), (158, 148), (192, 172), (238, 180), (266, 206), (286, 236),
+                     (300, 258)],
+        # one scalp stroke (the hair's kind between the scalp and the tie), combed back to it
+        "strand": [[(200, 30), (260, 38), (315, 66), (345, 96)]],
+        # the tie where the hair gathers at the back of the head, and its tail's front, middle
+        # and back edges
+        "tie": {"px": (352, 102), "radius_m": 0.012},
+        "tail": [
+            [(348, 112), (344, 200), (346, 300), (356, 400), (368, 470)],
+            [(360, 108), (388, 200), (396, 300), (388, 400), (380, 455)],
+            [(372, 100), (410, 160), (432, 240), (433, 320), (416, 400), (396, 440)],
+        ],
+        "settings": {"guides": 100, "strands": 3000, "strand_model": "shape"},
     },
     "photo_long_wavy": {
         "photo": "flickr_acani_08.jpg",
@@ -109,6 +134,8 @@ def build(name: str, trace: dict) -> Path:
     strokes = []
     scalp = None
     for kind in ("hairline", "strand", "volume"):
+        if kind not in trace:
+            continue
         items = trace[kind] if kind == "strand" else [trace[kind]]
         for raw in items:
             raw = np.asarray(raw, np.float64)
@@ -118,6 +145,16 @@ def build(name: str, trace: dict) -> Path:
             if kind == "strand":
                 snapped = _root_on_scalp(head, scalp, snapped, name)
             strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+    tie = trace.get("tie")
+    if tie is not None:  # a ponytail: the tie (issue 16) and its tail strokes
+        tie_stroke = Stroke("tie", reg.to_side_view(np.array([tie["px"]], np.float64)), id="tie1",
+                            params={"radius_m": tie["radius_m"]})
+        strokes.append(tie_stroke)
+        for raw in trace["tail"]:
+            raw = np.asarray(raw, np.float64)
+            snapped = reg.to_side_view(snap_stroke(photo, raw, "strand", mode="quality"))
+            strokes.append(Stroke("strand", snapped, raw_points=reg.to_side_view(raw),
+                                  params={"tie_id": tie_stroke.id}))
     block = PhotoBlock(str(photo_path), registration=reg.to_dict(),
                        landmarks_px={k: tuple(v) for k, v in trace["landmarks_px"].items()})
     sphere = trace.get("face_sphere")

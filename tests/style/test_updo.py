@@ -1,0 +1,108 @@
+"""Tied and braided projects built whole (issue 16): the ponytail and braid samples."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from photohair.errors import StrokeError
+from photohair.io import Stroke, load_project
+from photohair.style import build_hairstyle
+
+SAMPLES = Path(__file__).resolve().parents[2] / "photohair" / "samples"
+
+
+@pytest.fixture(scope="module")
+def ponytail():
+    project = load_project(SAMPLES / "photo_ponytail_synthetic.project.json").with_settings(
+        guides=50, strands=800)
+    return project, build_hairstyle(project)
+
+
+def test_ponytail_guides_pass_through_the_tie_and_no_strand_enters_the_head(ponytail):
+    project, hs = ponytail
+    (tie,) = hs.updo.ties
+    held = hs.updo.guide_tie == 0
+    assert held.all()  # the tie has no region: it gathers the whole scalp
+    assert np.all(hs.updo.tip_distance_m[held] <= tie.radius_m)
+    ends = hs.guides_m[held, -1]
+    assert np.linalg.norm(ends - tie.center_m, axis=1).max() <= tie.radius_m
+    assert hs.guide_converged.mean() > 0.95
+    dist = hs.head.distance_field
+    assert dist.sample(hs.guides_m[:, 1:].reshape(-1, 3)).min() > -0.0005
+    assert dist.sample(hs.strands_m[:, 1:].reshape(-1, 3)).min() > -0.0005
+    tail = hs.updo.tails[tie.stroke_id]
+    assert dist.sample(np.concatenate([g[1:] for g in tail.guides])).min() > -0.0005
+    # every render strand is one hair from the scalp through the tie into the tail
+    assert np.all(hs.updo.strand_tie == 0)
+    near = np.linalg.norm(hs.strands_m - tie.center_m, axis=2).min(axis=1)
+    assert near.max() <= 1.5 * tie.radius_m
+    assert np.all(hs.strands_m[:, -1, 1] < tie.center_m[1] - 0.1)  # ...down the tail
+    # the examples in stroke order: the scalp stroke, then the three tail strokes at the tie
+    assert [e.stroke_id for e in hs.examples] == [s.id for s in project.strand_strokes]
+    for e in hs.examples[1:]:
+        assert np.linalg.norm(e.root_m - tie.center_m) <= tie.radius_m + 1e-9
+    summary = hs.summary()["ties"][0]
+    assert summary["all_guides_within_radius"] and summary["guides"] == 50
+
+
+def _with(project, *strokes):
+    for s in strokes:
+        project = project.with_stroke(s)
+    return project
+
+
+def test_ponytail_errors(ponytail):
+    project, _ = ponytail
+    tie = project.ties[0]
+    inside = project.replace_stroke(tie.id, Stroke("tie", [[-0.05, 0.05]], id=tie.id,
+                                                   params=dict(tie.params)))
+    with pytest.raises(StrokeError, match="inside the head"):
+        build_hairstyle(inside)
+    far = [s for s in project.strokes if s.kind == "strand" and s.params.get("tie_id")][0]
+    moved = project.replace_stroke(far.id, Stroke("strand", far.points + [0.1, -0.1], id=far.id,
+                                                  params=dict(far.params)))
+    with pytest.raises(StrokeError, match="start tail strokes at the tie"):
+        build_hairstyle(moved)
+    bare = _with(project, Stroke("tie", [[-0.115, 0.0]], params={"radius_m": 0.01}))
+    with pytest.raises(StrokeError, match="has no tail"):
+        build_hairstyle(bare)
+
+
+@pytest.fixture(scope="module")
+def braided():
+    project = load_project(SAMPLES / "braid.project.json").with_settings(guides=50,
+                                                                         strands=900)
+    return project, build_hairstyle(project)
+
+
+def test_braid_sample_plaits_the_tied_hair(braided):
+    project, hs = braided
+    (braid,) = hs.updo.braids
+    stroke = project.braids[0]
+    drawn = float(np.linalg.norm(np.diff(stroke.points, axis=0), axis=1).sum())
+    assert braid.length_m == pytest.approx(drawn, rel=0.03)
+    across = np.einsum("bkd,kd->bk", braid.bundles_m - braid.centre_m[None],
+                       braid.frame[:, :, 0])
+    plaited = braid.arc_m <= braid.plait_end_m
+    for i, j in ((0, 1), (1, 2), (0, 2)):
+        d = np.sign(across[i, plaited] - across[j, plaited])
+        n = int(np.sum(d[1:] * d[:-1] < 0))
+        assert abs(n - braid.plait_end_m / (braid.period_m / 2)) <= 1
+    dist = hs.head.distance_field
+    assert dist.sample(hs.strands_m[:, 1:].reshape(-1, 3)).min() > -0.0005
+    # the tied hair runs into the braid: each tied render strand ends near the braid's end
+    tied = hs.updo.strand_tie == 0
+    assert tied.all()
+    end = braid.centre_m[-1]
+    assert np.median(np.linalg.norm(hs.strands_m[:, -1] - end, axis=1)) < 0.35 * braid.length_m
+
+
+def test_braid_without_a_root(braided):
+    project, _ = braided
+    b = project.braids[0]
+    loose = project.replace_stroke(b.id, Stroke("braid", b.points + [-0.3, 0.0], id=b.id,
+                                                params={**b.params, "tie_id": None}))
+    loose = loose.without_stroke(project.ties[0].id)
+    with pytest.raises(StrokeError, match="has no root"):
+        build_hairstyle(loose)
