@@ -45,6 +45,8 @@ _MODE_HINTS = {
     Mode.FACE_SPHERE: "Face sphere: press at its centre, release at its radius",
     Mode.PARTING: "Parting: draw it on the scalp. Click: select; double-click: delete",
     Mode.DIRECTION: "Direction: draw the way hair leaves the scalp. Click: select",
+    Mode.TIE: "Tie: press at its centre, release at its radius; strands drawn from it are its tail",
+    Mode.BRAID: "Braid: draw it root first, from a tie (or the scalp). Click: select",
 }
 
 
@@ -259,6 +261,13 @@ class SketchCanvas:
             elif s.kind == "tie":
                 r = float(s.params.get("radius_m", 0.015)) * t.px_per_m
                 dpg.draw_circle(pts[0], r, color=colour, thickness=2, parent=layer)
+                for d in ((-5, -5, 5, 5), (-5, 5, 5, -5)):
+                    dpg.draw_line([pts[0][0] + d[0], pts[0][1] + d[1]],
+                                  [pts[0][0] + d[2], pts[0][1] + d[3]], color=colour,
+                                  thickness=1.5, parent=layer)
+            elif s.kind == "braid" and len(pts) > 1:  # the plait's width as a band
+                w = float(s.params.get("width_m", 0.03)) * t.px_per_m
+                dpg.draw_polyline(pts, color=colour[:3] + (70,), thickness=w, parent=layer)
         if self.view == "side":
             self._draw_side_extras(t, layer)
         if self.drag is not None and len(self.drag.points) > 1 and self.drag.button == 0:

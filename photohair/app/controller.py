@@ -50,6 +50,8 @@ ROOT_REPLACE_RADIUS_M = 0.01
 #: A double-click this close to an example root deletes it; a click this close selects it
 #: (and a click this close to a parting or direction stroke of the view selects that stroke).
 CLICK_RADIUS_M = 0.01
+#: Smallest tie radius a press-and-release places (a click without a drag), metres.
+MIN_TIE_RADIUS_M = 0.005
 #: Photo rotation step of the rotate keys, radians.
 ROTATE_STEP_RAD = math.radians(1.0)
 
@@ -315,7 +317,10 @@ class Controller(DerivedJobs, PhotoActions, FileActions):
         cut: a new cut.  parting, direction: a new stroke of that kind in ``view``, checked on
         the head at once (a parting off the scalp, a direction stroke off the head are refused)
         and selected, so that its parameters show.  face_sphere: centre at the first point,
-        radius to the last.  With a registered photo, strand/hairline/volume strokes snap to it
+        radius to the last.  tie (issue 16): the same gesture places a ponytail's tie
+        (:meth:`add_tie`).  A strand or braid stroke starting inside a tie's circle belongs to
+        that tie (``params["tie_id"]``: a tail stroke, never replacing another, or the tie's
+        braid); a braid elsewhere must start on the scalp (checked when drawn).  With a registered photo, strand/hairline/volume strokes snap to it
         unless ``unsnapped`` (the modifier key); the raw stroke is kept in
         ``Stroke.raw_points``.
 
@@ -345,10 +350,12 @@ class Controller(DerivedJobs, PhotoActions, FileActions):
         if mode is Mode.FACE_SPHERE:
             self.set_face_sphere(pts[0], float(np.linalg.norm(pts[-1] - pts[0])))
             return None
+        if mode is Mode.TIE:
+            return self.add_tie(pts[0], float(np.linalg.norm(pts[-1] - pts[0])), view=view)
         if mode not in STROKE_MODES:
             return None  # drags in these modes are handled by click / photo_drag
         kind = mode.value
-        if kind in ("strand", "parting", "direction") and st.project.hairline is None:
+        if kind in ("strand", "parting", "direction", "braid") and st.project.hairline is None:
             raise StrokeError(f"draw the hairline first (mode H): {kind} strokes are drawn on "
                               f"the scalp it bounds (paper Section 3.2)")
         raw = None
@@ -356,11 +363,16 @@ class Controller(DerivedJobs, PhotoActions, FileActions):
             raw = pts
             pts = self._snap(pts, kind)
         stroke = Stroke(kind, pts, raw_points=raw, view=view)
-        if kind in ("parting", "direction"):
+        from photohair.style.ponytail import tie_holding
+
+        tie = tie_holding(st.project, pts[0], view) if kind in ("strand", "braid") else None
+        if tie is not None:  # a tail stroke, or a braid from the tie
+            stroke = stroke.with_params(tie_id=tie)
+        if kind in ("parting", "direction", "braid"):
             self._check_stroke(stroke)
         project = st.project
         label = f"{kind} stroke"
-        if kind == "strand":
+        if kind == "strand" and tie is None:
             old = self._example_near(pts[0], ROOT_REPLACE_RADIUS_M)
             if old is not None:
                 project = project.replace_stroke(old, stroke)
@@ -371,8 +383,21 @@ class Controller(DerivedJobs, PhotoActions, FileActions):
             project = project.with_stroke(stroke)
         self.end_gesture()
         self._commit(project, label=label)
-        if kind in ("strand", "parting", "direction"):
+        if kind in ("strand", "parting", "direction", "braid"):
             st.selected_id = stroke.id
+        return stroke.id
+
+    @_guarded("tie")
+    def add_tie(self, centre_uv, radius_m: float, *, view: str = "side") -> str | None:
+        """A ponytail's tie at a view point with this radius (at least ``MIN_TIE_RADIUS_M``),
+        checked on the head at once (a tie inside the head is refused) and selected."""
+        radius = float(np.clip(radius_m, MIN_TIE_RADIUS_M, 0.1))
+        stroke = Stroke("tie", np.asarray(centre_uv, dtype=np.float64).reshape(1, 2), view=view,
+                        params={"radius_m": radius})
+        self._check_stroke(stroke)
+        self.end_gesture()
+        self._commit(self.state.project.with_stroke(stroke), label="tie")
+        self.state.selected_id = stroke.id
         return stroke.id
 
     def _example_near(self, point_uv, radius_m: float) -> str | None:
@@ -388,7 +413,8 @@ class Controller(DerivedJobs, PhotoActions, FileActions):
         """The parting or direction stroke of ``view`` passing closest to a point, if close."""
         p = np.asarray(point_uv, dtype=np.float64)
         best, best_d = None, radius_m
-        for s in self.state.project.partings + self.state.project.direction_strokes:
+        project = self.state.project
+        for s in project.partings + project.direction_strokes + project.braids:
             if s.view != view:
                 continue
             a, b = s.points[:-1], s.points[1:]
@@ -416,13 +442,18 @@ class Controller(DerivedJobs, PhotoActions, FileActions):
             return True
         sid = self._example_near(p, CLICK_RADIUS_M) if view == "side" else None
         what = "example strand"
-        if sid is None or st.mode in (Mode.PARTING, Mode.DIRECTION):
+        if st.mode is Mode.TIE:
+            from photohair.style.ponytail import tie_holding
+
+            sid, what = tie_holding(st.project, p, view), "tie"
+        elif sid is None or st.mode in (Mode.PARTING, Mode.DIRECTION, Mode.BRAID):
             line = self._line_stroke_near(p, view, CLICK_RADIUS_M)
             if line is not None:
                 sid, what = line, f"{st.project.stroke(line).kind} stroke"
         if sid is None:
             return False
-        if double and st.mode in (Mode.STRAND, Mode.PARTING, Mode.DIRECTION):
+        if double and st.mode in (Mode.STRAND, Mode.PARTING, Mode.DIRECTION, Mode.TIE,
+                                  Mode.BRAID):
             return bool(self.delete_example(sid))
         st.selected_id = sid
         st.status = f"selected {what}"

@@ -23,7 +23,8 @@ def _mode_label(mode: Mode) -> str:
 
 
 #: Stroke parameters shown in other units on their sliders: name -> factor (cm, mm).
-_STROKE_SLIDER_SCALE = {"falloff_m": 100.0, "gap_m": 1000.0}
+_STROKE_SLIDER_SCALE = {"falloff_m": 100.0, "gap_m": 1000.0, "radius_m": 100.0,
+                        "period_m": 100.0, "width_m": 100.0}
 
 
 def _to_slider(name: str, value: float) -> float:

@@ -45,19 +45,21 @@ class Mode(str, enum.Enum):
     FACE_SPHERE = "face_sphere"  # Section 3.5: press at the centre, release at the radius
     PARTING = "parting"        # issue 16: a parting on the scalp (side or top view)
     DIRECTION = "direction"    # issue 16: the direction hair leaves the scalp (side or top view)
+    TIE = "tie"                # issue 16: a ponytail's tie: press at its centre, release at its radius
+    BRAID = "braid"            # issue 16: a braid's centre line, from a tie or the scalp
 
 
 #: Keyboard shortcut of each mode (the UI shows them on the buttons and in the help overlay).
 MODE_KEYS = {Mode.HAIRLINE: "H", Mode.STRAND: "S", Mode.VOLUME: "V", Mode.CUT: "C",
              Mode.LANDMARKS: "L", Mode.PHOTO: "P", Mode.FACE_SPHERE: "F", Mode.PARTING: "R",
-             Mode.DIRECTION: "D"}
+             Mode.DIRECTION: "D", Mode.TIE: "T", Mode.BRAID: "B"}
 
 #: The modes in which a stroke becomes a project stroke of the same kind.
 STROKE_MODES = (Mode.HAIRLINE, Mode.STRAND, Mode.VOLUME, Mode.CUT, Mode.PARTING,
-                Mode.DIRECTION)
+                Mode.DIRECTION, Mode.BRAID)
 
 #: The modes each sketch view accepts (the top view: the kinds drawn over the whole scalp).
-VIEW_MODES = {"side": tuple(Mode), "top": (Mode.PARTING, Mode.DIRECTION)}
+VIEW_MODES = {"side": tuple(Mode), "top": (Mode.PARTING, Mode.DIRECTION, Mode.TIE)}
 
 #: The stroke parameters the panel edits, per kind: name -> (label, low, high, step).
 STROKE_PARAM_SLIDERS = {
@@ -65,6 +67,9 @@ STROKE_PARAM_SLIDERS = {
                 "falloff_m": ("reach (cm)", 0.005, 0.1),
                 "gap_m": ("bare line half-width (mm)", 0.0, 0.006)},
     "direction": {"tilt_deg": ("tilt from the scalp (deg)", 0.0, 89.0)},
+    "tie": {"radius_m": ("tie radius (cm)", 0.003, 0.1)},
+    "braid": {"period_m": ("plait period (cm)", 0.01, 0.5),
+              "width_m": ("braid width (cm)", 0.005, 0.2)},
 }
 
 

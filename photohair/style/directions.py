@@ -274,10 +274,17 @@ def clamp_directions(head, roots, example_roots_m: np.ndarray, example_normals: 
 
 
 def check_stroke(head, scalp, stroke) -> None:
-    """Refuse a parting off the scalp or a direction stroke off the head (StrokeError naming
-    the stroke and where), as the build would; other kinds pass.  The app calls it when a
-    stroke is drawn."""
+    """Refuse a parting off the scalp, a direction stroke off the head, a tie inside (or far
+    from) the head, a braid without a root (no tie and not on the scalp) (StrokeError naming the
+    stroke and where), as the build would; other kinds pass.  The app calls it when a stroke is
+    drawn."""
     if stroke.kind == "parting":
         parting_lines(head, scalp, [stroke])
     elif stroke.kind == "direction":
         direction_samples(head, [stroke])
+    elif stroke.kind == "tie":
+        from photohair.style.ponytail import place_tie
+        place_tie(stroke, head)
+    elif stroke.kind == "braid" and stroke.params.get("tie_id") is None and scalp is not None:
+        from photohair.style.braid import braid_root
+        braid_root(stroke, head, scalp, {})

@@ -132,6 +132,22 @@ def place_tie(stroke, head) -> TiePlacement:
     return TiePlacement(stroke.id, centre, radius, region, view)
 
 
+def tie_holding(project, point_uv, view: str = "side", slack: float = 1.5) -> str | None:
+    """Id of the tie drawn on ``view`` whose circle (its radius times ``slack``) holds a view
+    point, the nearest if several; None if none.  A strand stroke starting there is a tail
+    stroke of that tie, a braid starting there is the tie's braid (the app sets their
+    ``tie_id`` so)."""
+    p = np.asarray(point_uv, dtype=np.float64).reshape(2)
+    best, best_d = None, np.inf
+    for s in project.ties:
+        if (getattr(s, "view", "side") or "side") != view:
+            continue
+        d = float(np.linalg.norm(np.asarray(s.points, dtype=np.float64)[0] - p))
+        if d <= slack * float(_params(s).get("radius_m", 0.015)) and d < best_d:
+            best, best_d = s.id, d
+    return best
+
+
 def _top_surface_y(head, x: float, z: float) -> float | None:
     """Height (m) of the head's top surface over (x, z), by a ray cast downward."""
     top = float(head.mesh.bounds[1, 1]) + 0.1
@@ -353,4 +369,5 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
 
 
 __all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
-           "solve_tied_guides", "view_uv", "tilted_toward", "route_sides", "scalp_side_mask"]
+           "solve_tied_guides", "view_uv", "tilted_toward", "route_sides", "scalp_side_mask",
+           "tie_holding"]

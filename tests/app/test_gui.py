@@ -119,3 +119,42 @@ def test_draw_a_parting_on_the_top_view(tmp_path):
     assert not probe["errors"], probe["errors"]
     drawn = _drawn_fraction(shot, screen)
     assert drawn >= 0.7, f"parting drawn at only {100 * drawn:.0f} % of its points"
+
+
+@pytest.mark.skipif(bool(MISSING), reason=f"needs {', '.join(MISSING)} (apt-get install xvfb "
+                                          f"xdotool imagemagick; scripts/apt-deps.sh)")
+def test_place_a_tie_and_see_the_braid(tmp_path):
+    """Issue 16 with real mouse events: the braid sample shows its tie and braid on the side
+    canvas; press T and drag from a centre to a rim: a new tie of that radius, drawn selected."""
+    braid = load_project("photohair/samples/braid.project.json")
+    keep = [s for s in braid.strokes if s.kind != "strand" or s is braid.strand_strokes[0]]
+    project = type(braid)(braid.head_mesh, tuple(keep), settings=braid.settings).with_settings(
+        guides=30, strands=400)
+    path = tmp_path / "tie.project.json"
+    save_project(project, path)
+    centre, rim = np.array([-0.12, 0.07]), np.array([-0.108, 0.07])  # just behind the head
+    with VirtualDisplay() as display:
+        app = AppProcess(display, path, tmp_path)
+        try:
+            probe = app.wait_for(lambda p: p["examples"] == 1, 240, "the app to be ready")
+            screen = app.canvas_to_screen(probe, np.array([centre, (centre + rim) / 2, rim]))
+            display.xdotool("mousemove", str(int(screen[0, 0])), str(int(screen[0, 1])))
+            display.xdotool("key", "t")                      # tie mode
+            probe = app.wait_for(lambda p: p["mode"] == "tie", 30, "tie mode")
+            app.draw(screen)
+            probe = app.wait_for(lambda p: p["stroke_kinds"].count(["tie", "side"]) == 2, 60,
+                                 "the new tie")
+            time.sleep(1.0)
+            shot = display.screenshot(tmp_path / "tie.png")
+            band = app.canvas_to_screen(probe, braid.braids[0].points)
+        finally:
+            app.close()
+    assert not probe["errors"], probe["errors"]
+    # the new tie is drawn selected: its circle passes through the rim point
+    ring = centre + 0.012 * np.stack([np.cos(np.linspace(0, 2 * np.pi, 26)),
+                                      np.sin(np.linspace(0, 2 * np.pi, 26))], axis=1)
+    drawn = _drawn_fraction(shot, app.canvas_to_screen(probe, ring))
+    assert drawn >= 0.7, f"tie drawn at only {100 * drawn:.0f} % of its circle"
+    # the braid is drawn (its centre line in the braid colour)
+    on_braid = _drawn_fraction(shot, band, rgb=(200, 160, 120))
+    assert on_braid >= 0.5, f"braid drawn at only {100 * on_braid:.0f} % of its points"
