@@ -68,7 +68,7 @@ def test_roots_within_1cm_tilt_away_on_both_sides(scene, base_tilt_deg):
             continue
         # every root within 1 cm leans away from the line, on both sides
         assert np.all(comp > 0.05), comp.min()
-        # the lean grows toward the line: the closest roots lean about angle_deg (30) away
+        # the lean grows toward the line: the closest roots lean about angle_deg (60) away
         closest = dist[near] < 0.004
         if closest.any():
             assert np.all(comp[closest] > np.sin(np.deg2rad(20)))
@@ -83,8 +83,8 @@ def test_roots_within_1cm_tilt_away_on_both_sides(scene, base_tilt_deg):
 
 def test_the_tilt_follows_the_angle_and_falls_off(scene):
     head, project, scalp, roots = scene
-    small = parting_lines(head, scalp, [_parting(angle_deg=10.0)])
-    big = parting_lines(head, scalp, [_parting(angle_deg=50.0)])
+    small = parting_lines(head, scalp, [_parting(angle_deg=10.0, falloff_m=0.03, gap_m=0.002)])
+    big = parting_lines(head, scalp, [_parting(angle_deg=50.0, falloff_m=0.03, gap_m=0.002)])
     n = roots.normals
     lean = {}
     for name, p in (("small", small), ("big", big)):
@@ -181,3 +181,20 @@ def test_the_command_line_builds_a_parted_project_and_names_a_bad_parting(tmp_pa
     err = capsys.readouterr().err
     assert rc == 2 and "parting stroke 1 (id face, top view) leaves the scalp" in err, err
     assert not (tmp_path / "out2" / "hair.hair").exists()
+
+
+def test_a_parting_in_a_tied_style_keeps_its_line_of_scalp():
+    """A centre parting with a ponytail (issue 16 items 2 and 4 together): the render strands of
+    the tied style keep out of the parting's strip too."""
+    project = load_project(SAMPLES / "photo_bob_synthetic.project.json").with_settings(
+        guides=60, strands=2000)
+    tie = Stroke("tie", [[-0.113, 0.068]], id="t1", params={"radius_m": 0.015})
+    tail = Stroke("strand", [[-0.113, 0.068], [-0.12, 0.0], [-0.125, -0.08], [-0.12, -0.15]],
+                  id="tail", params={"tie_id": "t1"})
+    part = Stroke("parting", [[0.0, -0.07], [0.0, -0.03], [0.0, 0.01], [0.0, 0.04]], view="top",
+                  id="pa")
+    hs = build_hairstyle(project.with_stroke(tie).with_stroke(tail).with_stroke(part))
+    assert hs.updo is not None and len(hs.strands_m) == 2000
+    line = parting_lines(hs.head, hs.scalp, [part]).lines[0]
+    dist, _, _ = _across(line, hs.strands_m[:, 0])
+    assert dist.min() >= line.gap_m - 2e-4
