@@ -104,7 +104,7 @@ def braid_root(stroke, head, scalp, ties: dict):
     the stroke's first point on the scalp.  StrokeError ("without a root") otherwise."""
     from photohair.style.examples import locate_root
     from photohair.style.hairstyle import drawn_direction
-    from photohair.style.ponytail import tilted_toward
+    from photohair.style.directions import default_vectors, tilt_toward
 
     params = dict(getattr(stroke, "params", None) or {})
     tie_id = params.get("tie_id")
@@ -127,7 +127,8 @@ def braid_root(stroke, head, scalp, ties: dict):
             if hasattr(exc, k):
                 setattr(err, k, getattr(exc, k))
         raise err from None
-    return root, tilted_toward(normal[None], flow[None], SCALP_BRAID_TILT_RAD)[0]
+    return root, tilt_toward(normal[None], default_vectors(normal[None], flow[None],
+                                                          SCALP_BRAID_TILT_RAD))[0]
 
 
 def plait_offsets(s: np.ndarray, period_m: float, width: np.ndarray) -> np.ndarray:

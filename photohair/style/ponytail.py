@@ -29,6 +29,7 @@ from photohair.errors import StrokeError
 from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
 from photohair.strand.shape import fit_curve
 from photohair.strand.tie import Tie
+from photohair.style.directions import default_vectors, tilt_toward
 from photohair.style.tail import cut_polyline
 from photohair.style.volume import BASE_OFFSET_M, hull_offsets
 
@@ -278,16 +279,6 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     return P, lengths
 
 
-def tilted_toward(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
-    """Unit directions tilted by ``tilt_rad`` from the normals (n, 3) toward the flows (n, 3)
-    made tangent (the normal itself where the flow is along it)."""
-    f = flows - np.sum(flows * normals, axis=1, keepdims=True) * normals
-    ok = np.linalg.norm(f, axis=1) > 1e-9
-    out = normals.copy()
-    out[ok] = np.cos(tilt_rad) * normals[ok] + np.sin(tilt_rad) * _unit(f[ok])
-    return _unit(out)
-
-
 #: A tied guide whose middle is within this of the tie's sagittal slice goes "over the middle".
 ROUTE_MIDDLE_M = 0.015
 
@@ -348,7 +339,8 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
     L = np.maximum(lengths - TIE_SLACK_FRACTION * tie.radius_m, 0.01)
     k5 = max(1, int(round(0.005 / np.maximum(lengths.mean(), 1e-3) * (paths.shape[1] - 1))))
     flows = paths[:, min(k5, paths.shape[1] - 1)] - paths[:, 0]
-    clamps = tilted_toward(np.asarray(normals, np.float64), flows, TIED_TILT_RAD)
+    n = np.asarray(normals, np.float64)
+    clamps = tilt_toward(n, default_vectors(n, flows, TIED_TILT_RAD))
     curls = _unit(np.cross(clamps, np.cross(-np.asarray(normals, np.float64), clamps)))
     bad = np.linalg.norm(np.cross(clamps, -np.asarray(normals)), axis=1) < 1e-6
     curls[bad] = _unit(np.cross(clamps[bad], [1.0, 0.0, 0.0]))
@@ -369,5 +361,5 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
 
 
 __all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
-           "solve_tied_guides", "view_uv", "tilted_toward", "route_sides", "scalp_side_mask",
+           "solve_tied_guides", "view_uv", "route_sides", "scalp_side_mask",
            "tie_holding"]
