@@ -27,9 +27,24 @@ def test_this_photohair_writes_version_2():
     assert project_schema()["properties"]["version"]["maximum"] == 2
 
 
+#: Stroke kinds version 1 had (samples with ties, braids, partings... have no v1 form).
+V1_KINDS = {"hairline", "strand", "volume", "cut"}
+
+
+def _v1_expressible(path: Path) -> bool:
+    strokes = json.loads(path.read_text())["strokes"]
+    return all(s["kind"] in V1_KINDS and s["params"] == param_defaults(s["kind"])
+               for s in strokes)
+
+
 def test_the_v1_fixtures_are_the_bundled_samples():
-    assert V1_NAMES == sorted(p.name for p in SAMPLES.glob("*.project.json"))
+    # every bundled sample that version 1 can express has its version-1 fixture
+    samples = sorted(SAMPLES.glob("*.project.json"))
+    assert V1_NAMES == [p.name for p in samples if _v1_expressible(p)]
     assert len(V1_NAMES) >= 5
+    # and the others use what only version 2 has (the issue-16 samples: a tie, a braid)
+    assert {p.name for p in samples if not _v1_expressible(p)} >= {
+        "braid.project.json", "photo_ponytail_synthetic.project.json"}
 
 
 @pytest.mark.parametrize("name", V1_NAMES)
