@@ -273,7 +273,9 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     mask : (H, W) bool, optional
         The photo's hair mask when known; else segmented from the strand strokes.
     budget_s : float
-        Wall-clock budget of the search (s); the final evaluation may end a little after it.
+        Wall-clock budget of the whole fit (s): the search stops in time for the final check of
+        the fitted file (one build with the example inference); the evaluation running at the
+        deadline may end a little after it.
     w_orient, w_prior : float
         Weights of the orientation term and of the prior (the user's strokes).
     guides, strands : int
@@ -296,6 +298,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     ctx = context or load_photo_context(project, mask=mask)
     prob = _Problem(ctx, w_orient, w_prior, guides, strands)
     progress(0.0, "first build (example strands inferred once)")
+    t_first = time.perf_counter()
     try:
         _, hs0 = prob.build(np.zeros(len(prob.names)))
     except PhotohairError as exc:
@@ -305,6 +308,9 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
     prob.lengths0 = {e.stroke_id: float(e.params.length_m) for e in hs0.examples}
     iou0, or0, r0 = prob.measure(hs0)
+    # the search stops early enough for the check of the saved file (a build with the example
+    # inference, like the first one) to end within the budget
+    deadline = budget_s - 1.2 * (time.perf_counter() - t_first)
     f0 = (1.0 - iou0) + w_orient * or0 / 90.0
     before = {"silhouette_iou": iou0, "orientation_deg": or0, "objective": f0}
     n = len(prob.names)
@@ -316,7 +322,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         if cancel is not None and cancel():
             stopped = "cancelled"
             raise _Stop
-        if time.perf_counter() - t0 > budget_s:
+        if time.perf_counter() - t0 > deadline:
             stopped = "budget"
             raise _Stop
         x = np.clip(np.asarray(z) * prob.scale, prob.lo, prob.hi)
