@@ -72,3 +72,36 @@ def test_reproposing_replaces_the_earlier_proposals(bob):
     again = apply_proposal(new, proposal)
     assert len(again.cut_strokes) == len(new.cut_strokes)
     assert sum(s.kind == "volume" for s in again.strokes) == 1
+
+
+def test_hairline_proposed_where_the_photo_shows_one():
+    """short01 shows its hairline (forehead, temple, around the ear): without a traced hairline,
+    propose gives one that makes a scalp; on the bob (hair over the cheek) it proposes none and
+    says why."""
+    import json
+
+    from photohair.head import default_head, scalp_from_hairline
+    from photohair.photo import Registration
+    from photohair.photo.propose import propose_strokes
+
+    views = Path(__file__).resolve().parents[1] / "data" / "synthetic_side_views"
+    meta = json.loads((views / "short01_side_meta.json").read_text())
+    a, b = meta["world_min"]
+    p, res = meta["pixels_per_metre"], meta["res"]
+    ty, tz = -0.719265, -0.064455  # the bundled head's centring (samples/heads/makehuman/landmarks.json)
+    reg = Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
+    mask = cv2.imread(str(views / "short01_side_hairmask.png"), 0) > 127
+    head = default_head()
+    prop = propose_strokes(mask, head, reg, has_hairline=False)
+    assert prop.hairline_uv is not None, prop.notes
+    scalp = scalp_from_hairline(head, prop.hairline_uv)
+    assert scalp.interior_area_m2 > 0.01
+    # the proposed hairline lies on the photo's hair/skin boundary
+    d = _dist_to_outline(mask)
+    ix = np.clip(np.round(reg.to_pixels(prop.hairline_uv)).astype(int), 0, 511)
+    assert np.median(d[ix[:, 1], ix[:, 0]]) < 2.5
+    bob_mask = cv2.imread(str(SAMPLES / "photos" / "synthetic_bob01_side_hairmask.png"), 0) > 127
+    bob = load_project(SAMPLES / "photo_bob_synthetic.project.json")
+    from photohair.photo import Registration as R
+    none = propose_strokes(bob_mask, head, R.from_dict(bob.photo.registration), has_hairline=False)
+    assert none.hairline_uv is None and any("no hairline" in n for n in none.notes)

@@ -38,11 +38,11 @@ def test_fit_raises_iou_within_budget_and_keeps_the_users_file(proposed):
     path, truth = proposed
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
     out = path.with_name("bob.fitted.project.json")
-    rc = main(["fit", str(path), "-o", str(out), "--mask", str(MASK), "--budget", "30", "--quiet"])
+    rc = main(["fit", str(path), "-o", str(out), "--mask", str(MASK), "--budget", "25", "--quiet"])
     assert rc == 0
     assert hashlib.sha256(path.read_bytes()).hexdigest() == digest  # never edited in place
     rep = json.loads(out.with_name("bob.fitted.fit.json").read_text())
-    assert rep["elapsed_s"] < 30 + 25  # the budget, plus the last evaluation and the check of the result
+    assert rep["elapsed_s"] < 25 + 15  # the budget (the last evaluation may run past it)
     # "after" is the fitted file rebuilt as saved, not the search's own number
     assert rep["after"]["silhouette_iou"] > rep["before"]["silhouette_iou"] + 0.05
     fitted = load_project(out)
