@@ -74,6 +74,15 @@ def _as_profile(value) -> tuple | None:
     return tuple(tuple(float(v) for v in row) for row in arr)
 
 
+def clip_profile(profile, fraction: float = 0.9) -> np.ndarray:
+    """A profile (M, 3) with each row's magnitude at most ``fraction`` of
+    MAX_REST_CURVATURE_PER_M (what a validated profile may hold)."""
+    q0 = np.asarray(profile, dtype=np.float64)
+    cap = fraction * MAX_REST_CURVATURE_PER_M
+    mag = np.linalg.norm(q0, axis=1, keepdims=True)
+    return q0 * np.minimum(1.0, cap / np.maximum(mag, 1e-300))
+
+
 def resample_profile(profile: np.ndarray, elements: int) -> np.ndarray:
     """Arc-length average of a piecewise-constant profile (M, 3) over ``elements`` equal
     elements of normalised arc length: (elements, 3).  Exact (a copy) when M == elements."""
@@ -214,6 +223,19 @@ class StrandParams:
         if self.rest_curvature is None:
             return self.curvature_per_m
         return float(np.max(np.linalg.norm(np.array(self.rest_curvature), axis=1)))
+
+    def truncated(self, length_m: float) -> "StrandParams":
+        """The same strand cut to ``length_m`` (<= its length): a rest-curvature profile keeps
+        the part that remains (its first length_m / L, at the same row count) instead of being
+        stretched over the shorter strand."""
+        if self.rest_curvature is None or length_m >= self.length_m:
+            return self.replace(length_m=length_m)
+        prof = np.array(self.rest_curvature)
+        m = len(prof)
+        frac = length_m / self.length_m
+        u = frac * (np.arange(m) + 0.5) / m
+        return self.replace(length_m=length_m,
+                            rest_curvature=prof[np.minimum((u * m).astype(int), m - 1)])
 
     def replace(self, **changes) -> "StrandParams":
         """A copy with some fields changed (validated again)."""

@@ -16,9 +16,10 @@ SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 SKETCH_SAMPLES = ["short_straight", "long_wavy", "curly"]
 
 
-@pytest.fixture(scope="module")
-def curly_build():
-    project = load_project(SAMPLES / "curly.project.json").with_settings(guides=60, strands=800)
+@pytest.fixture(scope="module", params=["shape", "paper"])
+def curly_build(request):
+    project = load_project(SAMPLES / "curly.project.json").with_settings(
+        guides=60, strands=800, strand_model=request.param)
     return project, build_hairstyle(project)
 
 
@@ -40,8 +41,16 @@ def test_silhouette_follows_the_volume_stroke(curly_build):
     top_hair = hs.guides_m[..., 1].max()
     head_top = hs.head.bounds_m[1, 1]
     # the hull offset lifts the crown hair to about the drawn silhouette height
-    assert abs(top_hair - top_drawn) < 0.4 * (top_drawn - head_top)
+    tol = 0.4 * (top_drawn - head_top)
+    if project.settings.strand_model == "shape":
+        # the shape model lays the crown hair along the drawn flow (clamps tilted toward
+        # it): flatter than the paper's; it still stays inside the drawn volume
+        tops = hs.guides_m[..., 1].max(axis=1)
+        assert np.mean(tops > top_drawn + tol) <= 0.05
+        assert top_hair > head_top
+        return
     assert top_hair > head_top + 0.5 * hs.max_offset_m
+    assert abs(top_hair - top_drawn) < tol
 
 
 def test_cut_guides_end_at_the_volume_stroke(curly_build):
@@ -97,8 +106,9 @@ def test_root_tilt_leans_clamps_toward_the_drawn_flow():
     np.testing.assert_allclose(drawn_direction([[0, 0], [-0.01, -0.01], [-0.02, -0.02]]),
                                [0, -np.sqrt(0.5), -np.sqrt(0.5)])
     # on a build, tilted guides lie flatter: tips end lower than with normal clamping
-    project = load_project(SAMPLES / "short_straight.project.json").with_settings(guides=40,
-                                                                                strands=10)
+    # (the paper model: the shape model clamps at least SHAPE_MIN_TILT_DEG toward the flow)
+    project = load_project(SAMPLES / "short_straight.project.json").with_settings(
+        guides=40, strands=10, strand_model="paper")
     flat = build_hairstyle(project.with_settings(root_tilt_deg=60.0))
     up = build_hairstyle(project.with_settings(root_tilt_deg=0.0))
     dist = flat.head.distance_field
