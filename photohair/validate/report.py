@@ -35,6 +35,9 @@ from photohair.validate.compare import (METRIC_DEFINITIONS, Comparison, compare_
 __all__ = ["ReportResult", "make_report", "mask_difference_image", "orientation_image", "build_hairstyle",
            "working_photo", "scaled_registration", "MAX_WORKING_SIDE_PX"]
 
+#: Longest side (px) of the render the colour calibration measures (the median needs no more).
+CALIBRATION_SIDE_PX = 640
+
 #: Colours of the mask-difference picture (sRGB 0..255): photo only, render only, both.
 PHOTO_ONLY_RGB = (235, 110, 20)
 RENDER_ONLY_RGB = (30, 120, 240)
@@ -396,7 +399,29 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
 
     t = stage("render", 0.7)
     kw = {} if getattr(hairstyle, "strand_widths_m", None) is not None else {"widths_m": project.settings.strand_width_m}
-    render = render_for_photo(hairstyle, head, reg, w, h, colour=colour, **kw)
+    render = None
+    calibration = None
+    render_colour = colour  # the photo's colours, then calibrated for the render
+    if pmask.any():
+        # the render's hair, under this lighting, gets the photo's median hair colour; the median
+        # needs no full resolution, so large photos are calibrated on a render of at most
+        # CALIBRATION_SIDE_PX
+        from photohair.validate.calibrate import calibrate_colour
+        from photohair.validate.metrics import _median_lab
+
+        f = min(1.0, CALIBRATION_SIDE_PX / max(w, h))
+        reg_c, wc, hc = ((reg, w, h) if f >= 1.0 else
+                         (reg.scaled_about(f, (-0.5, -0.5)), max(1, round(w * f)), max(1, round(h * f))))
+        calibration = calibrate_colour(lambda c: render_for_photo(hairstyle, head, reg_c, wc, hc, colour=c, **kw),
+                                       _median_lab(photo.rgb, pmask), colour)
+        if calibration.render.hair_mask is not None and calibration.render.hair_mask.any():
+            render_colour = calibration.colour
+            if f >= 1.0:
+                render = calibration.render
+        else:
+            calibration = None
+    if render is None:
+        render = render_for_photo(hairstyle, head, reg, w, h, colour=render_colour, **kw)
     if render.hair_mask is not None and not render.hair_mask.any():
         raise ReportError(
             f"the hair rendered from the photo's camera covers no pixel of the {w} x {h} photo "
@@ -404,15 +429,6 @@ def _make_report(project_path, out_dir, *, progress, settings, build) -> ReportR
             f"({reg.translation_px[0]:.0f}, {reg.translation_px[1]:.0f}) px): the head is outside "
             f"the photo or too small in it; fix the registration (drag/scale it or click "
             f"landmarks)")
-    calibration = None
-    if render.hair_mask is not None and render.hair_mask.any() and pmask.any():
-        # the render's hair, under this lighting, gets the photo's median hair colour
-        from photohair.validate.calibrate import calibrate_colour
-        from photohair.validate.metrics import _median_lab
-
-        calibration = calibrate_colour(lambda c: render_for_photo(hairstyle, head, reg, w, h, colour=c, **kw),
-                                       _median_lab(photo.rgb, pmask), colour, first_render=render)
-        render = calibration.render
     timings["render"] = time.perf_counter() - t
 
     t = stage("compare", 0.8)
