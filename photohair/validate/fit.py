@@ -323,7 +323,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         if cancel is not None and cancel():
             stopped = "cancelled"
             raise _Stop
-        if time.perf_counter() - t0 > deadline:
+        if time.perf_counter() - t0 > deadline and prob.evaluations >= 1:  # at least one step
             stopped = "budget"
             raise _Stop
         x = np.clip(np.asarray(z) * prob.scale, prob.lo, prob.hi)
