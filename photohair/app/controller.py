@@ -47,6 +47,7 @@ from photohair.errors import (ExportError, ParameterError, PhotohairError, Proje
 from photohair.io import (FaceSphere, Project, Stroke, discard_autosave, export_hair,
                           file_fingerprint, find_recovery, load_project, project_from_dict,
                           project_to_dict, save_project, write_autosave)
+from photohair.samples import SAMPLES_DIR
 
 __all__ = ["Controller", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "AUTOSAVE_DELAY_S",
            "DEFAULT_HEAD_MESH", "config_dir", "overrides_path", "load_recent", "add_recent",
@@ -63,8 +64,7 @@ MAX_RECENT = 10
 #: Photo rotation step of the rotate keys, radians.
 ROTATE_STEP_RAD = math.radians(1.0)
 #: The bundled head a new project uses.
-DEFAULT_HEAD_MESH = str(Path(__file__).resolve().parents[2] / "samples" / "heads" / "makehuman"
-                        / "makehuman_head_m.obj")
+DEFAULT_HEAD_MESH = str(SAMPLES_DIR / "heads" / "makehuman" / "makehuman_head_m.obj")
 
 
 # --------------------------------------------------------------------------------------------
@@ -1219,12 +1219,17 @@ class Controller:
         hs = self.state.hairstyle
         if hs is None:
             raise ExportError("nothing to export yet: update the whole head first (U)")
-        widths = getattr(hs, "strand_widths_m", None)
-        if widths is None:
-            widths = self.state.project.settings.strand_width_m
-        strands = hs.strands_m if len(hs.strands_m) else hs.guides_m
-        paths = export_hair(path, strands, guides=hs.guides_m, widths_m=widths,
-                            colours=self.hair_colour())
+        if getattr(hs, "head", None) is not None and hasattr(hs.head, "translation_m"):
+            from photohair.io.hairstyle_export import export_hairstyle
+            # in the head mesh file's own frame, one colour per strand, like photohair build
+            paths = export_hairstyle(path, hs, base_colour_srgb=self.hair_colour())
+        else:
+            widths = getattr(hs, "strand_widths_m", None)
+            if widths is None:
+                widths = self.state.project.settings.strand_width_m
+            strands = hs.strands_m if len(hs.strands_m) else hs.guides_m
+            paths = export_hair(path, strands, guides=hs.guides_m, widths_m=widths,
+                                colours=self.hair_colour())
         self.state.status = f"exported {', '.join(os.path.basename(str(p)) for p in paths)}"
         return paths
 

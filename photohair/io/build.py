@@ -2,7 +2,8 @@
 
 :func:`write_build` is what ``photohair build`` and each project of ``photohair batch build`` do
 inside their atomic output folder (:func:`photohair.io.atomic.atomic_output_dir`): build the
-hairstyle, write the chosen exports, record each guide's solver status in the USD guides, and
+hairstyle, write the chosen exports (in the head mesh file's own frame by default, with one
+colour per strand: :mod:`photohair.io.hairstyle_export`), record each guide's solver status in the USD guides, and
 write ``summary.json`` with the convergence verdict (:func:`convergence_verdict`, the policy of
 docs/io.md: any unconverged guide is a warning, fewer than ``min_converged`` of them converged
 fails the build, its outputs kept for inspection and marked ``"ok": false``).
@@ -81,7 +82,8 @@ def in_photo_pixels(project, exc):
 
 def write_build(project, out, *, formats, project_path=None,
                 min_converged: float = DEFAULT_MIN_CONVERGED,
-                progress: Callable[[str, float], None] | None = None) -> BuildOutputs:
+                progress: Callable[[str, float], None] | None = None, frame: str = "head",
+                up_axis: str = "Y", units: str = "m") -> BuildOutputs:
     """Build ``project`` and write its outputs into the atomic output ``out``.
 
     Parameters
@@ -91,12 +93,16 @@ def write_build(project, out, *, formats, project_path=None,
     out : photohair.io.atomic.AtomicOutput
         Files go to ``out.file(name)``; ``out.meta["ok"]`` gets the verdict.
     formats : sequence of str
-        Export formats (``usdc``, ``usda``, ``hair``, ``ply``, ``obj``), checked by the caller.
+        Export formats (``usdc``, ``usda``, ``abc``, ``hair``, ``ply``, ``obj``), checked by the
+        caller.
     project_path : path-like, optional
         Recorded in the summary.
     min_converged : float
         Fraction of guides that must converge for ``ok``.
     progress : callable(stage, fraction), optional
+    frame, up_axis, units : str
+        Where the exports put the hair (:func:`photohair.io.hairstyle_export.export_frame`):
+        by default the head mesh file's own frame, +Y up, metres; recorded in the summary.
 
     Raises
     ------
@@ -105,7 +111,7 @@ def write_build(project, out, *, formats, project_path=None,
         also given in photo pixels (:func:`in_photo_pixels`).
     """
     from photohair.errors import PhotohairError
-    from photohair.io.exports import export_hair
+    from photohair.io.hairstyle_export import export_frame, export_hairstyle
     from photohair.style import build_hairstyle
 
     try:
@@ -113,10 +119,10 @@ def write_build(project, out, *, formats, project_path=None,
     except PhotohairError as exc:  # a photo project's user thinks in photo pixels
         raise in_photo_pixels(project, exc) from exc
     t = time.perf_counter()
+    where = export_frame(hs, frame, up_axis, units, head_mesh=project.head_mesh)
     files = []
     for fmt in formats:
-        written = export_hair(out.file(f"hair.{fmt}"), hs.strands_m, guides=hs.guides_m,
-                              widths_m=hs.strand_widths_m)
+        written = export_hairstyle(out.file(f"hair.{fmt}"), hs, where)
         files += [out.final(Path(p).name) for p in written]
     if any(f.startswith("usd") for f in formats):
         from photohair.io.status import annotate_usd_guides
@@ -127,6 +133,7 @@ def write_build(project, out, *, formats, project_path=None,
     summary = hs.summary()
     summary["timings_s"]["export_s"] = time.perf_counter() - t
     summary["project"] = str(Path(project_path).resolve()) if project_path is not None else None
+    summary["frame"] = where
     summary["files"] = [str(f) for f in files]
     ok, problem = convergence_verdict(summary, min_converged)
     summary["ok"] = ok
