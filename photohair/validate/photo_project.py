@@ -10,12 +10,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Mapping
 
+import cv2
 import numpy as np
 
 from photohair.errors import PhotohairError, ReportError
 
-__all__ = ["PhotoContext", "load_photo_context", "propose_project", "photo_px_error"]
+__all__ = ["PhotoContext", "load_photo_context", "propose_project", "photo_px_error", "project_registration",
+           "photo_hair_colour", "working_photo", "scaled_registration", "MAX_WORKING_SIDE_PX"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,7 +67,6 @@ def load_photo_context(project, *, mask=None) -> PhotoContext:
     from photohair.io import load_project
     from photohair.photo import hair_mask, load_photo
     from photohair.style.hairstyle import load_project_head
-    from photohair.validate.report import _colour, _registration
 
     if isinstance(project, (str, Path)):
         project = load_project(project, require_files=True)
@@ -73,7 +75,7 @@ def load_photo_context(project, *, mask=None) -> PhotoContext:
     photo = load_photo(project.photo.image)
     head = load_project_head(project)
     h, w = photo.rgb.shape[:2]
-    reg, info = _registration(project, head, (h, w))
+    reg, info = project_registration(project, head, (h, w))
     if mask is None:
         if not project.strand_strokes:
             raise ReportError("the project has no strand stroke to seed the photo's hair mask: trace one "
@@ -87,7 +89,7 @@ def load_photo_context(project, *, mask=None) -> PhotoContext:
     mask = np.asarray(mask, bool)
     if mask.shape != (h, w):
         raise ReportError(f"the hair mask is {mask.shape[1]}x{mask.shape[0]} but the photo is {w}x{h}")
-    colour = _colour(project, photo, mask)
+    colour = photo_hair_colour(project, photo, mask)
     return PhotoContext(project, photo, head, reg, dict(info), mask, colour)
 
 
@@ -134,3 +136,60 @@ def photo_px_error(exc: PhotohairError, registration) -> str:
         nx, ny = np.asarray(registration.to_pixels(np.asarray(near, np.float64)), np.float64).ravel()[:2]
         msg += f"; nearest valid place: photo pixel ({nx:.0f}, {ny:.0f})"
     return msg + ")"
+
+
+#: The report works on a copy of the photo at most this many pixels on a side (the largest the
+#: registered camera renders); a 24 MP camera photo is downscaled, its registration with it.
+MAX_WORKING_SIDE_PX = 4096
+
+
+def working_photo(photo, max_side_px: int = MAX_WORKING_SIDE_PX):
+    """``(photo, scale)``: the photo itself (scale 1) or a copy downscaled (INTER_AREA) so
+    that its longer side is ``max_side_px``; ``scale`` = new pixels per file pixel."""
+    from photohair.photo.load import Photo
+
+    h, w = photo.rgb.shape[:2]
+    if max(h, w) <= max_side_px:
+        return photo, 1.0
+    f = max_side_px / max(h, w)
+    nw, nh = max(1, round(w * f)), max(1, round(h * f))
+    rgb = cv2.resize(photo.rgb, (nw, nh), interpolation=cv2.INTER_AREA)
+    alpha = None if photo.alpha is None else cv2.resize(photo.alpha, (nw, nh),
+                                                         interpolation=cv2.INTER_AREA)
+    return Photo(rgb, alpha, photo.path, photo.bit_depth), nw / w
+
+
+def scaled_registration(reg, f: float):
+    """The registration onto the photo resized by ``f`` (pixel centres: x' = f x + (f - 1) / 2)."""
+    from photohair.photo import Registration
+
+    tx, ty = reg.translation_px
+    c = 0.5 * (f - 1.0)
+    return Registration(reg.scale_px_per_m * f, reg.rotation_rad, (tx * f + c, ty * f + c),
+                        reg.mirror)
+
+
+def project_registration(project, head, photo_hw):
+    """``(Registration, info)`` of a photo project: its own, or fitted to its clicked landmarks."""
+    from photohair.photo import Registration, register_landmarks
+
+    blk = project.photo
+    if blk.registration is not None:
+        return Registration.from_dict(blk.registration), {"source": "project"}
+    if len(blk.landmarks_px) >= 2:
+        fit = register_landmarks(head.landmarks, blk.landmarks_px, weights=blk.landmark_weights or None)
+        return fit.registration, {"source": "landmarks", "rms_px": fit.rms_px,
+                                  "residuals_px": dict(fit.residuals_px) if isinstance(fit.residuals_px, Mapping)
+                                  else _jsonable(fit.residuals_px)}
+    raise ReportError(f"the project's photo {blk.image} has neither a registration nor 2+ clicked landmarks; "
+                      "register the photo (drag/scale it or click landmarks) before making a report")
+
+
+def photo_hair_colour(project, photo, mask):
+    """The project's manual hair colour, else the photo's (k-means in CIELAB inside the mask)."""
+    from photohair.photo import HairColour, extract_hair_colour
+
+    blk = project.photo
+    if blk.hair_colour is not None and blk.hair_colour.get("source") == "manual":
+        return HairColour.from_dict(blk.hair_colour)
+    return extract_hair_colour(photo, mask)
