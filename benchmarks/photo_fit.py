@@ -19,7 +19,6 @@ benchmarks/results/photo_fit.json and docs/img/photo_fit_<name>.png (before | af
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import sys
@@ -33,25 +32,19 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from photohair.head import default_head, scalp_from_hairline  # noqa: E402
-from photohair.io import PhotoBlock, Project, Stroke, load_project, save_project  # noqa: E402
-from photohair.photo import Registration, load_photo, snap_stroke  # noqa: E402
+from photohair.head import default_head  # noqa: E402
+from photohair.io import PhotoBlock, Project, load_project, save_project  # noqa: E402
+from photohair.photo import load_photo  # noqa: E402
+from photohair.samples.photo_projects import make_photo_projects as mpp  # noqa: E402
 
 VIEWS = ROOT / "tests" / "data" / "synthetic_side_views"
 HEAD_MESH = ROOT / "samples" / "heads" / "makehuman" / "makehuman_head_m.obj"
 SETTINGS = {"guides": 100, "strands": 3000}
 
-# traced by eye over each 512x512 view (pixels; face on the left), roots first
+# traced by eye over each 512x512 view (pixels; face on the left), roots first; bob01 is the bundled
+# photo_bob_synthetic's trace (the same view) without its volume stroke
 TRACES = {
-    "bob01": {
-        "hairline": [(92, 152), (130, 172), (170, 215), (200, 270), (225, 330), (270, 370), (330, 392)],
-        "strand": [
-            [(215, 52), (150, 80), (100, 130), (70, 200), (55, 270), (50, 320)],
-            [(265, 70), (250, 150), (235, 240), (225, 320), (215, 385)],
-            [(315, 70), (340, 160), (352, 260), (350, 350), (345, 405)],
-            [(360, 80), (425, 130), (455, 210), (462, 290), (430, 370), (390, 418)],
-        ],
-    },
+    "bob01": {k: mpp.TRACES["photo_bob_synthetic"][k] for k in ("hairline", "strand")},
     "long01": {
         "hairline": [(198, 35), (205, 80), (212, 120), (225, 155), (248, 168), (268, 170)],
         "strand": [
@@ -80,42 +73,22 @@ TRACES = {
         ],
     },
 }
-
-
-def _registration(meta: dict) -> Registration:
-    """The rasteriser's camera (tests/data/synthetic_side_views/SOURCES.md), mirrored."""
-    a, b = meta["world_min"]
-    p, res = meta["pixels_per_metre"], meta["res"]
-    ty, tz = -0.719265, -0.064455  # the bundled head's centring translation (landmarks.json)
-    return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
-
-
-def _root_helper():
-    spec = importlib.util.spec_from_file_location("mpp", ROOT / "samples" / "photo_projects" / "make_photo_projects.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod._root_on_scalp
+#: The bundled photo projects: (project, exact hair mask or None: then scored against the
+#: stroke-seeded mask, as the report does).
+BUNDLED = {
+    "photo_bob_synthetic": ("photo_bob_synthetic.project.json", "photos/synthetic_bob01_side_hairmask.png"),
+    "photo_long_wavy": ("photo_long_wavy.project.json", None),
+}
 
 
 def traced_project(name: str, folder: Path) -> tuple[Path, np.ndarray]:
+    """A synthetic view traced (hairline and strand strokes, snapped), registered with its
+    rasteriser's exact camera; and its exact hair mask."""
     meta = json.loads((VIEWS / f"{name}_side_meta.json").read_text())
-    reg = _registration(meta)
+    reg = mpp.side_view_registration(meta["world_min"], meta["pixels_per_metre"], meta["res"])
     photo_path = VIEWS / f"{name}_side_rgb.png"
-    photo = load_photo(photo_path)
-    head = default_head()
-    root_on_scalp = _root_helper()
-    strokes, scalp = [], None
-    tr = TRACES[name]
-    for kind, items in (("hairline", [tr["hairline"]]), ("strand", tr["strand"])):
-        for raw in items:
-            raw = np.asarray(raw, np.float64)
-            snapped = reg.to_side_view(snap_stroke(photo, raw, kind, mode="quality"))
-            if kind == "hairline":
-                scalp = scalp_from_hairline(head, snapped)
-            else:
-                snapped = root_on_scalp(head, scalp, snapped, name)
-            strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
-    project = Project(str(HEAD_MESH), tuple(strokes),
+    strokes = mpp.traced_strokes(TRACES[name], load_photo(photo_path), reg, default_head(), name)
+    project = Project(str(HEAD_MESH), strokes,
                       photo=PhotoBlock(str(photo_path), registration=reg.to_dict())).with_settings(**SETTINGS)
     path = folder / f"{name}.project.json"
     save_project(project, path)
@@ -149,8 +122,10 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     from photohair.validate.photo_project import propose_project
     from photohair.validate.report import mask_difference_image
 
-    if name == "photo_long_wavy":
-        path, truth = ROOT / "samples" / "photo_long_wavy.project.json", None
+    if name in BUNDLED:
+        proj, mask = BUNDLED[name]
+        path = ROOT / "samples" / proj
+        truth = None if mask is None else cv2.imread(str(ROOT / "samples" / mask), cv2.IMREAD_GRAYSCALE) > 127
     else:
         path, truth = traced_project(name, folder)
     n_traced = len(load_project(path).strokes)
@@ -185,7 +160,7 @@ def measure_mask(path):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, default=60.0)
-    ap.add_argument("--only", default="bob01,long01,short01,ponytail01,photo_long_wavy")
+    ap.add_argument("--only", default="bob01,long01,short01,ponytail01,photo_bob_synthetic,photo_long_wavy")
     args = ap.parse_args(argv)
     rows = []
     load = os.getloadavg()[0]

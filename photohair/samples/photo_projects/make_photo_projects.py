@@ -25,11 +25,18 @@ SAMPLES = Path(__file__).resolve().parents[1]
 HEAD_MESH = SAMPLES / "heads" / "makehuman" / "makehuman_head_m.obj"
 
 
-def _bob_registration() -> Registration:
-    """Exact camera of tests/data/synthetic_side_views/bob01_side_meta.json (face on the left)."""
-    a, b, p, res = -0.1980405, 0.5794, 1729.4901719694233, 512  # world_min, pixels_per_metre, res
+def side_view_registration(world_min, pixels_per_metre: float, res: int) -> Registration:
+    """Exact camera of a synthetic side view (tests/data/synthetic_side_views/SOURCES.md: face on
+    the left, so mirrored), from its ``_meta.json`` numbers, onto the bundled head."""
+    a, b = world_min
+    p = float(pixels_per_metre)
     ty, tz = -0.719265, -0.064455  # translation of the centred head (landmarks.json)
     return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
+
+
+def _bob_registration() -> Registration:
+    """Exact camera of tests/data/synthetic_side_views/bob01_side_meta.json."""
+    return side_view_registration((-0.1980405, 0.5794), 1729.4901719694233, 512)
 
 
 TRACES = {
@@ -94,6 +101,26 @@ def _root_on_scalp(head, scalp, uv: np.ndarray, name: str) -> np.ndarray:
     raise StrokeError(f"{name}: could not find the scalp within 8 cm of the strand root {uv[0]}")
 
 
+def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tuple:
+    """The strokes of a trace (photo pixels: ``hairline``, ``strand`` list, optional ``volume``),
+    snapped to the photo, in side-view metres, strand roots moved onto the scalp."""
+    strokes = []
+    scalp = None
+    for kind in ("hairline", "strand", "volume"):
+        if kind not in trace:
+            continue
+        items = trace[kind] if kind == "strand" else [trace[kind]]
+        for raw in items:
+            raw = np.asarray(raw, np.float64)
+            snapped = reg.to_side_view(snap_stroke(photo, raw, kind, mode="quality"))
+            if kind == "hairline":
+                scalp = scalp_from_hairline(head, snapped)
+            if kind == "strand":
+                snapped = _root_on_scalp(head, scalp, snapped, name)
+            strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+    return tuple(strokes)
+
+
 def build(name: str, trace: dict) -> Path:
     """Register, snap and save one traced project; returns the project path."""
     head = default_head()
@@ -106,23 +133,12 @@ def build(name: str, trace: dict) -> Path:
         reg = fit.registration
         print(f"{name}: landmark fit rms {fit.rms_px:.1f} px, residuals "
               + ", ".join(f"{k} {v:.1f}" for k, v in fit.residuals_px.items()))
-    strokes = []
-    scalp = None
-    for kind in ("hairline", "strand", "volume"):
-        items = trace[kind] if kind == "strand" else [trace[kind]]
-        for raw in items:
-            raw = np.asarray(raw, np.float64)
-            snapped = reg.to_side_view(snap_stroke(photo, raw, kind, mode="quality"))
-            if kind == "hairline":
-                scalp = scalp_from_hairline(head, snapped)
-            if kind == "strand":
-                snapped = _root_on_scalp(head, scalp, snapped, name)
-            strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+    strokes = traced_strokes(trace, photo, reg, head, name)
     block = PhotoBlock(str(photo_path), registration=reg.to_dict(),
                        landmarks_px={k: tuple(v) for k, v in trace["landmarks_px"].items()})
     sphere = trace.get("face_sphere")
     sphere = FaceSphere(sphere[0], sphere[1], True) if sphere else None
-    project = Project(str(HEAD_MESH), tuple(strokes), photo=block,
+    project = Project(str(HEAD_MESH), strokes, photo=block,
                       face_sphere=sphere).with_settings(**trace["settings"])
     out = SAMPLES / f"{name}.project.json"
     save_project(project, out)
