@@ -5,6 +5,12 @@
   ``BASE_OFFSET_M`` at the lowest root to the maximum offset at the highest.  The volume stroke is
   projected on the sagittal plane x = 0. Its points above the lowest point of the scalp are
   measured with the head's distance field, and the largest distance becomes the maximum offset.
+* Per-region volume (issue 12): the paper's hulls are offsets of the head by one distance all
+  round, so a stroke drawn far from the head at the back and close over the crown gives hair
+  standing off everywhere.  :func:`outline_hull` shapes the hulls by the stroke: around the head
+  (by the angle about the cranium's centre in the side view) the outermost hull lies where the
+  stroke is, each lower layer the same fraction of the way out, so the hair's outline follows the
+  drawn (or photo-proposed) outline region by region.
 * Cutting by the volume stroke (3.5.2): the stroke's segments, in drawing order, get normals that
   a vote turns to the interior side. A segment below the scalp whose interior normal points up
   (within 90 deg of +Y) trims every strand whose side-view projection crosses it.
@@ -20,6 +26,8 @@ extruded along X, as in the paper.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 
 from photohair.errors import StrokeError
@@ -32,6 +40,13 @@ DEFAULT_MAX_OFFSET_M = 0.008
 MAX_OFFSET_LIMIT_M = 0.15
 #: Shortest length a cut leaves (m).
 MIN_CUT_LENGTH_M = 0.01
+#: The outermost shaped hull lies this far inside the volume stroke (m): the strand's own
+#: thickness, so that the hair's outer edge, not its centreline, is on the stroke.
+OUTLINE_MARGIN_M = 0.0008
+#: Where the stroke comes closer to the head than this fraction of its largest distance, the
+#: shaped hull is held at that fraction (the field's slope, max offset / distance, stays at most
+#: 1 / this, so the solver's penalty keeps its stiffness).
+MIN_OUTLINE_FRACTION = 0.2
 
 
 def side_view_to_sagittal(uv: np.ndarray) -> np.ndarray:
@@ -65,6 +80,81 @@ def max_offset_from_volume(distance_field, volume_uv, scalp_low_v: float) -> flo
         raise StrokeError(f"the volume stroke is {100 * d.max():.0f} cm from the head (more "
                           f"than {100 * MAX_OFFSET_LIMIT_M:.0f} cm): draw it closer")
     return float(max(d.max(), BASE_OFFSET_M))
+
+
+_HULLS: "OrderedDict[tuple, object]" = OrderedDict()
+
+
+def _cranium_centre_uv(distance_field, scalp_low_v: float) -> np.ndarray:
+    """(u, v) of the deepest point of the head above ``scalp_low_v`` on the sagittal plane."""
+    f = distance_field
+    xs, ys, zs = f.node_positions()
+    ix = int(np.argmin(np.abs(xs)))
+    sl = np.array(f.values[ix])  # (ny, nz)
+    sl[ys < scalp_low_v, :] = np.inf
+    j, k = np.unravel_index(int(np.argmin(sl)), sl.shape)
+    return np.array([zs[k], ys[j]])
+
+
+def _angles(du: np.ndarray, dv: np.ndarray) -> np.ndarray:
+    """Angle (rad) about the cranium's centre, in [-pi/2, 3 pi/2): cut straight down (the
+    neck), where no volume stroke above the scalp goes."""
+    a = np.arctan2(dv, du)
+    return np.where(a < -0.5 * np.pi, a + 2 * np.pi, a)
+
+
+def outline_hull(distance_field, volume_uv, scalp_low_v: float, max_offset_m: float):
+    """The head's distance field reshaped so that its hull layers follow the volume stroke.
+
+    Around the head, at angle a about the cranium's centre, let D(a) be the distance from the
+    head to the volume stroke (its points above the scalp, interpolated in angle, held at the
+    ends' values past them; less ``OUTLINE_MARGIN_M``, at least ``MIN_OUTLINE_FRACTION`` of
+    ``max_offset_m``).  The field is ``d * M / D(a)`` where the head's distance ``d`` is between
+    0 and D(a) and ``d + M - D(a)`` beyond (M = ``max_offset_m``; unchanged inside the head).  A
+    strand of hull offset o (its layer, at most M) then stays where the head distance is at
+    least ``o * D(a) / M``: the outermost layer on the stroke, every layer below it the same
+    fraction of the way out, region by region.  The field is at least the head's distance,
+    continuous, and its slope is between 1 and 1 / ``MIN_OUTLINE_FRACTION``.
+
+    Returns
+    -------
+    DistanceField
+        Same grid as ``distance_field`` (cached by stroke and field).
+    """
+    from photohair.head.distance import DistanceField
+
+    uv = np.asarray(volume_uv, dtype=np.float64)
+    M = float(max_offset_m)
+    key = (id(distance_field.values), distance_field.values.shape, uv.tobytes(), float(scalp_low_v), M)
+    if key in _HULLS:
+        _HULLS.move_to_end(key)
+        return _HULLS[key][1]
+    above = uv[uv[:, 1] > scalp_low_v]
+    d_pts = distance_field.sample(side_view_to_sagittal(above)) if len(above) else np.zeros(0)
+    ok = np.isfinite(d_pts)
+    if ok.sum() < 2 or M <= BASE_OFFSET_M:
+        return distance_field
+    c = _cranium_centre_uv(distance_field, scalp_low_v)
+    a_pts = _angles(above[ok, 0] - c[0], above[ok, 1] - c[1])
+    D_pts = np.clip(d_pts[ok] - OUTLINE_MARGIN_M, MIN_OUTLINE_FRACTION * M, M)
+    order = np.argsort(a_pts)
+    a_pts, D_pts = a_pts[order], D_pts[order]
+    xs, ys, zs = distance_field.node_positions()
+    sd = distance_field.values
+    # only nodes where some layer can lie change (0 < d < M plus the interpolation's reach);
+    # beyond, d itself is past every layer
+    h = distance_field.spacing_m
+    band = (sd > 0.0) & (sd < M + 3 * h)
+    ii, jj, kk = np.nonzero(band)
+    d = sd[ii, jj, kk]
+    D = np.interp(_angles(zs[kk] - c[0], ys[jj] - c[1]), a_pts, D_pts)
+    values = np.array(sd)
+    values[ii, jj, kk] = np.where(d < D, d * (M / D), d + (M - D))
+    hull = DistanceField(distance_field.origin, h, values)
+    _HULLS[key] = (distance_field.values, hull)  # the source held: its id stays unique
+    while len(_HULLS) > 2:
+        _HULLS.popitem(last=False)
+    return hull
 
 
 def hull_offsets(root_heights_m: np.ndarray, max_offset_m: float,
