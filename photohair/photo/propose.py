@@ -6,10 +6,12 @@ From a registered photo's hair mask and the head's silhouette in the photo,
 
 * the **volume stroke**: the hair mask's outer contour where it meets the background (not the
   skin) above the cuts, front to back (its points above the scalp set the hull offsets);
-* **cut strokes**: where strands flowing down leave the hair: the mask's outline below the ear
-  (except where its outward normal points up: there the hair does not end) and its boundary against the face
-  below the brow (where the face shows, the hair ends), each run one stroke, drawn a few pixels
-  longer at both ends so that strands beside it are cut too;
+* **cut strokes**: wherever strands would leave the photo's hair: its whole outline against the
+  background (the hair ends there: below at its lower boundary, and a strand sticking out beyond
+  the outline elsewhere is trimmed to it) and its boundary against the face below the brow (where
+  the face shows, the hair ends), each run one stroke, ``CUT_OUTSIDE_PX`` outside the outline (so
+  that hair lying along the outline is not cut) and drawn a few pixels longer at both ends so
+  that strands beside it are cut too; not where the outline is the image's border;
 * a **hairline** where the photo shows one (the hair/skin boundary on the head), only when the
   project has none and only if it gives a scalp.
 
@@ -36,6 +38,8 @@ STEP_PX = 6.0
 MIN_RUN_PX = 24.0
 #: How much longer than the boundary a cut stroke is drawn at each end (px).
 CUT_EXTEND_PX = 10.0
+#: How far outside the outline a cut stroke lies (px): hair lying along the outline stays whole.
+CUT_OUTSIDE_PX = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,17 +191,18 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     uv_out /= np.maximum(np.linalg.norm(uv_out, axis=1, keepdims=True), 1e-12)
     above = uv[:, 1] > scalp_low_v
 
-    # cuts: where strands flowing down leave the hair: its lower boundary below the scalp
-    # (outward normal down), and the hair/skin boundary on the face below the brow (the hair
-    # ends there, the face shows)
+    # cuts: wherever strands leave the hair: its outline against the background, and the
+    # hair/skin boundary on the face below the brow (the hair ends there, the face shows); the
+    # volume stroke: the outline against the background, except its lower end
     brow_v = float(head.landmarks["forehead"][1]) if "forehead" in head.landmarks else scalp_low_v
     ear_v = float(head.landmarks["ear"][1]) if "ear" in head.landmarks else scalp_low_v
     low = uv[:, 1] < min(ear_v, brow_v)
-    cut_flag = ~on_border & ((low & (uv_out[:, 1] < 0.5))
-                             | (on_skin & (uv[:, 1] < brow_v) & ((uv_out[:, 1] < -0.2) | (uv_out[:, 0] > 0.5))))
+    lower_end = ~on_border & low & (uv_out[:, 1] < 0.5)  # where the hair ends below
+    face_end = on_skin & (uv[:, 1] < brow_v) & ((uv_out[:, 1] < -0.2) | (uv_out[:, 0] > 0.5))
+    cut_flag = ~on_border & (~on_skin | face_end)
     # volume: background side, above the scalp
     volume = None
-    runs = _runs(~on_skin & ~on_border & ~cut_flag)
+    runs = _runs(~on_skin & ~on_border & ~lower_end)
     if runs and _length(c[runs[0]]) >= MIN_RUN_PX:
         vol_px = _resample_px(c[runs[0]], STEP_PX)
         volume = np.asarray(registration.to_side_view(vol_px), dtype=np.float64)
@@ -207,15 +212,15 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     else:
         notes.append("no volume stroke: the hair mask has no outline against the background above the scalp")
 
-    # cuts: lower boundary below the scalp, normal pointing down (hair ends there)
+    # cuts: the outline (not its border with the image's edge or the forehead)
     cuts = []
     for run in _runs(cut_flag):
-        seg_px = c[run]
+        seg_px = c[run] + CUT_OUTSIDE_PX * out_n[run]
         if _length(seg_px) < MIN_RUN_PX:
             break
         seg_px = _extend(_resample_px(seg_px, STEP_PX), CUT_EXTEND_PX)
         cuts.append(np.asarray(registration.to_side_view(seg_px), dtype=np.float64))
-    notes.append(f"{len(cuts)} cut stroke(s) along the hair's lower boundary")
+    notes.append(f"{len(cuts)} cut stroke(s) along the hair's outline")
 
     # hairline: hair against skin on the head, when the project has none
     hairline = None
