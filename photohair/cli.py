@@ -388,10 +388,12 @@ def cmd_fit(args) -> int:
         raise OutputError(f"-o {out}: folder {out.parent} does not exist")
     if not args.budget > 0:
         raise OutputError(f"--budget must be a positive number of seconds, got {args.budget}")
+    if args.max_evaluations is not None and args.max_evaluations < 1:
+        raise OutputError(f"--max-evaluations must be at least 1, got {args.max_evaluations}")
     project = load_project(args.project, require_files=True)
     bar = Progress(_quiet(args))
     res = fit_project(project, mask=_mask_arg(args.mask), budget_s=args.budget,
-                      progress=lambda f, msg: bar(msg[:16], f))
+                      max_evaluations=args.max_evaluations, progress=lambda f, msg: bar(msg[:16], f))
     paths = write_fit(res, args.project, out, source_path=args.project)
     b, a = res.before, res.after
     _say(args, f"fit ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s): IoU "
@@ -496,6 +498,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("project")
     p.add_argument("-o", "--output", required=True, help="the fitted project file")
     p.add_argument("--budget", type=float, default=60.0, help="time budget in seconds (default 60)")
+    p.add_argument("--max-evaluations", type=int, default=None,
+                   help="stop the search after this many evaluations (the same work on any machine)")
     p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
     _add_verbosity(p)
     p.set_defaults(func=cmd_fit)

@@ -4,25 +4,29 @@ The user's strokes give the style; the photo says how long the hair is, how far 
 the head and where it ends.  :func:`fit_project` searches, with a derivative-free optimiser
 (scipy's Powell on a normalised parameter vector), over
 
-* the length of the example strands (every inferred ``length_m`` times ``exp(x)``),
-* the volume offsets (every volume-stroke point moved along the head's distance gradient, its
-  distance to the head scaled by ``exp(x)``),
-* the cut lines (all cut strokes moved up or down, metres),
+* the volume (every volume-stroke point moved along the head's distance gradient, its distance
+  to the head scaled by ``exp(x)``; the hulls follow the stroke region by region,
+  :func:`photohair.style.volume.outline_hull`),
+* the length of each example strand (its stroke drawn ``exp(x)`` times as long: cut short at its
+  end or continued along its last direction),
+* the cut lines (every cut stroke moved ``x`` metres away from the head, along its distance
+  gradient),
 * the face sphere's radius (``exp(x)`` times),
 
-with Powell's method (bounded line searches along each parameter in turn), minimising
-``(1 - IoU) + w_orient * orientation / 90 + w_prior * |x / scale|^2`` on the photo's
+minimising ``(1 - IoU) + w_orient * orientation / 90 + w_prior * |x / scale|^2`` on the photo's
 hair mask: silhouette IoU and orientation agreement of coverage-true renders from the photo's
-camera, with the user's strokes (x = 0) as the prior.  Each evaluation rebuilds the hair at the
-fit's reduced settings (the example inferences are computed once and reused), so the search runs
-within a time budget (default 60 s); ``progress`` is called after each evaluation and ``cancel``
-stops the search (the best parameters so far are kept).  The result is a new project: the user's
-file is never changed.
+camera, with the user's strokes (x = 0) as the prior.  Every evaluation builds the project
+exactly as it will be saved (the strokes edited, at the fit's reduced settings; inferences are
+remembered by stroke, so an unchanged stroke is not inferred again), so the best evaluation is
+what the fitted file gives: the fit returns the best evaluated state, the start if nothing beat
+it, and the check of the saved file confirms it.  The search stops at a time budget (default
+60 s), after ``max_evaluations``, or when ``cancel`` says so; ``progress`` is called after each
+evaluation.  The result is a new project: the user's file is never changed.
 """
 
 from __future__ import annotations
 
-import dataclasses
+import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,13 +41,16 @@ __all__ = ["FitResult", "fit_project", "write_fit", "evaluate", "DEFAULT_BUDGET_
 #: Default time budget of a fit (s).
 DEFAULT_BUDGET_S = 60.0
 #: Build settings during the search: the IoU of a coverage-true render does not depend on the
-#: strand count, and 60 guides keep the silhouette.
+#: strand count, and 50 guides keep the silhouette.
 FIT_GUIDES = 50
 FIT_STRANDS = 1000
 #: Scale of each kind of parameter in the prior (one "unit" of change).
-PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.03, "sphere": 0.4}
+PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.01, "sphere": 0.4}
 #: Bounds of each kind (in its own units).
-BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.08, 0.08), "sphere": (-0.7, 0.5)}
+BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.03, 0.03), "sphere": (-0.7, 0.5)}
+#: The search stops when the next evaluation (timed as this many times the last one) and the
+#: check of the saved file would not end within the budget.
+RESERVE_FACTOR = 1.2
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,16 +60,16 @@ class FitResult:
     Attributes
     ----------
     project : Project
-        The fitted project (a new one).
+        The fitted project (a new one): the best evaluated state, the start if none beat it.
     before, after : dict
-        ``silhouette_iou``, ``orientation_deg`` and ``objective`` of the start and of the fit, at
-        the fit's settings.
+        ``silhouette_iou``, ``orientation_deg`` and ``objective`` of the start and of the fitted
+        project as saved (rebuilt from its own strokes), at the fit's settings.
     parameters : dict
-        The fitted values by name (``volume``, ``cut``, ``length``, ``sphere``).
+        The fitted values by name (``volume``, ``cut``, ``length:<stroke id>``, ``sphere``).
     evaluations : int
     elapsed_s : float
     stopped : str
-        ``"converged"``, ``"budget"`` or ``"cancelled"``.
+        ``"converged"``, ``"budget"``, ``"evaluations"`` or ``"cancelled"``.
     history : list of float
         Objective of each evaluation.
     overlay_rgb : (H, 2W + 8, 3) uint8
@@ -90,8 +97,21 @@ class _Stop(Exception):
     pass
 
 
+def _obstacle_key(o) -> tuple:
+    """What makes an obstacle: its type, offsets (to 0.5 mm) and, for a grid, a sample of it
+    (the shaped hulls of two volume strokes differ everywhere around the head)."""
+    key = (type(o).__name__, round(float(np.mean(getattr(o, "offset_m", 0.0))) * 2000))
+    values = getattr(o, "values", None)
+    if values is not None:
+        key += (values.shape, float(values[::5, ::5, ::5].sum()))
+    for a in ("center_m", "radius_m"):
+        if hasattr(o, a):
+            key += (np.round(np.asarray(getattr(o, a), float), 6).tobytes(),)
+    return key
+
+
 class _InferCache:
-    """``infer_strand`` remembered by stroke, root, clamp and obstacles (offsets to 0.5 mm)."""
+    """``infer_strand`` remembered by stroke, root, clamp and obstacles."""
 
     def __init__(self):
         from photohair.sketch import infer_strand
@@ -103,60 +123,69 @@ class _InferCache:
                  model="paper"):
         key = (np.asarray(points, np.float64).tobytes(), np.round(np.asarray(root_m, float), 6).tobytes(),
                np.round(np.asarray(root_direction, float), 6).tobytes(), elements, model,
-               tuple((type(o).__name__, round(float(np.mean(getattr(o, "offset_m", 0.0))) * 2000))
-                     for o in obstacles))
+               tuple(_obstacle_key(o) for o in obstacles))
         if key not in self._memo:
             self._memo[key] = self._infer(points, root_direction=root_direction, root_m=root_m,
                                           obstacles=obstacles, elements=elements, model=model)
         return self._memo[key]
 
 
-def _move_volume(points_uv, dist, factor: float) -> np.ndarray:
-    """Volume stroke with each point's distance to the head scaled by ``factor`` (along the
-    distance gradient, in the sagittal plane)."""
+def _away_from_head(points_uv, dist) -> tuple:
+    """(distance to the head (n,), unit side-view direction away from it (n, 2)) of points."""
     from photohair.style.volume import side_view_to_sagittal
 
-    p = np.asarray(points_uv, np.float64)
-    q = side_view_to_sagittal(p)
+    q = side_view_to_sagittal(np.asarray(points_uv, np.float64))
     d = dist.sample(q)
     g = dist.gradient(q)[:, [2, 1]]
     g /= np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-12)
-    d = np.where(np.isfinite(d), np.maximum(d, 0.0), 0.0)
+    return np.where(np.isfinite(d), np.maximum(d, 0.0), 0.0), g
+
+
+def _move_volume(points_uv, dist, factor: float) -> np.ndarray:
+    """Volume stroke with each point's distance to the head scaled by ``factor`` (along the
+    distance gradient, in the sagittal plane)."""
+    p = np.asarray(points_uv, np.float64)
+    d, g = _away_from_head(p, dist)
     return p + ((factor - 1.0) * d)[:, None] * g
+
+
+def _move_cut(points_uv, dist, by_m: float) -> np.ndarray:
+    """Cut stroke moved ``by_m`` away from the head (toward it when negative)."""
+    p = np.asarray(points_uv, np.float64)
+    _, g = _away_from_head(p, dist)
+    return p + by_m * g
 
 
 class _Problem:
     """The parameter vector <-> project edits, and the objective."""
 
-    def __init__(self, ctx, w_orient, w_prior, guides, strands):
+    def __init__(self, ctx, w_orient, w_prior, guides, strands, infer=None):
         from photohair.validate.compare import ORIENTATION_SIGMA_PX, _bbox
         from photohair.photo.orientation import orientation_field
 
         self.ctx = ctx
-        p = ctx.project.with_settings(guides=min(guides, ctx.project.settings.guides),
-                                      strands=min(strands, ctx.project.settings.strands))
-        self.base = p
+        p = ctx.project
+        self.settings = {"guides": min(guides, p.settings.guides), "strands": min(strands, p.settings.strands)}
         self.w_orient, self.w_prior = w_orient, w_prior
-        self.infer = _InferCache()
+        self.infer = infer or _InferCache()
         self.names, self.kinds = [], []
         # the strongest levers first: Powell searches the directions in this order
         if p.volume is not None:
             self.names.append("volume")
             self.kinds.append("volume")
+        for s in p.strand_strokes:
+            self.names.append(f"length:{s.id}")
+            self.kinds.append("length")
         if p.cut_strokes:
             self.names.append("cut")
             self.kinds.append("cut")
-        self.names.append("length")
-        self.kinds.append("length")
         if p.face_sphere is not None and p.face_sphere.enabled:
             self.names.append("sphere")
             self.kinds.append("sphere")
         self.scale = np.array([PRIOR_SCALE[k] for k in self.kinds])
         self.lo = np.array([BOUNDS[k][0] for k in self.kinds])
         self.hi = np.array([BOUNDS[k][1] for k in self.kinds])
-        self.lengths0 = None
         self.dist = ctx.head.distance_field
-        w, h = ctx.size
         self.roi = _bbox(ctx.mask, 8)
         self.sigma = ORIENTATION_SIGMA_PX
         f = orientation_field(ctx.photo.rgb, method="structure_tensor", sigma_px=self.sigma, roi=self.roi)
@@ -164,33 +193,37 @@ class _Problem:
         self.evaluations = 0
         self.history = []
 
-    def project_for(self, x, base=None):
+    def project_for(self, x):
+        """The project the parameters ``x`` stand for, as it will be saved (full settings)."""
         from photohair.io import FaceSphere, Stroke
 
-        p = base if base is not None else self.base
-        overrides = {}
+        p = self.ctx.project
         for xi, name, kind in zip(x, self.names, self.kinds):
-            if kind == "length" and self.lengths0 is not None:
-                for sid, length in self.lengths0.items():
-                    overrides[sid] = {"length_m": float(length * np.exp(xi))}
-            elif kind == "volume":
+            xi = float(xi)
+            if xi == 0.0:
+                continue
+            if kind == "volume":
                 v = p.volume
-                p = p.replace_stroke(v.id, Stroke("volume", _move_volume(v.points, self.dist, float(np.exp(xi))),
+                p = p.replace_stroke(v.id, Stroke("volume", _move_volume(v.points, self.dist, np.exp(xi)),
                                                   raw_points=v.raw_points, id=v.id))
+            elif kind == "length":
+                sid = name.split(":", 1)[1]
+                s = next(s for s in p.strand_strokes if s.id == sid)
+                p = p.replace_stroke(sid, Stroke("strand", _stretch(np.asarray(s.points, np.float64), np.exp(xi)),
+                                                 raw_points=s.raw_points, id=sid))
             elif kind == "cut":
                 for c in p.cut_strokes:
-                    p = p.replace_stroke(c.id, Stroke("cut", c.points + np.array([0.0, float(xi)]),
+                    p = p.replace_stroke(c.id, Stroke("cut", _move_cut(c.points, self.dist, xi),
                                                       raw_points=c.raw_points, id=c.id))
             elif kind == "sphere":
                 fs = p.face_sphere
                 p = p.with_face_sphere(FaceSphere(fs.center_m, float(fs.radius_m * np.exp(xi)), fs.enabled))
-        return p, overrides
+        return p
 
-    def build(self, x, base=None):
+    def build_project(self, project):
         from photohair.style import build_hairstyle
 
-        p, overrides = self.project_for(x, base)
-        return p, build_hairstyle(p, head=self.ctx.head, overrides=overrides or None, infer=self.infer)
+        return build_hairstyle(project.with_settings(**self.settings), head=self.ctx.head, infer=self.infer)
 
     def measure(self, hs):
         from photohair.validate.compare import composite_over, render_for_photo
@@ -207,14 +240,16 @@ class _Problem:
         orient = orientation_agreement_deg(self.photo_angle, f.angle_rad, common) if common.any() else 90.0
         return float(iou), float(orient), r
 
+    def score(self, iou, orient, x=None) -> float:
+        prior = 0.0 if x is None else float(np.sum((np.asarray(x) / self.scale) ** 2))
+        return (1.0 - iou) + self.w_orient * orient / 90.0 + self.w_prior * prior
+
     def objective(self, x):
         try:
-            _, hs = self.build(x)
-            iou, orient, _ = self.measure(hs)
+            iou, orient, _ = self.measure(self.build_project(self.project_for(x)))
         except PhotohairError:
             iou, orient = 0.0, 90.0
-        prior = float(np.sum((np.asarray(x) / self.scale) ** 2))
-        value = (1.0 - iou) + self.w_orient * orient / 90.0 + self.w_prior * prior
+        value = self.score(iou, orient, x)
         self.evaluations += 1
         self.history.append(value)
         return value, iou, orient
@@ -226,8 +261,7 @@ def evaluate(project, *, context=None) -> dict:
 
     ctx = context or load_photo_context(project)
     prob = _Problem(ctx, 0.5, 0.0, FIT_GUIDES, FIT_STRANDS)
-    _, hs = prob.build(np.zeros(0)) if not prob.names else prob.build(np.zeros(len(prob.names)))
-    iou, orient, _ = prob.measure(hs)
+    iou, orient, _ = prob.measure(prob.build_project(ctx.project))
     return {"silhouette_iou": iou, "orientation_deg": orient}
 
 
@@ -235,8 +269,6 @@ def write_fit(result: FitResult, project_path, out_path, *, source_path=None) ->
     """Save a fit: the fitted project at ``out_path`` (never over ``source_path``), and beside it
     ``<name>.fit.json`` (before/after numbers, parameters, evaluations, time) and
     ``<name>.fit.png`` (before | after overlays).  Returns the paths written."""
-    import json
-
     import cv2
 
     from photohair.errors import OutputError
@@ -263,9 +295,10 @@ def write_fit(result: FitResult, project_path, out_path, *, source_path=None) ->
 
 def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_orient: float = 0.5,
                 w_prior: float = 0.02, guides: int = FIT_GUIDES, strands: int = FIT_STRANDS,
+                max_evaluations: int | None = None,
                 progress: Callable[[float, str], None] | None = None,
                 cancel: Callable[[], bool] | None = None, context=None) -> FitResult:
-    """Fit a photo project's example lengths, volume, cut lines and face sphere to its photo.
+    """Fit a photo project's volume, example lengths, cut lines and face sphere to its photo.
 
     Parameters
     ----------
@@ -274,13 +307,16 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     mask : (H, W) bool, optional
         The photo's hair mask when known; else segmented from the strand strokes.
     budget_s : float
-        Wall-clock budget of the whole fit (s): the search stops in time for the final check of
-        the fitted file (one build with the example inference); the evaluation running at the
-        deadline may end a little after it.
+        Wall-clock budget of the whole fit (s): the search stops when the next evaluation and
+        the check of the fitted file would not end within it (each timed as the last
+        evaluation); at least one evaluation runs.
     w_orient, w_prior : float
         Weights of the orientation term and of the prior (the user's strokes).
     guides, strands : int
         Build settings during the search (at most the project's).
+    max_evaluations : int, optional
+        Stop after this many evaluations (whatever the clock says): a fit that does the same
+        work on any machine.
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional
         Polled between evaluations; True stops the search, keeping the best so far.
@@ -288,46 +324,52 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     Returns
     -------
     FitResult
-        ``project`` is a new project (the given one and its file are not changed).
+        ``project`` is a new project (the given one and its file are not changed): the best
+        evaluated state, never worse than the start.
     """
     from scipy.optimize import minimize
 
+    from photohair.io import project_from_dict, project_to_dict
     from photohair.validate.photo_project import load_photo_context
 
     t0 = time.perf_counter()
     progress = progress or (lambda f, m: None)
     ctx = context or load_photo_context(project, mask=mask)
     prob = _Problem(ctx, w_orient, w_prior, guides, strands)
-    progress(0.0, "first build (example strands inferred once)")
-    t_first = time.perf_counter()
+    progress(0.0, "first build")
+    t_eval = time.perf_counter()
     try:
-        _, hs0 = prob.build(np.zeros(len(prob.names)))
+        hs0 = prob.build_project(ctx.project)
     except PhotohairError as exc:
         if getattr(exc, "point_uv", None) is None:
             raise
         from photohair.validate.photo_project import photo_px_error
         raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
-    prob.lengths0 = {e.stroke_id: float(e.params.length_m) for e in hs0.examples}
     iou0, or0, r0 = prob.measure(hs0)
-    # the search stops early enough for the check of the saved file (a build with the example
-    # inference, like the first one) to end within the budget
-    deadline = budget_s - 1.2 * (time.perf_counter() - t_first)
-    f0 = (1.0 - iou0) + w_orient * or0 / 90.0
+    last_eval_s = time.perf_counter() - t_eval
+    f0 = prob.score(iou0, or0)
     before = {"silhouette_iou": iou0, "orientation_deg": or0, "objective": f0}
     n = len(prob.names)
     best = {"x": np.zeros(n), "f": f0, "iou": iou0, "orient": or0}
     stopped = "converged"
 
     def fun(z):
-        nonlocal stopped
+        nonlocal stopped, last_eval_s
         if cancel is not None and cancel():
             stopped = "cancelled"
             raise _Stop
-        if time.perf_counter() - t0 > deadline and prob.evaluations >= 1:  # at least one step
+        if max_evaluations is not None and prob.evaluations >= max_evaluations:
+            stopped = "evaluations"
+            raise _Stop
+        # the next evaluation and the final check must end within the budget (one step always)
+        if (prob.evaluations >= 1
+                and time.perf_counter() - t0 + 2 * RESERVE_FACTOR * last_eval_s > budget_s):
             stopped = "budget"
             raise _Stop
         x = np.clip(np.asarray(z) * prob.scale, prob.lo, prob.hi)
+        t = time.perf_counter()
         val, iou, orient = prob.objective(x)
+        last_eval_s = time.perf_counter() - t
         if val < best["f"]:
             best.update(x=x, f=val, iou=iou, orient=orient)
         frac = min(1.0, (time.perf_counter() - t0) / budget_s)
@@ -344,19 +386,20 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
                      options={"xtol": 0.05, "ftol": 1e-3, "maxfev": 10_000})
         except _Stop:
             pass
-    fitted, _ = prob.project_for(best["x"], base=ctx.project)
-    # the length factor is build-time only: it is written by drawing the strand strokes that
-    # much longer or shorter, and the fitted file is measured as saved (inferred afresh)
-    fitted = _with_lengths(fitted, prob, best["x"])
+    # the fitted file, as saved and read back, rebuilt: the best evaluation's own project, so
+    # the check gives the search's number (inferences are remembered, so it costs one build)
+    fitted = project_from_dict(json.loads(json.dumps(project_to_dict(prob.project_for(best["x"])))))
     progress(1.0, "measuring the fitted project as saved")
-    check = _Problem(dataclasses.replace(ctx, project=fitted), w_orient, 0.0, guides, strands)
-    _, hs1 = check.build(np.zeros(len(check.names)))
-    iou1, or1, r1 = check.measure(hs1)
-    after = {"silhouette_iou": iou1, "orientation_deg": or1,
-             "objective": float((1.0 - iou1) + w_orient * or1 / 90.0),
-             "search_silhouette_iou": best["iou"], "search_orientation_deg": best["orient"]}
-    params = {name: float(v) for name, v in zip(prob.names, best["x"])}
-    progress(1.0, f"done: IoU {iou0:.3f} -> {best['iou']:.3f} in {prob.evaluations} evaluations")
+    iou1, or1, r1 = prob.measure(prob.build_project(fitted))
+    kept_start = not np.any(best["x"])
+    if not kept_start and prob.score(iou1, or1) > f0:  # (a build that is not repeatable)
+        fitted, kept_start = ctx.project, True
+        iou1, or1, r1 = iou0, or0, r0
+    after = {"silhouette_iou": iou1, "orientation_deg": or1, "objective": float(prob.score(iou1, or1)),
+             "search_silhouette_iou": best["iou"], "search_orientation_deg": best["orient"],
+             "kept_start": bool(kept_start)}
+    params = {name: (0.0 if kept_start else float(v)) for name, v in zip(prob.names, best["x"])}
+    progress(1.0, f"done: IoU {iou0:.3f} -> {iou1:.3f} in {prob.evaluations} evaluations")
     return FitResult(fitted, before, after, params, prob.evaluations, time.perf_counter() - t0, stopped,
                      list(prob.history), _overlay(ctx, r0.hair_mask, r1.hair_mask))
 
@@ -369,22 +412,6 @@ def _overlay(ctx, before_mask, after_mask) -> np.ndarray:
     b = mask_difference_image(ctx.photo.rgb, ctx.mask, after_mask)
     gap = np.full((a.shape[0], 8, 3), 255, np.uint8)
     return np.hstack([a, gap, b])
-
-
-def _with_lengths(project, prob, x):
-    """Scale each strand stroke by the fitted length factor (the stroke is what a project
-    stores; drawn longer, the inferred strand is longer)."""
-    from photohair.io import Stroke
-
-    p = project
-    for xi, kind in zip(x, prob.kinds):
-        if kind != "length" or abs(xi) < 1e-9:
-            continue
-        for s in p.strand_strokes:
-            pts = np.asarray(s.points, np.float64)
-            p = p.replace_stroke(s.id, Stroke("strand", _stretch(pts, float(np.exp(xi))), raw_points=s.raw_points,
-                                              id=s.id))
-    return p
 
 
 def _stretch(points: np.ndarray, factor: float) -> np.ndarray:
@@ -402,4 +429,3 @@ def _stretch(points: np.ndarray, factor: float) -> np.ndarray:
     d = points[-1] - points[-2]
     d = d / max(np.linalg.norm(d), 1e-12)
     return np.vstack([points, points[-1] + d * (L - cum[-1])])
-
