@@ -5,12 +5,12 @@ From a registered photo's hair mask and the head's silhouette in the photo,
 :func:`propose_strokes` proposes ordinary strokes the user keeps, edits or deletes:
 
 * the **volume stroke**: the hair mask's outer contour where it meets the background (not the
-  skin) above the cuts, front to back (its points above the scalp set the hull offsets);
-* **cut strokes**: wherever strands would leave the photo's hair: its whole outline against the
+  skin) but its lower end, front to back (its points above the scalp shape the hulls);
+* **cut strokes**: wherever strands would leave the photo's hair, its whole outline: against the
   background (the hair ends there: below at its lower boundary, and a strand sticking out beyond
-  the outline elsewhere is trimmed to it) and its boundary against the face below the brow (where
-  the face shows, the hair ends), each run one stroke, ``CUT_OUTSIDE_PX`` outside the outline (so
-  that hair lying along the outline is not cut) and drawn a few pixels longer at both ends so
+  the outline elsewhere is trimmed to it) and against the skin (where the face, the forehead or
+  an ear shows, no hair hangs over it), each run one stroke, ``CUT_OUTSIDE_PX`` outside the
+  outline (so that hair lying along it is not cut) and drawn a few pixels longer at both ends so
   that strands beside it are cut too; not where the outline is the image's border;
 * a **hairline** where the photo shows one (the hair/skin boundary on the head), only when the
   project has none and only if it gives a scalp.
@@ -189,18 +189,14 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     # outward normal in the side view (v up): map a short step and compare
     uv_out = np.asarray(registration.to_side_view(c + out_n), dtype=np.float64) - uv
     uv_out /= np.maximum(np.linalg.norm(uv_out, axis=1, keepdims=True), 1e-12)
-    above = uv[:, 1] > scalp_low_v
 
-    # cuts: wherever strands leave the hair: its outline against the background, and the
-    # hair/skin boundary on the face below the brow (the hair ends there, the face shows); the
-    # volume stroke: the outline against the background, except its lower end
+    # cuts: wherever strands leave the hair (its whole outline but the image's border); the
+    # volume stroke: the outline against the background, except where the hair ends below
     brow_v = float(head.landmarks["forehead"][1]) if "forehead" in head.landmarks else scalp_low_v
     ear_v = float(head.landmarks["ear"][1]) if "ear" in head.landmarks else scalp_low_v
     low = uv[:, 1] < min(ear_v, brow_v)
-    lower_end = ~on_border & low & (uv_out[:, 1] < 0.5)  # where the hair ends below
-    face_end = on_skin & (uv[:, 1] < brow_v) & ((uv_out[:, 1] < -0.2) | (uv_out[:, 0] > 0.5))
-    cut_flag = ~on_border & (~on_skin | face_end)
-    # volume: background side, above the scalp
+    lower_end = ~on_border & low & (uv_out[:, 1] < 0.5)
+    cut_flag = ~on_border
     volume = None
     runs = _runs(~on_skin & ~on_border & ~lower_end)
     if runs and _length(c[runs[0]]) >= MIN_RUN_PX:
@@ -212,7 +208,6 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     else:
         notes.append("no volume stroke: the hair mask has no outline against the background above the scalp")
 
-    # cuts: the outline (not its border with the image's edge or the forehead)
     cuts = []
     for run in _runs(cut_flag):
         seg_px = c[run] + CUT_OUTSIDE_PX * out_n[run]

@@ -48,6 +48,9 @@ FIT_STRANDS = 1000
 PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.01, "sphere": 0.4}
 #: Bounds of each kind (in its own units).
 BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.03, 0.03), "sphere": (-0.7, 0.5)}
+#: A strand stroke that stops short of the hair's end starts the search continued this much past
+#: it (px): the cut strokes lie a little outside the outline.
+CUT_SLACK_PX = 4.0
 #: The search stops when the next evaluation (timed as this many times the last one) and the
 #: check of the saved file would not end within the budget.
 RESERVE_FACTOR = 1.2
@@ -192,6 +195,33 @@ class _Problem:
         self.photo_angle = f.angle_rad
         self.evaluations = 0
         self.history = []
+
+    def start(self) -> np.ndarray:
+        """Where the search starts: the user's strokes, each strand stroke continued (along its
+        last direction) to where the photo's hair ends, if it stops short of it (what hangs past
+        the outline is then cut by the proposed cut strokes, what is short of it is missing)."""
+        x = np.zeros(len(self.names))
+        m = self.ctx.mask
+        H, W = m.shape
+        reg = self.ctx.registration
+        strokes = {s.id: s for s in self.ctx.project.strand_strokes}
+        for i, (name, kind) in enumerate(zip(self.names, self.kinds)):
+            if kind != "length":
+                continue
+            px = np.asarray(reg.to_pixels(np.asarray(strokes[name.split(":", 1)[1]].points, np.float64)), np.float64)
+            drawn = float(np.linalg.norm(np.diff(px, axis=0), axis=1).sum())
+            if drawn <= 0 or len(px) < 2:
+                continue
+            tail = px[-1] - px[max(0, len(px) - 4)]
+            d = tail / max(np.linalg.norm(tail), 1e-9)
+            steps = np.arange(1, int(drawn) + 1)[:, None] * d + px[-1]  # up to twice as long
+            ij = np.round(steps).astype(int)
+            inside = (ij[:, 0] >= 0) & (ij[:, 0] < W) & (ij[:, 1] >= 0) & (ij[:, 1] < H)
+            inside[inside] &= m[ij[inside, 1], ij[inside, 0]]
+            more = int(np.argmin(inside)) if not inside.all() else len(inside)
+            if more > 0:
+                x[i] = float(np.clip(np.log((drawn + more + CUT_SLACK_PX) / drawn), 0.0, self.hi[i]))
+        return x
 
     def project_for(self, x):
         """The project the parameters ``x`` stand for, as it will be saved (full settings)."""
@@ -382,7 +412,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         # combined direction; derivative-free, and the first sweep already moves every lever
         bounds = list(zip(prob.lo / prob.scale, prob.hi / prob.scale))
         try:
-            minimize(fun, np.zeros(n), method="Powell", bounds=bounds,
+            minimize(fun, prob.start() / prob.scale, method="Powell", bounds=bounds,
                      options={"xtol": 0.05, "ftol": 1e-3, "maxfev": 10_000})
         except _Stop:
             pass

@@ -1,7 +1,7 @@
 """Lines proposed from the photo (issue 12, item 1): on the synthetic bob with its exact hair mask,
 the proposed volume stroke follows the hair's outline above the scalp, the proposed cut strokes
-follow its lower boundary, the user's strokes stay, and the hair built with the proposals
-matches the photo better."""
+follow its outline, the user's strokes stay, and the hair built with the proposals matches the
+photo better and stays inside its outline."""
 
 from pathlib import Path
 
@@ -63,6 +63,16 @@ def test_proposals_bring_the_render_closer_to_the_photo(bob):
         r = render_for_photo(hs, ctx.head, ctx.registration, 512, 512)
         ious.append(silhouette_iou(r.hair_mask, truth))
     assert ious[1] > ious[0] + 0.1, ious
+    # the cut strokes along the outline hold: hardly any hair beyond it (the cut lies
+    # CUT_OUTSIDE_PX out; a coverage-true ribbon reaches half its width past its centreline)
+    from photohair.photo.propose import CUT_OUTSIDE_PX
+    from photohair.validate.compare import coverage_widths_m
+
+    half_px = 0.5 * float(coverage_widths_m(new.settings.strand_width_m, len(hs.strands_m))) \
+        * ctx.registration.scale_px_per_m
+    k = 2 * int(np.ceil(CUT_OUTSIDE_PX + half_px)) + 1
+    grown = cv2.dilate(truth.astype(np.uint8), np.ones((k, k), np.uint8)) > 0
+    assert (r.hair_mask & ~grown).sum() < 0.01 * truth.sum()
 
 
 def test_reproposing_replaces_the_earlier_proposals(bob):

@@ -57,8 +57,8 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
 
 
 def test_fit_returns_the_best_state_it_evaluated(proposed):
-    """Powell's first probes go to the bounds (worse than the start): after three of them the
-    result is the best of what was evaluated, and its number is the saved file's."""
+    """After three evaluations the result is the best of the start and what was evaluated (never
+    the last one when it is worse), and its number is the saved file's."""
     path, truth = proposed
     res = fit_project(path, mask=truth, budget_s=900, max_evaluations=3, guides=30, strands=400)
     assert res.evaluations == 3 and res.stopped == "evaluations"
