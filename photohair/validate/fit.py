@@ -2,8 +2,9 @@
 
 The user's strokes give the style; the photo says how long the hair is, how far it stands off
 the head and where it ends.  :func:`fit_project` searches, with a derivative-free optimiser
-(scipy's Powell on a normalised parameter vector), over
+(scipy's COBYLA, Powell's trust region on linear models, on a normalised parameter vector), over
 
+* the face sphere's radius (``exp(x)`` times),
 * the volume (every volume-stroke point moved along the head's distance gradient, its distance
   to the head scaled by ``exp(x)``; the hulls follow the stroke region by region,
   :func:`photohair.style.volume.outline_hull`),
@@ -11,7 +12,6 @@ the head and where it ends.  :func:`fit_project` searches, with a derivative-fre
   end or continued along its last direction),
 * the cut lines (every cut stroke moved ``x`` metres away from the head, along its distance
   gradient),
-* the face sphere's radius (``exp(x)`` times),
 
 minimising ``(1 - IoU) + w_orient * orientation / 90 + w_prior * |x / scale|^2`` on the photo's
 hair mask: silhouette IoU and orientation agreement of coverage-true renders from the photo's
@@ -48,9 +48,8 @@ FIT_STRANDS = 1000
 PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.01, "sphere": 0.4}
 #: Bounds of each kind (in its own units).
 BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.03, 0.03), "sphere": (-0.7, 0.5)}
-#: A strand stroke that stops short of the hair's end starts the search continued this much past
-#: it (px): the cut strokes lie a little outside the outline.
-CUT_SLACK_PX = 4.0
+#: First step of the search along each parameter, in prior-scale units.
+SEARCH_STEP = 0.5
 #: The search stops when the next evaluation (timed as this many times the last one) and the
 #: check of the saved file would not end within the budget.
 RESERVE_FACTOR = 1.2
@@ -172,7 +171,10 @@ class _Problem:
         self.w_orient, self.w_prior = w_orient, w_prior
         self.infer = infer or _InferCache()
         self.names, self.kinds = [], []
-        # the strongest levers first: Powell searches the directions in this order
+        # the strongest levers first: the search's first steps go along them in this order
+        if p.face_sphere is not None and p.face_sphere.enabled:
+            self.names.append("sphere")
+            self.kinds.append("sphere")
         if p.volume is not None:
             self.names.append("volume")
             self.kinds.append("volume")
@@ -182,9 +184,6 @@ class _Problem:
         if p.cut_strokes:
             self.names.append("cut")
             self.kinds.append("cut")
-        if p.face_sphere is not None and p.face_sphere.enabled:
-            self.names.append("sphere")
-            self.kinds.append("sphere")
         self.scale = np.array([PRIOR_SCALE[k] for k in self.kinds])
         self.lo = np.array([BOUNDS[k][0] for k in self.kinds])
         self.hi = np.array([BOUNDS[k][1] for k in self.kinds])
@@ -195,33 +194,6 @@ class _Problem:
         self.photo_angle = f.angle_rad
         self.evaluations = 0
         self.history = []
-
-    def start(self) -> np.ndarray:
-        """Where the search starts: the user's strokes, each strand stroke continued (along its
-        last direction) to where the photo's hair ends, if it stops short of it (what hangs past
-        the outline is then cut by the proposed cut strokes, what is short of it is missing)."""
-        x = np.zeros(len(self.names))
-        m = self.ctx.mask
-        H, W = m.shape
-        reg = self.ctx.registration
-        strokes = {s.id: s for s in self.ctx.project.strand_strokes}
-        for i, (name, kind) in enumerate(zip(self.names, self.kinds)):
-            if kind != "length":
-                continue
-            px = np.asarray(reg.to_pixels(np.asarray(strokes[name.split(":", 1)[1]].points, np.float64)), np.float64)
-            drawn = float(np.linalg.norm(np.diff(px, axis=0), axis=1).sum())
-            if drawn <= 0 or len(px) < 2:
-                continue
-            tail = px[-1] - px[max(0, len(px) - 4)]
-            d = tail / max(np.linalg.norm(tail), 1e-9)
-            steps = np.arange(1, int(drawn) + 1)[:, None] * d + px[-1]  # up to twice as long
-            ij = np.round(steps).astype(int)
-            inside = (ij[:, 0] >= 0) & (ij[:, 0] < W) & (ij[:, 1] >= 0) & (ij[:, 1] < H)
-            inside[inside] &= m[ij[inside, 1], ij[inside, 0]]
-            more = int(np.argmin(inside)) if not inside.all() else len(inside)
-            if more > 0:
-                x[i] = float(np.clip(np.log((drawn + more + CUT_SLACK_PX) / drawn), 0.0, self.hi[i]))
-        return x
 
     def project_for(self, x):
         """The project the parameters ``x`` stand for, as it will be saved (full settings)."""
@@ -408,12 +380,13 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         return val
 
     if n:
-        # Powell: a bounded line search along each parameter in turn, then along the
-        # combined direction; derivative-free, and the first sweep already moves every lever
+        # COBYLA (Powell's derivative-free trust region on linear models): its first n steps
+        # go ``SEARCH_STEP`` along each parameter in turn, after which every step follows the
+        # model: a few dozen evaluations (what a minute allows) already move every lever
         bounds = list(zip(prob.lo / prob.scale, prob.hi / prob.scale))
         try:
-            minimize(fun, prob.start() / prob.scale, method="Powell", bounds=bounds,
-                     options={"xtol": 0.05, "ftol": 1e-3, "maxfev": 10_000})
+            minimize(fun, np.zeros(n), method="COBYLA", bounds=bounds,
+                     options={"rhobeg": SEARCH_STEP, "tol": 0.02, "maxiter": 10_000})
         except _Stop:
             pass
     # the fitted file, as saved and read back, rebuilt: the best evaluation's own project, so
