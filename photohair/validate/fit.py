@@ -339,7 +339,6 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     ctx = context or load_photo_context(project, mask=mask)
     prob = _Problem(ctx, w_orient, w_prior, guides, strands)
     progress(0.0, "first build")
-    t_eval = time.perf_counter()
     try:
         hs0 = prob.build_project(ctx.project)
     except PhotohairError as exc:
@@ -348,7 +347,9 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         from photohair.validate.photo_project import photo_px_error
         raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
     iou0, or0, r0 = prob.measure(hs0)
-    last_eval_s = time.perf_counter() - t_eval
+    # the first build's one-off work (the examples inferred, the hulls shaped) is not what an
+    # evaluation costs: the budget rule starts from the first evaluation's time
+    last_eval_s = 0.0
     f0 = prob.score(iou0, or0)
     before = {"silhouette_iou": iou0, "orientation_deg": or0, "objective": f0}
     n = len(prob.names)
@@ -360,6 +361,8 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         if cancel is not None and cancel():
             stopped = "cancelled"
             raise _Stop
+        if not np.any(z):  # the start: measured already
+            return f0
         if max_evaluations is not None and prob.evaluations >= max_evaluations:
             stopped = "evaluations"
             raise _Stop
