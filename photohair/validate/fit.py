@@ -26,6 +26,7 @@ evaluation.  The result is a new project: the user's file is never changed.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from dataclasses import dataclass, field
@@ -197,7 +198,7 @@ class _Problem:
 
     def project_for(self, x):
         """The project the parameters ``x`` stand for, as it will be saved (full settings)."""
-        from photohair.io import FaceSphere, Stroke
+        from photohair.io import FaceSphere
 
         p = self.ctx.project
         for xi, name, kind in zip(x, self.names, self.kinds):
@@ -206,17 +207,15 @@ class _Problem:
                 continue
             if kind == "volume":
                 v = p.volume
-                p = p.replace_stroke(v.id, Stroke("volume", _move_volume(v.points, self.dist, np.exp(xi)),
-                                                  raw_points=v.raw_points, id=v.id))
+                p = p.replace_stroke(v.id, dataclasses.replace(v, points=_move_volume(v.points, self.dist, np.exp(xi))))
             elif kind == "length":
                 sid = name.split(":", 1)[1]
                 s = next(s for s in p.strand_strokes if s.id == sid)
-                p = p.replace_stroke(sid, Stroke("strand", _stretch(np.asarray(s.points, np.float64), np.exp(xi)),
-                                                 raw_points=s.raw_points, id=sid))
+                p = p.replace_stroke(sid, dataclasses.replace(
+                    s, points=_stretch(np.asarray(s.points, np.float64), np.exp(xi))))
             elif kind == "cut":
                 for c in p.cut_strokes:
-                    p = p.replace_stroke(c.id, Stroke("cut", _move_cut(c.points, self.dist, xi),
-                                                      raw_points=c.raw_points, id=c.id))
+                    p = p.replace_stroke(c.id, dataclasses.replace(c, points=_move_cut(c.points, self.dist, xi)))
             elif kind == "sphere":
                 fs = p.face_sphere
                 p = p.with_face_sphere(FaceSphere(fs.center_m, float(fs.radius_m * np.exp(xi)), fs.enabled))
