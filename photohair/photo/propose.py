@@ -5,7 +5,7 @@ From a registered photo's hair mask and the head's silhouette in the photo,
 :func:`propose_strokes` proposes ordinary strokes the user keeps, edits or deletes:
 
 * the **volume stroke**: the hair mask's outer contour where it meets the background (not the
-  skin) but its lower end, front to back (its points above the scalp shape the hulls);
+  skin) but its lower end, front to back (its points above the scalp set the hull offset);
 * **cut strokes**: wherever strands would leave the photo's hair, its whole outline: against the
   background (the hair ends there: below at its lower boundary, and a strand sticking out beyond
   the outline elsewhere is trimmed to it) and against the skin (where the face, the forehead or

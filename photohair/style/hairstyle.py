@@ -36,8 +36,7 @@ from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     clip_at_crossings, cutting_segments_from_volume,
                                     distance_to_segments,
                                     first_crossing_lengths,
-                                    hull_offsets, max_offset_from_volume, outline_hull,
-                                    stroke_segments)
+                                    hull_offsets, max_offset_from_volume, stroke_segments)
 
 #: The shape model clamps each root at least this far from the normal toward the drawn flow
 #: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
@@ -354,11 +353,9 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     volume = project.volume
     if volume is not None:
         max_offset = max_offset_from_volume(dist, volume.points, scalp_low_v)
-        hull = outline_hull(dist, volume.points, scalp_low_v, max_offset)  # per-region offsets
         cut_segments = [cutting_segments_from_volume(volume.points, scalp_low_v)]
     else:
         max_offset = DEFAULT_MAX_OFFSET_M
-        hull = dist
         cut_segments = []
     cut_segments += [stroke_segments(c.points) for c in project.cut_strokes]
     cut_segments = (np.concatenate(cut_segments, axis=0) if cut_segments
@@ -406,7 +403,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     for i, st in enumerate(strokes):
         label, root, clamp = labels[i], ex_roots[i], ex_dirs[i]
         offset = float(hull_offsets(np.array([root[1]]), max_offset, layer_range)[0])
-        obstacles = [SignedDistanceObstacle.from_field(hull, offset_m=offset, ramp=hull_ramp)]
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         obstacles += obstacles_extra
         try:
             inference = infer_strand(st.points, root_direction=clamp, root_m=root,
@@ -470,7 +467,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                      dtype=np.int64)
 
     def solve(params, roots_m, dirs, curls, offs, sds):
-        obstacles = [SignedDistanceObstacle.from_field(hull, offset_m=offs, ramp=hull_ramp)]
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE)

@@ -5,12 +5,6 @@
   ``BASE_OFFSET_M`` at the lowest root to the maximum offset at the highest.  The volume stroke is
   projected on the sagittal plane x = 0. Its points above the lowest point of the scalp are
   measured with the head's distance field, and the largest distance becomes the maximum offset.
-* Per-region volume (issue 12): the paper's hulls are offsets of the head by one distance all
-  round, so a stroke drawn far from the head at the back and close over the crown gives hair
-  standing off everywhere.  :func:`outline_hull` shapes the hulls by the stroke: around the head
-  (by the angle about the cranium's centre in the side view) the outermost hull lies where the
-  stroke is, each lower layer the same fraction of the way out, so the hair's outline follows the
-  drawn (or photo-proposed) outline region by region.
 * Cutting by the volume stroke (3.5.2): the stroke's segments, in drawing order, get normals that
   a vote turns to the interior side. A segment below the scalp whose interior normal points up
   (within 90 deg of +Y) trims every strand whose side-view projection crosses it.
@@ -26,9 +20,10 @@ extruded along X, as in the paper.
 
 from __future__ import annotations
 
-from collections import OrderedDict
+import math
 
 import numpy as np
+from numba import njit
 
 from photohair.errors import StrokeError
 
@@ -40,13 +35,6 @@ DEFAULT_MAX_OFFSET_M = 0.008
 MAX_OFFSET_LIMIT_M = 0.15
 #: Shortest length a cut leaves (m).
 MIN_CUT_LENGTH_M = 0.01
-#: The outermost shaped hull lies this far inside the volume stroke (m): the strand's own
-#: thickness, so that the hair's outer edge, not its centreline, is on the stroke.
-OUTLINE_MARGIN_M = 0.0008
-#: Where the stroke comes closer to the head than this fraction of its largest distance, the
-#: shaped hull is held at that fraction (the field's slope, max offset / distance, stays at most
-#: 1 / this, so the solver's penalty keeps its stiffness).
-MIN_OUTLINE_FRACTION = 0.2
 
 
 def side_view_to_sagittal(uv: np.ndarray) -> np.ndarray:
@@ -80,81 +68,6 @@ def max_offset_from_volume(distance_field, volume_uv, scalp_low_v: float) -> flo
         raise StrokeError(f"the volume stroke is {100 * d.max():.0f} cm from the head (more "
                           f"than {100 * MAX_OFFSET_LIMIT_M:.0f} cm): draw it closer")
     return float(max(d.max(), BASE_OFFSET_M))
-
-
-_HULLS: "OrderedDict[tuple, object]" = OrderedDict()
-
-
-def _cranium_centre_uv(distance_field, scalp_low_v: float) -> np.ndarray:
-    """(u, v) of the deepest point of the head above ``scalp_low_v`` on the sagittal plane."""
-    f = distance_field
-    xs, ys, zs = f.node_positions()
-    ix = int(np.argmin(np.abs(xs)))
-    sl = np.array(f.values[ix])  # (ny, nz)
-    sl[ys < scalp_low_v, :] = np.inf
-    j, k = np.unravel_index(int(np.argmin(sl)), sl.shape)
-    return np.array([zs[k], ys[j]])
-
-
-def _angles(du: np.ndarray, dv: np.ndarray) -> np.ndarray:
-    """Angle (rad) about the cranium's centre, in [-pi/2, 3 pi/2): cut straight down (the
-    neck), where no volume stroke above the scalp goes."""
-    a = np.arctan2(dv, du)
-    return np.where(a < -0.5 * np.pi, a + 2 * np.pi, a)
-
-
-def outline_hull(distance_field, volume_uv, scalp_low_v: float, max_offset_m: float):
-    """The head's distance field reshaped so that its hull layers follow the volume stroke.
-
-    Around the head, at angle a about the cranium's centre, let D(a) be the distance from the
-    head to the volume stroke (its points above the scalp, interpolated in angle, held at the
-    ends' values past them; less ``OUTLINE_MARGIN_M``, at least ``MIN_OUTLINE_FRACTION`` of
-    ``max_offset_m``).  The field is ``d * M / D(a)`` where the head's distance ``d`` is between
-    0 and D(a) and ``d + M - D(a)`` beyond (M = ``max_offset_m``; unchanged inside the head).  A
-    strand of hull offset o (its layer, at most M) then stays where the head distance is at
-    least ``o * D(a) / M``: the outermost layer on the stroke, every layer below it the same
-    fraction of the way out, region by region.  The field is at least the head's distance,
-    continuous, and its slope is between 1 and 1 / ``MIN_OUTLINE_FRACTION``.
-
-    Returns
-    -------
-    DistanceField
-        Same grid as ``distance_field`` (cached by stroke and field).
-    """
-    from photohair.head.distance import DistanceField
-
-    uv = np.asarray(volume_uv, dtype=np.float64)
-    M = float(max_offset_m)
-    key = (id(distance_field.values), distance_field.values.shape, uv.tobytes(), float(scalp_low_v), M)
-    if key in _HULLS:
-        _HULLS.move_to_end(key)
-        return _HULLS[key][1]
-    above = uv[uv[:, 1] > scalp_low_v]
-    d_pts = distance_field.sample(side_view_to_sagittal(above)) if len(above) else np.zeros(0)
-    ok = np.isfinite(d_pts)
-    if ok.sum() < 2 or M <= BASE_OFFSET_M:
-        return distance_field
-    c = _cranium_centre_uv(distance_field, scalp_low_v)
-    a_pts = _angles(above[ok, 0] - c[0], above[ok, 1] - c[1])
-    D_pts = np.clip(d_pts[ok] - OUTLINE_MARGIN_M, MIN_OUTLINE_FRACTION * M, M)
-    order = np.argsort(a_pts)
-    a_pts, D_pts = a_pts[order], D_pts[order]
-    xs, ys, zs = distance_field.node_positions()
-    sd = distance_field.values
-    # only nodes where some layer can lie change (0 < d < M plus the interpolation's reach);
-    # beyond, d itself is past every layer
-    h = distance_field.spacing_m
-    band = (sd > 0.0) & (sd < M + 3 * h)
-    ii, jj, kk = np.nonzero(band)
-    d = sd[ii, jj, kk]
-    D = np.interp(_angles(zs[kk] - c[0], ys[jj] - c[1]), a_pts, D_pts)
-    values = np.array(sd)
-    values[ii, jj, kk] = np.where(d < D, d * (M / D), d + (M - D))
-    hull = DistanceField(distance_field.origin, h, values)
-    _HULLS[key] = (distance_field.values, hull)  # the source held: its id stays unique
-    while len(_HULLS) > 2:
-        _HULLS.popitem(last=False)
-    return hull
 
 
 def hull_offsets(root_heights_m: np.ndarray, max_offset_m: float,
@@ -202,8 +115,7 @@ def stroke_segments(uv) -> np.ndarray:
     return np.stack([uv[:-1], uv[1:]], axis=1) if len(uv) >= 2 else np.zeros((0, 2, 2))
 
 
-def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
-                           chunk: int = 512) -> np.ndarray:
+def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
     """Arc length (m) at which each strand's side-view projection first crosses any of the
     segments; +inf for strands that cross none.
 
@@ -213,8 +125,6 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
         Strand polylines, metres, root first.
     segments_uv : (k, 2, 2) array
         Cutting segments in the side view.
-    chunk : int
-        Strands per batch (bounds the (chunk, n, k) work arrays for many render strands).
     """
     P = np.asarray(strands_m, dtype=np.float64)
     S, n, _ = P.shape
@@ -229,32 +139,39 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, *,
     seg = seg[near]
     if len(seg) == 0:
         return out
-    step = max(1, int(chunk * 64 / max(len(seg), 1)))
-    for s0 in range(0, S, step):
-        out[s0:s0 + step] = _first_crossings(P[s0:s0 + step], seg)
-    return out
+    return _first_crossings(np.ascontiguousarray(P), np.ascontiguousarray(seg))
 
 
-def _cross(x, y):
-    return x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]
-
-
+@njit(cache=True)
 def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
-    S = len(P)
-    p = P[:, :-1, [2, 1]]  # (S, n-1, 2) side-view start of each strand segment
-    r = P[:, 1:, [2, 1]] - p
-    q = seg[:, 0]  # (k, 2)
-    s = seg[:, 1] - seg[:, 0]
-    rxs = _cross(r[:, :, None, :], s[None, None, :, :])  # (S, n-1, k)
-    qp = q[None, None, :, :] - p[:, :, None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tt = _cross(qp, s[None, None]) / rxs
-        uu = _cross(qp, r[:, :, None, :]) / rxs
-    hit = (np.abs(rxs) > 1e-15) & (tt >= 0) & (tt <= 1) & (uu >= 0) & (uu <= 1)
-    seg_len = np.linalg.norm(np.diff(P, axis=1), axis=2)  # (S, n-1) 3-D lengths
-    cum = np.concatenate([np.zeros((S, 1)), np.cumsum(seg_len, axis=1)], axis=1)
-    at = np.where(hit, cum[:, :-1, None] + tt * seg_len[:, :, None], np.inf)
-    return at.min(axis=(1, 2))
+    """First crossing arc length (S,) of each strand (S, n, 3) with the segments (k, 2, 2):
+    the strand's segments walked root first, stopping at the first one that crosses."""
+    S, n = P.shape[0], P.shape[1]
+    out = np.full(S, np.inf)
+    for s in range(S):
+        cum = 0.0
+        for i in range(n - 1):
+            p0, p1 = P[s, i, 2], P[s, i, 1]  # side view (u, v) = (z, y)
+            r0, r1 = P[s, i + 1, 2] - p0, P[s, i + 1, 1] - p1
+            d0 = P[s, i + 1, 0] - P[s, i, 0]
+            seg_len = math.sqrt(d0 * d0 + r0 * r0 + r1 * r1)
+            best = np.inf
+            for k in range(seg.shape[0]):
+                q0, q1 = seg[k, 0, 0], seg[k, 0, 1]
+                s0, s1 = seg[k, 1, 0] - q0, seg[k, 1, 1] - q1
+                rxs = r0 * s1 - r1 * s0
+                if abs(rxs) <= 1e-15:
+                    continue
+                w0, w1 = q0 - p0, q1 - p1
+                tt = (w0 * s1 - w1 * s0) / rxs
+                uu = (w0 * r1 - w1 * r0) / rxs
+                if 0.0 <= tt <= 1.0 and 0.0 <= uu <= 1.0 and tt < best:
+                    best = tt
+            if best < np.inf:
+                out[s] = cum + best * seg_len
+                break
+            cum += seg_len
+    return out
 
 
 def distance_to_segments(points_uv: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:

@@ -6,8 +6,7 @@ the head and where it ends.  :func:`fit_project` searches, with a derivative-fre
 
 * the face sphere's radius (``exp(x)`` times),
 * the volume (every volume-stroke point moved along the head's distance gradient, its distance
-  to the head scaled by ``exp(x)``; the hulls follow the stroke region by region,
-  :func:`photohair.style.volume.outline_hull`),
+  to the head scaled by ``exp(x)``),
 * the length of each example strand (its stroke drawn ``exp(x)`` times as long: cut short at its
   end or continued along its last direction),
 * the cut lines (every cut stroke moved ``x`` metres away from the head, along its distance
