@@ -8,12 +8,11 @@ JSON Schema (:mod:`photohair.io.schema`); :func:`raise_if` turns the problems in
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from photohair.io.schema import limits, show as _show
+from photohair.io.schema import is_finite as _is_finite, limits, show as _show
 
 __all__ = ["Problems", "BAD", "MAX_LISTED_PROBLEMS", "raise_if"]
 
@@ -22,21 +21,6 @@ MAX_LISTED_PROBLEMS = _MAX_LISTED_PROBLEMS = 40
 
 Problems = _Problems = list  # list[tuple[str, str]]: (JSON path, message)
 BAD = _BAD = object()    # returned by a checker for a value that has a problem (already recorded)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_))
-
-
-def _is_finite(value: Any) -> bool:
-    """A real number (not a bool) that is finite as a float (huge JSON integers are not)."""
-    if not _is_number(value):
-        return False
-    try:
-        return math.isfinite(float(value))
-    except OverflowError:
-        return False
 
 
 def _finite_float(value: Any, path: str, problems: _Problems, what: str = "a finite number"):
@@ -197,16 +181,25 @@ _REGISTRATION_KEYS = ("scale_px_per_m", "rotation_rad", "translation_px", "mirro
 _COLOUR_KEYS = ("shadow", "base", "highlight")
 
 
-def _check_registration(value, path, problems):
+def _optional_object(value, path, problems, known, required):
+    """An object that may be null: None for null, BAD for anything but an object (recorded),
+    else the object, with its unknown and missing keys recorded."""
     if value is None:
         return None
     if not isinstance(value, dict):
-        problems.append((path, f"expected null or an object with keys "
-                               f"{', '.join(_REGISTRATION_KEYS)}, got {_show(value)}"))
+        problems.append((path, f"expected null or an object with keys {', '.join(known)}, got "
+                               f"{_show(value)}"))
         return _BAD
-    _unknown_keys(value, _REGISTRATION_KEYS, path, problems)
+    _unknown_keys(value, known, path, problems)
+    _missing_keys(value, required, path, problems)
+    return value
+
+
+def _check_registration(value, path, problems):
+    value = _optional_object(value, path, problems, _REGISTRATION_KEYS, _REGISTRATION_KEYS)
+    if value is None or value is _BAD:
+        return value
     out: dict = {}
-    _missing_keys(value, _REGISTRATION_KEYS, path, problems)
     if "scale_px_per_m" in value:
         out["scale_px_per_m"] = _float_range(value["scale_px_per_m"], f"{path}.scale_px_per_m",
                                              problems, *limits("photo.registration.scale_px_per_m"))
@@ -251,15 +244,10 @@ def _check_weights(value, landmarks, path, problems):
 
 
 def _check_hair_colour_block(value, path, problems):
-    if value is None:
-        return None
-    if not isinstance(value, dict):
-        problems.append((path, f"expected null or an object with keys shadow, base, highlight, "
-                               f"source, got {_show(value)}"))
-        return _BAD
-    _unknown_keys(value, _COLOUR_KEYS + ("source",), path, problems)
+    value = _optional_object(value, path, problems, _COLOUR_KEYS + ("source",), _COLOUR_KEYS)
+    if value is None or value is _BAD:
+        return value
     out: dict = {}
-    _missing_keys(value, _COLOUR_KEYS, path, problems)
     for key in _COLOUR_KEYS:
         if key not in value:
             out[key] = _BAD
