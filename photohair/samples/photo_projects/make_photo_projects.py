@@ -25,18 +25,23 @@ SAMPLES = Path(__file__).resolve().parents[1]
 HEAD_MESH = SAMPLES / "heads" / "makehuman" / "makehuman_head_m.obj"
 
 
-def _bob_registration() -> Registration:
-    """Exact camera of tests/data/synthetic_side_views/bob01_side_meta.json (face on the left)."""
-    a, b, p, res = -0.1980405, 0.5794, 1729.4901719694233, 512  # world_min, pixels_per_metre, res
+def side_view_registration(world_min, pixels_per_metre: float, res: int) -> Registration:
+    """Exact camera of a synthetic side view (tests/data/synthetic_side_views/SOURCES.md: face on
+    the left, so mirrored), from its ``_meta.json`` numbers, onto the bundled head."""
+    a, b = world_min
+    p = float(pixels_per_metre)
     ty, tz = -0.719265, -0.064455  # translation of the centred head (landmarks.json)
     return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
+
+
+def _bob_registration() -> Registration:
+    """Exact camera of tests/data/synthetic_side_views/bob01_side_meta.json."""
+    return side_view_registration((-0.1980405, 0.5794), 1729.4901719694233, 512)
 
 
 def _ponytail_registration() -> Registration:
-    """Exact camera of the synthetic ponytail01 side view (its _meta.json; face on the left)."""
-    a, b, p, res = -0.2256645, 0.460084, 1258.4088501534914, 512
-    ty, tz = -0.719265, -0.064455  # translation of the centred head (landmarks.json)
-    return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
+    """Exact camera of tests/data/synthetic_side_views/ponytail01_side_meta.json."""
+    return side_view_registration((-0.2256645, 0.460084), 1258.4088501534914, 512)
 
 
 TRACES = {
@@ -119,18 +124,9 @@ def _root_on_scalp(head, scalp, uv: np.ndarray, name: str) -> np.ndarray:
     raise StrokeError(f"{name}: could not find the scalp within 8 cm of the strand root {uv[0]}")
 
 
-def build(name: str, trace: dict) -> Path:
-    """Register, snap and save one traced project; returns the project path."""
-    head = default_head()
-    photo_path = SAMPLES / "photos" / trace["photo"]
-    photo = load_photo(photo_path)
-    if trace["registration"] is not None:
-        reg = trace["registration"]()
-    else:
-        fit = register_landmarks(head.landmarks, trace["landmarks_px"])
-        reg = fit.registration
-        print(f"{name}: landmark fit rms {fit.rms_px:.1f} px, residuals "
-              + ", ".join(f"{k} {v:.1f}" for k, v in fit.residuals_px.items()))
+def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tuple:
+    """The strokes of a trace (photo pixels: ``hairline``, ``strand`` list, optional ``volume``),
+    snapped to the photo, in side-view metres, strand roots moved onto the scalp."""
     strokes = []
     scalp = None
     for kind in ("hairline", "strand", "volume"):
@@ -145,6 +141,22 @@ def build(name: str, trace: dict) -> Path:
             if kind == "strand":
                 snapped = _root_on_scalp(head, scalp, snapped, name)
             strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+    return tuple(strokes)
+
+
+def build(name: str, trace: dict) -> Path:
+    """Register, snap and save one traced project; returns the project path."""
+    head = default_head()
+    photo_path = SAMPLES / "photos" / trace["photo"]
+    photo = load_photo(photo_path)
+    if trace["registration"] is not None:
+        reg = trace["registration"]()
+    else:
+        fit = register_landmarks(head.landmarks, trace["landmarks_px"])
+        reg = fit.registration
+        print(f"{name}: landmark fit rms {fit.rms_px:.1f} px, residuals "
+              + ", ".join(f"{k} {v:.1f}" for k, v in fit.residuals_px.items()))
+    strokes = list(traced_strokes(trace, photo, reg, head, name))
     tie = trace.get("tie")
     if tie is not None:  # a ponytail: the tie (issue 16) and its tail strokes
         tie_stroke = Stroke("tie", reg.to_side_view(np.array([tie["px"]], np.float64)), id="tie1",
@@ -159,7 +171,7 @@ def build(name: str, trace: dict) -> Path:
                        landmarks_px={k: tuple(v) for k, v in trace["landmarks_px"].items()})
     sphere = trace.get("face_sphere")
     sphere = FaceSphere(sphere[0], sphere[1], True) if sphere else None
-    project = Project(str(HEAD_MESH), tuple(strokes), photo=block,
+    project = Project(str(HEAD_MESH), strokes, photo=block,
                       face_sphere=sphere).with_settings(**trace["settings"])
     out = SAMPLES / f"{name}.project.json"
     save_project(project, out)
