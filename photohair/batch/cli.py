@@ -51,6 +51,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="export formats of build (comma-separated)")
     p.add_argument("--budget", type=float, default=60.0,
                    help="time budget of each project's fit, seconds (default 60)")
+    p.add_argument("--max-evaluations", type=_positive_int, default=None, metavar="N",
+                   dest="max_evaluations",
+                   help="at most N evaluations in each project's fit (default: the budget alone)")
     p.add_argument("--min-converged", type=float, default=0.5, metavar="FRACTION",
                    help="a build fails when fewer of its guides converge (default 0.5)")
     p.add_argument("--no-thumbnails", action="store_true", help="no thumbnail per project")
@@ -79,6 +82,7 @@ def cmd_batch(args) -> int:
                    scheduler=args.scheduler, force=args.force,
                    formats=[f for f in args.formats.split(",") if f.strip()],
                    settings=settings, thumbnails=not args.no_thumbnails, budget_s=args.budget,
+                   max_evaluations=args.max_evaluations,
                    min_converged=args.min_converged,
                    progress=stderr_printer(args.quiet), as_frame=False)
     except KeyboardInterrupt:

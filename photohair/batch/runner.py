@@ -80,7 +80,8 @@ def exit_code(rows) -> int:
 def run(inputs, out, kind: str = "build", workers: int | None = None,
         scheduler: str | None = None, *, force: bool = False, formats=None,
         settings: Mapping[str, Any] | None = None, thumbnails: bool = True,
-        budget_s: float = 60.0, min_converged: float = 0.5,
+        budget_s: float = 60.0, max_evaluations: int | None = None,
+        min_converged: float = 0.5,
         progress: Callable[[BatchProgress], None] | None = None,
         as_frame: bool | None = None):
     """Build, report or fit many projects; one output folder each and one table of results.
@@ -108,6 +109,9 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         Write each project's ``thumbnail.png`` for the index.
     budget_s : float
         Time budget of each project's fit, seconds (``kind="fit"``).
+    max_evaluations : int, optional
+        At most this many evaluations in each project's fit (``kind="fit"``); None: the
+        budget alone stops it.
     min_converged : float
         Fraction of a build's guides that must converge, else the project failed (its outputs
         are kept for inspection; ``photohair build --min-converged``).
@@ -160,6 +164,10 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
                          f"choose from {', '.join(_known)}")
     if kind == "fit" and not (isinstance(budget_s, (int, float)) and budget_s > 0):
         raise BatchError(f"--budget must be a positive number of seconds, got {budget_s!r}")
+    if max_evaluations is not None and (not isinstance(max_evaluations, int)
+                                        or isinstance(max_evaluations, bool)
+                                        or max_evaluations < 1):
+        raise BatchError(f"--max-evaluations must be a positive integer, got {max_evaluations!r}")
     if not (isinstance(min_converged, (int, float)) and 0.0 <= min_converged <= 1.0):
         raise BatchError(f"--min-converged must be a fraction in [0, 1], got {min_converged!r}")
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool)
@@ -173,6 +181,7 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         tasks = [BatchTask(kind=kind, project=str(p), name=n, out_dir=str(out_dir / n),
                            formats=fmts, settings=tuple(sorted(settings.items())),
                            thumbnail=bool(thumbnails), budget_s=float(budget_s),
+                           max_evaluations=max_evaluations if kind == "fit" else None,
                            min_converged=float(min_converged))
                  for p, n in zip(paths, names)]
         index = {t: i for i, t in enumerate(tasks)}
@@ -190,6 +199,7 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
             "force": bool(force), "settings": settings,
             "formats": list(fmts) if kind == "build" else None,
             "budget_s": float(budget_s) if kind == "fit" else None,
+            "max_evaluations": max_evaluations if kind == "fit" else None,
             "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
         t0 = time.perf_counter()
         last_write = [0.0]

@@ -62,6 +62,8 @@ class BatchTask:
         Write ``thumbnail.png`` for the HTML index.
     budget_s : float
         Time budget of a fit, seconds.
+    max_evaluations : int, optional
+        At most this many evaluations in a fit (None: the budget alone stops it).
     min_converged : float
         Fraction of guides that must converge for a build to be ok (photohair build's policy).
     """
@@ -75,6 +77,7 @@ class BatchTask:
     thumbnail: bool = True
     budget_s: float = 60.0
     min_converged: float = 0.5
+    max_evaluations: int | None = None
 
     @property
     def settings_dict(self) -> dict:
@@ -127,6 +130,8 @@ def task_params(task: BatchTask, project) -> dict:
         params["min_converged"] = float(task.min_converged)
     if task.kind == "fit":
         params["budget_s"] = float(task.budget_s)
+        if task.max_evaluations is not None:
+            params["max_evaluations"] = int(task.max_evaluations)
     return params
 
 
@@ -276,7 +281,8 @@ def _run_fit(task: BatchTask, project, out) -> dict:
     its paths relative to the folder), ``<name>.fit.json`` and ``<name>.fit.png``."""
     from photohair.validate.fit import fit_project, write_fit
 
-    res = fit_project(project, budget_s=task.budget_s)
+    limit = {} if task.max_evaluations is None else {"max_evaluations": task.max_evaluations}
+    res = fit_project(project, budget_s=task.budget_s, **limit)
     paths = write_fit(res, task.project, out.file(f"{task.name}.project.json"),
                       source_path=task.project)
     row = {"main_file": Path(paths["png"]).name, "fitted_project": Path(paths["project"]).name,

@@ -283,8 +283,9 @@ def test_fit_batch_writes_fitted_projects(photo_projects, tmp_path):
     if not fit_available():
         pytest.skip("this photohair has no `photohair fit`")
     out = tmp_path / "fit"
-    rows = {r["name"]: r for r in run([photo_projects], out, kind="fit", workers=2, budget_s=4.0,
-                                      as_frame=False)}
+    # bounded by evaluations, not seconds: a generous budget, two evaluations at most
+    rows = {r["name"]: r for r in run([photo_projects], out, kind="fit", workers=2,
+                                      budget_s=600.0, max_evaluations=2, as_frame=False)}
     bob = rows["photo_bob_synthetic"]
     assert bob["status"] == "ok", bob
     fitted = out / "photo_bob_synthetic" / "photo_bob_synthetic.project.json"
@@ -293,13 +294,18 @@ def test_fit_batch_writes_fitted_projects(photo_projects, tmp_path):
     data = json.loads((out / "photo_bob_synthetic" / "photo_bob_synthetic.fit.json").read_text())
     assert bob["silhouette_iou"] == pytest.approx(data["after"]["silhouette_iou"])
     assert bob["silhouette_iou_before"] == pytest.approx(data["before"]["silhouette_iou"])
-    assert bob["fit_evaluations"] == data["evaluations"] >= 1
-    assert bob["fit_stopped"] in ("converged", "budget")
+    assert 1 <= bob["fit_evaluations"] == data["evaluations"] <= 2
+    assert bob["fit_stopped"] in ("converged", "evaluations")
     assert (out / "photo_bob_synthetic" / THUMBNAIL_NAME).is_file()
     assert rows["short_straight"]["status"] == "failed"
     assert "photo" in rows["short_straight"]["error"]
     with pytest.raises(BatchError, match="--budget"):
         run([photo_projects], tmp_path / "o", kind="fit", budget_s=0)
+    with pytest.raises(BatchError, match="--max-evaluations"):
+        run([photo_projects], tmp_path / "o", kind="fit", max_evaluations=0)
+    # the evaluation limit is one of the options a fit's outputs are up to date for
+    marker = read_marker(out / "photo_bob_synthetic")
+    assert marker["params"]["max_evaluations"] == 2
 
 
 @pytest.mark.parametrize("kw, match", [
