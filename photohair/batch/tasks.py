@@ -281,18 +281,12 @@ def _run_fit(task: BatchTask, project, out) -> dict:
     its paths relative to the folder), ``<name>.fit.json`` and ``<name>.fit.png``."""
     from photohair.validate.fit import fit_project, write_fit
 
-    polls = [0]
-
-    def limit_reached() -> bool:  # the fit polls it before each evaluation
-        polls[0] += 1
-        return task.max_evaluations is not None and polls[0] > task.max_evaluations
-
-    res = fit_project(project, budget_s=task.budget_s, cancel=limit_reached)
+    res = fit_project(project, budget_s=task.budget_s, max_evaluations=task.max_evaluations)
     paths = write_fit(res, task.project, out.file(f"{task.name}.project.json"),
                       source_path=task.project)
     row = {"main_file": Path(paths["png"]).name, "fitted_project": Path(paths["project"]).name,
            "fit_s": float(res.elapsed_s), "fit_evaluations": int(res.evaluations),
-           "fit_stopped": "evaluations" if res.stopped == "cancelled" else res.stopped}
+           "fit_stopped": res.stopped}
     for k in ("silhouette_iou", "orientation_deg"):
         row[f"{k}_before"] = float(res.before[k])
         row[k] = float(res.after[k])
