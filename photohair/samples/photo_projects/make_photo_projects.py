@@ -25,11 +25,23 @@ SAMPLES = Path(__file__).resolve().parents[1]
 HEAD_MESH = SAMPLES / "heads" / "makehuman" / "makehuman_head_m.obj"
 
 
-def _bob_registration() -> Registration:
-    """Exact camera of tests/data/synthetic_side_views/bob01_side_meta.json (face on the left)."""
-    a, b, p, res = -0.1980405, 0.5794, 1729.4901719694233, 512  # world_min, pixels_per_metre, res
+def side_view_registration(world_min, pixels_per_metre: float, res: int) -> Registration:
+    """Exact camera of a synthetic side view (tests/data/synthetic_side_views/SOURCES.md: face on
+    the left, so mirrored), from its ``_meta.json`` numbers, onto the bundled head."""
+    a, b = world_min
+    p = float(pixels_per_metre)
     ty, tz = -0.719265, -0.064455  # translation of the centred head (landmarks.json)
     return Registration(p, 0.0, (-p * (a - tz) - 0.5, res - 0.5 - (-ty - b) * p), True)
+
+
+def _bob_registration() -> Registration:
+    """Exact camera of tests/data/synthetic_side_views/bob01_side_meta.json."""
+    return side_view_registration((-0.1980405, 0.5794), 1729.4901719694233, 512)
+
+
+def _ponytail_registration() -> Registration:
+    """Exact camera of tests/data/synthetic_side_views/ponytail01_side_meta.json."""
+    return side_view_registration((-0.2256645, 0.460084), 1258.4088501534914, 512)
 
 
 TRACES = {
@@ -47,6 +59,24 @@ TRACES = {
         "volume": [(55, 150), (120, 72), (230, 28), (350, 38), (440, 92), (472, 165), (476, 280), (445, 375),
                    (392, 424)],
         "settings": {"guides": 100, "strands": 3000},
+    },
+    "photo_ponytail_synthetic": {
+        "photo": "synthetic_ponytail01_side.png",
+        "registration": _ponytail_registration,
+        "landmarks_px": {},
+        "hairline": [(104, 80), (128, 113), (158, 148), (192, 172), (238, 180), (266, 206), (286, 236),
+                     (300, 258)],
+        # one scalp stroke (the hair's kind between the scalp and the tie), combed back to it
+        "strand": [[(200, 30), (260, 38), (315, 66), (345, 96)]],
+        # the tie where the hair gathers at the back of the head, and its tail's front, middle
+        # and back edges
+        "tie": {"px": (352, 102), "radius_m": 0.012},
+        "tail": [
+            [(348, 112), (344, 200), (346, 300), (356, 400), (368, 470)],
+            [(360, 108), (388, 200), (396, 300), (388, 400), (380, 455)],
+            [(372, 100), (410, 160), (432, 240), (433, 320), (416, 400), (396, 440)],
+        ],
+        "settings": {"guides": 100, "strands": 3000, "strand_model": "shape"},
     },
     "photo_long_wavy": {
         "photo": "flickr_acani_08.jpg",
@@ -94,6 +124,26 @@ def _root_on_scalp(head, scalp, uv: np.ndarray, name: str) -> np.ndarray:
     raise StrokeError(f"{name}: could not find the scalp within 8 cm of the strand root {uv[0]}")
 
 
+def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tuple:
+    """The strokes of a trace (photo pixels: ``hairline``, ``strand`` list, optional ``volume``),
+    snapped to the photo, in side-view metres, strand roots moved onto the scalp."""
+    strokes = []
+    scalp = None
+    for kind in ("hairline", "strand", "volume"):
+        if kind not in trace:
+            continue
+        items = trace[kind] if kind == "strand" else [trace[kind]]
+        for raw in items:
+            raw = np.asarray(raw, np.float64)
+            snapped = reg.to_side_view(snap_stroke(photo, raw, kind, mode="quality"))
+            if kind == "hairline":
+                scalp = scalp_from_hairline(head, snapped)
+            if kind == "strand":
+                snapped = _root_on_scalp(head, scalp, snapped, name)
+            strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+    return tuple(strokes)
+
+
 def build(name: str, trace: dict) -> Path:
     """Register, snap and save one traced project; returns the project path."""
     head = default_head()
@@ -106,23 +156,22 @@ def build(name: str, trace: dict) -> Path:
         reg = fit.registration
         print(f"{name}: landmark fit rms {fit.rms_px:.1f} px, residuals "
               + ", ".join(f"{k} {v:.1f}" for k, v in fit.residuals_px.items()))
-    strokes = []
-    scalp = None
-    for kind in ("hairline", "strand", "volume"):
-        items = trace[kind] if kind == "strand" else [trace[kind]]
-        for raw in items:
+    strokes = list(traced_strokes(trace, photo, reg, head, name))
+    tie = trace.get("tie")
+    if tie is not None:  # a ponytail: the tie (issue 16) and its tail strokes
+        tie_stroke = Stroke("tie", reg.to_side_view(np.array([tie["px"]], np.float64)), id="tie1",
+                            params={"radius_m": tie["radius_m"]})
+        strokes.append(tie_stroke)
+        for raw in trace["tail"]:
             raw = np.asarray(raw, np.float64)
-            snapped = reg.to_side_view(snap_stroke(photo, raw, kind, mode="quality"))
-            if kind == "hairline":
-                scalp = scalp_from_hairline(head, snapped)
-            if kind == "strand":
-                snapped = _root_on_scalp(head, scalp, snapped, name)
-            strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+            snapped = reg.to_side_view(snap_stroke(photo, raw, "strand", mode="quality"))
+            strokes.append(Stroke("strand", snapped, raw_points=reg.to_side_view(raw),
+                                  params={"tie_id": tie_stroke.id}))
     block = PhotoBlock(str(photo_path), registration=reg.to_dict(),
                        landmarks_px={k: tuple(v) for k, v in trace["landmarks_px"].items()})
     sphere = trace.get("face_sphere")
     sphere = FaceSphere(sphere[0], sphere[1], True) if sphere else None
-    project = Project(str(HEAD_MESH), tuple(strokes), photo=block,
+    project = Project(str(HEAD_MESH), strokes, photo=block,
                       face_sphere=sphere).with_settings(**trace["settings"])
     out = SAMPLES / f"{name}.project.json"
     save_project(project, out)
