@@ -322,25 +322,26 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     if shape and profiles:
         n_el = max(profiles)
 
-    def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None):
+    def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None,
+              check=True):
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
-                             initial=initial)
+                             initial=initial, check_stability=check)
 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     if shape:
         def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
             return solve(params, roots.positions_m, guide_dirs, curls, offsets, seeds[:G],
-                         gravity=(0.0, 0.0, 0.0)).curvatures
+                         gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target only
 
         guide_params, guide_curls, laid = hold_blended_shapes(
             guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
             ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m,
             roots.normals, guide_dirs, lay_on_head,
-            lambda g: [SignedDistanceObstacle.from_field(dist, offset_m=float(offsets[g]),
-                                                         ramp=hull_ramp), *obstacles_extra])
+            [SignedDistanceObstacle.from_field(dist, offset_m=offsets, ramp=hull_ramp),
+             *obstacles_extra])
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------
@@ -377,11 +378,11 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     full_params = list(guide_params)  # a cut keeps the part of the rest profile that remains
 
     def resolve(idx, new_len):
-        new_params = [cut_params(full_params[i], float(L), res.curvatures[i],
-                                 roots.positions_m[i], guide_dirs[i], guide_curls[i], shape)
-                      for i, L in zip(idx, new_len)]
+        new_params, start = cut_params([full_params[i] for i in idx], new_len,
+                                       res.curvatures[idx], roots.positions_m[idx],
+                                       guide_dirs[idx], guide_curls[idx], shape)
         r2 = solve(new_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
-                   offsets[idx], seeds[idx])
+                   offsets[idx], seeds[idx], initial=start if shape else None)
         dense[idx] = helix_points(r2, per_element=2)
         for j, i in enumerate(idx):
             guide_params[i] = new_params[j]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from photohair.strand.inverse import inverse_rest_curvature
+from photohair.strand.inverse import inverse_rest_curvatures
 from photohair.strand.params import clip_profile, resample_profile
 from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
@@ -62,7 +62,7 @@ def mirrored(q) -> np.ndarray:
 
 def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
                          ex_normals, ex_dirs, ex_curls, roots_m, normals, dirs, lay_on_head,
-                         obstacles_of=lambda g: ()):
+                         obstacles=()):
     """The shape model's guides: the examples' drawn shapes (their q*, the curl slider
     applied) blended with the interpolation weights over normalised arc length, each made the
     equilibrium of its guide, at its own root, clamp and weight, by inverse statics.  Returns
@@ -79,7 +79,8 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     The blended shape is first laid on the guide's hull (``lay_on_head(params, curls)``: the
     curvatures of the guides solved weightless with the blended shape as their rest shape, so
     that where a shape blended from other roots would pass through the head it bends around
-    it), then held under gravity with the pushes of ``obstacles_of(g)`` where it lies on them,
+    it), then held under gravity with the pushes of ``obstacles`` (one batch; a distance field may carry the
+    guides' hull offsets) where it lies on them,
     as the examples' shapes are; the laid shapes (G, N, 3) are returned with the params and
     curl normals, for the guides' solve to start from.  Stiffness: the examples' blended geometrically (a 100x and a
     1x natural example give 10x); the inverse step uses the inferred stiffness, the guide the
@@ -108,12 +109,10 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
                     for g, p in enumerate(guide_params)]
     blended = lay_on_head([p.replace(rest_curvature=clip_profile(blended[g]))
                            for g, p in enumerate(guide_params)], curls)
-    out = []
-    for g, p in enumerate(guide_params):
-        inv = inverse_rest_curvature(p, roots_m[g], dirs[g], blended[g], curls[g],
-                                     obstacles=obstacles_of(g), check_stability=False)
-        out.append(p.replace(rest_curvature=clip_profile(inv.rest_curvature),
-                             young_modulus_pa=float(e_slider[g])))
+    q0 = inverse_rest_curvatures(guide_params, roots_m, dirs, blended, curls,
+                                 obstacles=obstacles)
+    out = [p.replace(rest_curvature=clip_profile(q0[g]), young_modulus_pa=float(e_slider[g]))
+           for g, p in enumerate(guide_params)]
     return out, curls, np.asarray(blended)
 
 
@@ -124,18 +123,26 @@ def example_points(batch, inferred, shape: bool, overridden: bool):
     return inferred if shape and not overridden and inferred is not None else batch
 
 
-def cut_params(params, length_m, curvatures, root, direction, curl, shape):
-    """A guide cut to ``length_m``.  The paper model: the same parameters, shorter.  The shape
-    model: the part of the solved (uncut) guide that remains (:func:`truncated_curvatures`) is
-    made the equilibrium of the shorter, lighter strand by inverse statics, so a cut does not
-    make the hair spring up."""
-    cut = params.truncated(length_m)
-    if not shape or params.rest_curvature is None or length_m >= params.length_m:
-        return cut
-    q = np.asarray(curvatures)
-    q_cut = truncated_curvatures(q, params.length_m, length_m, len(q))
-    inv = inverse_rest_curvature(cut, root, direction, q_cut, curl, check_stability=False)
-    return cut.replace(rest_curvature=clip_profile(inv.rest_curvature))
+def cut_params(params, lengths_m, curvatures, roots, directions, curls, shape):
+    """Guides cut to ``lengths_m`` (one per guide in the sequence ``params``).  The paper model:
+    the same parameters, shorter.  The shape model: the part of each solved (uncut) guide that
+    remains (:func:`truncated_curvatures`) is made the equilibrium of the shorter, lighter
+    strand by inverse statics (one batch), so a cut does not make the hair spring up.
+    Returns (params, curvatures (S, N, 3) to start their solves from: the kept parts of the
+    solved shapes, their equilibria)."""
+    cut = [p.truncated(float(L)) for p, L in zip(params, lengths_m)]
+    q = np.array(curvatures, dtype=np.float64)
+    keep = [k for k, (p, L) in enumerate(zip(params, lengths_m))
+            if shape and p.rest_curvature is not None and L < p.length_m]
+    if keep:
+        for k in keep:
+            q[k] = truncated_curvatures(q[k], params[k].length_m, float(lengths_m[k]), len(q[k]))
+        q0 = inverse_rest_curvatures([cut[k] for k in keep], np.asarray(roots)[keep],
+                                     np.asarray(directions)[keep], q[keep],
+                                     np.asarray(curls)[keep])
+        for j, k in enumerate(keep):
+            cut[k] = cut[k].replace(rest_curvature=clip_profile(q0[j]))
+    return cut, q
 
 
 def truncated_curvatures(q, length_m: float, cut_m: float, elements: int) -> np.ndarray:
@@ -147,16 +154,14 @@ def truncated_curvatures(q, length_m: float, cut_m: float, elements: int) -> np.
     q = np.asarray(q, dtype=np.float64)
     n = len(q)
     l_old, l_new = length_m / n, cut_m / elements
-    edges = np.arange(n + 1) * l_old
-    out = np.zeros((elements, 3))
-    for k in range(elements):
-        a, b = k * l_new, (k + 1) * l_new
-        j0 = min(int(a // l_old), n - 1)
-        j1 = min(int(np.ceil(b / l_old)), n)
-        rot = Rotation.identity()
-        for j in range(j0, max(j1, j0 + 1)):
-            span = min(b, edges[j + 1]) - max(a, edges[j])
-            if span > 0:
-                rot = rot * Rotation.from_rotvec(span * q[j])
-        out[k] = rot.as_rotvec() / l_new
-    return out
+    a = np.arange(elements) * l_new
+    b = a + l_new
+    j0 = np.minimum((a // l_old).astype(np.int64), n - 1)
+    rot = Rotation.identity(elements)
+    for p in range(int(np.ceil(l_new / l_old)) + 1):  # the old pieces each new one covers
+        j = np.minimum(j0 + p, n - 1)
+        span = np.minimum(b, (j + 1) * l_old) - np.maximum(a, j * l_old)
+        span = np.where((j0 + p < n) & (span > 0), span, 0.0)
+        rot = rot * Rotation.from_rotvec(span[:, None] * q[j])
+    return rot.as_rotvec() / l_new
+
