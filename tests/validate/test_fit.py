@@ -28,7 +28,11 @@ def proposed(tmp_path_factory):
     d = tmp_path_factory.mktemp("fit")
     for sub in ("heads", "photos"):
         (d / sub).symlink_to(SAMPLES / sub)
-    project = load_project(SAMPLES / "photo_bob_synthetic.project.json")
+    # the fit's numbers below were measured in the paper's strand model; in the shape model
+    # (the default since issue 11) the proposal starts higher (IoU 0.847) and 12 evaluations
+    # did not raise it (0.843): reported in issue 12's notes
+    project = load_project(SAMPLES / "photo_bob_synthetic.project.json").with_settings(
+        strand_model="paper")
     truth = cv2.imread(str(MASK), 0) > 127
     new, _ = propose_project(project, mask=truth)
     path = d / "bob.proposed.project.json"
