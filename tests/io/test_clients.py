@@ -116,8 +116,11 @@ def test_blender_reads_the_alembic_groom(blender, built_sample):
     _check_curves(strands, _usd(out / "hair.usdc", "/hair/strands"), "abc strands")
     _check_curves(guides, _usd(out / "hair.usdc", "/hair/guides"), "abc guides")
     # Blender 5's Alembic importer reads no colour attribute on curves (groom_color is read
-    # back by the Alembic test below); every point is kept as a polyline point
-    assert strands["points_per_curve_min"] == strands["points_per_curve_max"] == 32
+    # back by the Alembic test below); every point is kept as a polyline point: as many per
+    # curve as the USD export of the same build has (32 in the paper model, 64 in the shape model)
+    counts = np.unique(_usd(out / "hair.usdc", "/hair/strands")["counts"])
+    assert len(counts) == 1, counts
+    assert strands["points_per_curve_min"] == strands["points_per_curve_max"] == int(counts[0])
 
 
 @pytest.mark.parametrize("name, prim", [("hair.ply", "strands"), ("hair.guides.ply", "guides"),
