@@ -253,17 +253,18 @@ def test_killed_batch_loses_nothing_finished(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
+    # the workers notice their parent is gone and exit (one may still complete the project it
+    # was writing: its output is swapped in whole, so it counts as finished)
+    t = time.time()
+    while any(alive(w) for w in workers) and time.time() - t < 10:
+        time.sleep(0.1)
+    assert workers and not any(alive(w) for w in workers)
     finished = [n for n in names if (out / n / MARKER_NAME).is_file()]
     assert 2 <= len(finished) < len(names)
     # nothing half-written is taken for finished: every folder present is complete
     for d in out.iterdir():
         if d.is_dir() and not d.name.startswith("."):
             assert (d / MARKER_NAME).is_file(), d
-    # the workers notice their parent is gone and exit
-    t = time.time()
-    while any(alive(w) for w in workers) and time.time() - t < 10:
-        time.sleep(0.1)
-    assert workers and not any(alive(w) for w in workers)
     stamps = {n: (out / n / MARKER_NAME).stat().st_mtime_ns for n in finished}
     rows = run([folder], out, kind="build", workers=2, formats=["hair"], as_frame=False)
     by = {r["name"]: r for r in rows}
