@@ -239,10 +239,21 @@ class DerivedJobs:
                 kwargs["scalp"] = scalp
             if overrides and _accepts(build, "overrides"):
                 kwargs["overrides"] = overrides
+            if _accepts(build, "infer"):  # unchanged examples are not inferred again
+                kwargs["infer"] = self._inference_memo()
             return build(project, **kwargs)
 
         self._submit(self._full, "full", st.revision, run)
         return True
+
+    def _inference_memo(self):
+        """The examples' inferences of earlier full updates (photohair.sketch.memo), so that
+        an update after a slider, cut or settings edit reuses the unchanged examples."""
+        memo = getattr(self, "_infer_memo", None)
+        if memo is None:
+            from photohair.sketch.memo import InferenceMemo
+            memo = self._infer_memo = InferenceMemo()
+        return memo
 
     @property
     def busy(self) -> bool:

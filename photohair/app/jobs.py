@@ -25,6 +25,8 @@ __all__ = ["init_worker", "warm_up", "scalp_job", "example_job", "build_job", "h
 _HEADS: dict = {}
 _INFERRED: dict = {}
 _PROGRESS: Any = None
+#: The examples' inferences of this worker's earlier full updates (photohair.sketch.memo).
+_MEMO: Any = None
 
 
 #: Scheduling niceness of the worker processes: the window's frame loop comes first, then the
@@ -96,15 +98,20 @@ def example_job(key: tuple, head_path: str, scalp, points: np.ndarray,
 
 
 def build_job(project, scalp, token: int, overrides: dict | None = None) -> HairstyleView:
-    """The full head of hair (Section 3) of a project, reduced to what the app shows."""
+    """The full head of hair (Section 3) of a project, reduced to what the app shows; the
+    examples an earlier update of this worker inferred from the same inputs are reused."""
     from photohair.style import build_hairstyle
 
     def progress(stage: str, fraction: float) -> None:
         if _PROGRESS is not None:
             _PROGRESS.put((token, str(stage), float(fraction)))
 
+    global _MEMO
+    if _MEMO is None:
+        from photohair.sketch.memo import InferenceMemo
+        _MEMO = InferenceMemo()
     hs = build_hairstyle(project, head=head_for(project.head_mesh), scalp=scalp,
-                         progress=progress, overrides=overrides or None)
+                         progress=progress, overrides=overrides or None, infer=_MEMO)
     summary = hs.summary() if hasattr(hs, "summary") else {}
     return HairstyleView(np.asarray(hs.guides_m), np.asarray(hs.strands_m),
                          hs.strand_widths_m, tuple(float(c) for c in hs.colour),

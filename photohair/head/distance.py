@@ -165,6 +165,25 @@ class DistanceField:
         _trilinear(self.values, self.origin, self.spacing_m, flat, True, d, g)
         return g.reshape(shape + (3,))
 
+    def push_out(self, points: np.ndarray, clearance_m: float, iterations: int = 5) -> np.ndarray:
+        """Points closer than ``clearance_m`` to the head (or inside it) moved out along the
+        distance gradient to the clearance, ``iterations`` steps at most; the others as they
+        are.  points (..., 3) -> a new array of the same shape."""
+        shape, flat = self._flat(points)
+        flat = np.array(flat)
+        _move_along_gradient(self.values, self.origin, self.spacing_m, flat,
+                             float(clearance_m), int(iterations), True)
+        return flat.reshape(shape + (3,))
+
+    def snap(self, points: np.ndarray, iterations: int = 3) -> np.ndarray:
+        """Points moved onto the surface (signed distance 0) along the distance gradient,
+        from inside or outside, ``iterations`` steps.  points (..., 3) -> a new array."""
+        shape, flat = self._flat(points)
+        flat = np.array(flat)
+        _move_along_gradient(self.values, self.origin, self.spacing_m, flat, 0.0,
+                             int(iterations), False)
+        return flat.reshape(shape + (3,))
+
 
 @njit(cache=True, inline="always")
 def _axis(x, o, h, n):
@@ -176,44 +195,80 @@ def _axis(x, o, h, n):
     return cl, i, min(max(gpos - i, 0.0), 1.0)
 
 
+@njit(cache=True, inline="always")
+def _lookup(values, origin, h, x, y, z, want_grad):
+    """Trilinear value at one point (and its gradient when asked, else zeros); outside the
+    grid the nearest grid point's value plus the distance to it, and the unit vector toward
+    the point as gradient.  Returns (d, gx, gy, gz)."""
+    nx, ny, nz = values.shape
+    cx, i, fx = _axis(x, origin[0], h, nx)
+    cy, j, fy = _axis(y, origin[1], h, ny)
+    cz, k, fz = _axis(z, origin[2], h, nz)
+    c000 = values[i, j, k]
+    c100 = values[i + 1, j, k]
+    c010 = values[i, j + 1, k]
+    c110 = values[i + 1, j + 1, k]
+    c001 = values[i, j, k + 1]
+    c101 = values[i + 1, j, k + 1]
+    c011 = values[i, j + 1, k + 1]
+    c111 = values[i + 1, j + 1, k + 1]
+    c00 = c000 + (c100 - c000) * fx
+    c10 = c010 + (c110 - c010) * fx
+    c01 = c001 + (c101 - c001) * fx
+    c11 = c011 + (c111 - c011) * fx
+    c0 = c00 + (c10 - c00) * fy
+    c1 = c01 + (c11 - c01) * fy
+    dist_out = math.sqrt((x - cx) ** 2 + (y - cy) ** 2 + (z - cz) ** 2)
+    d = c0 + (c1 - c0) * fz + dist_out
+    gx = gy = gz = 0.0
+    if want_grad:
+        if dist_out > 0.0:
+            gx = (x - cx) / dist_out
+            gy = (y - cy) / dist_out
+            gz = (z - cz) / dist_out
+        else:
+            dx0 = (c100 - c000) + ((c110 - c010) - (c100 - c000)) * fy
+            dx1 = (c101 - c001) + ((c111 - c011) - (c101 - c001)) * fy
+            gx = (dx0 + (dx1 - dx0) * fz) / h
+            gy = ((c10 - c00) + ((c11 - c01) - (c10 - c00)) * fz) / h
+            gz = (c1 - c0) / h
+    return d, gx, gy, gz
+
+
 @njit(cache=True)
 def _trilinear(values, origin, h, pts, want_grad, out_d, out_g):
-    """Compiled trilinear lookup (value, and gradient when asked) of many points; a point
-    outside the grid takes the nearest grid point's value plus its distance to it, and the
-    unit vector toward it as gradient."""
-    nx, ny, nz = values.shape
+    """Compiled trilinear lookup (value, and gradient when asked) of many points
+    (:func:`_lookup` each)."""
+    for q in range(pts.shape[0]):
+        d, gx, gy, gz = _lookup(values, origin, h, pts[q, 0], pts[q, 1], pts[q, 2], want_grad)
+        out_d[q] = d
+        if want_grad:
+            out_g[q, 0] = gx
+            out_g[q, 1] = gy
+            out_g[q, 2] = gz
+
+
+@njit(cache=True)
+def _move_along_gradient(values, origin, h, pts, level, iterations, only_below):
+    """Move each point (in place) toward the level set ``phi = level`` along the unit
+    gradient, ``iterations`` Newton steps at most; with ``only_below`` only while
+    ``phi < level`` (a point at or above it stays).  A point whose distance is not finite
+    stays where it is."""
     for q in range(pts.shape[0]):
         x, y, z = pts[q, 0], pts[q, 1], pts[q, 2]
-        cx, i, fx = _axis(x, origin[0], h, nx)
-        cy, j, fy = _axis(y, origin[1], h, ny)
-        cz, k, fz = _axis(z, origin[2], h, nz)
-        c000 = values[i, j, k]
-        c100 = values[i + 1, j, k]
-        c010 = values[i, j + 1, k]
-        c110 = values[i + 1, j + 1, k]
-        c001 = values[i, j, k + 1]
-        c101 = values[i + 1, j, k + 1]
-        c011 = values[i, j + 1, k + 1]
-        c111 = values[i + 1, j + 1, k + 1]
-        c00 = c000 + (c100 - c000) * fx
-        c10 = c010 + (c110 - c010) * fx
-        c01 = c001 + (c101 - c001) * fx
-        c11 = c011 + (c111 - c011) * fx
-        c0 = c00 + (c10 - c00) * fy
-        c1 = c01 + (c11 - c01) * fy
-        dist_out = math.sqrt((x - cx) ** 2 + (y - cy) ** 2 + (z - cz) ** 2)
-        out_d[q] = c0 + (c1 - c0) * fz + dist_out
-        if want_grad:
-            if dist_out > 0.0:
-                out_g[q, 0] = (x - cx) / dist_out
-                out_g[q, 1] = (y - cy) / dist_out
-                out_g[q, 2] = (z - cz) / dist_out
+        for _ in range(iterations):
+            d, gx, gy, gz = _lookup(values, origin, h, x, y, z, True)
+            if not math.isfinite(d) or (only_below and not d < level):
+                break
+            gn = math.sqrt(gx * gx + gy * gy + gz * gz)
+            if gn > 0.0:
+                gn = max(gn, 1e-12)
+                gx, gy, gz = gx / gn, gy / gn, gz / gn
             else:
-                dx0 = (c100 - c000) + ((c110 - c010) - (c100 - c000)) * fy
-                dx1 = (c101 - c001) + ((c111 - c011) - (c101 - c001)) * fy
-                out_g[q, 0] = (dx0 + (dx1 - dx0) * fz) / h
-                out_g[q, 1] = ((c10 - c00) + ((c11 - c01) - (c10 - c00)) * fz) / h
-                out_g[q, 2] = (c1 - c0) / h
+                gx = gy = gz = 0.0
+            step = level - d
+            x, y, z = x + step * gx, y + step * gy, z + step * gz
+        pts[q, 0], pts[q, 1], pts[q, 2] = x, y, z
 
 
 def default_cache_dir() -> Path | None:

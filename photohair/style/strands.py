@@ -6,13 +6,17 @@ distance field. Its shape is the barycentric blend of the three guides' shapes r
 roots. Strands then get a small random variation (length and a lateral offset growing toward the
 tip) and optional clumping toward the nearest guide. Finally, points that the blend put inside the
 head are pushed back out along the distance field's gradient. Reproducible with a seed.
-Everything is vectorised over strands and points.  Partings (issue 16) split the blend: a strand
+The random draws are vectorised over strands; the per-point work is one compiled pass per
+strand (numba), and so is the push out of the head.  Partings (issue 16) split the blend: a strand
 drops the guides across a parting and none is rooted on the parting's bare strip.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 #: Clearance (m) that interpolated strands keep from the skin.
 SKIN_CLEARANCE_M = 0.0015
@@ -35,38 +39,17 @@ def resample_polylines(polylines, lengths_m: np.ndarray, points: int) -> np.ndar
 def push_out_of_head(points: np.ndarray, distance_field, clearance_m: float = SKIN_CLEARANCE_M,
                      iterations: int = 5) -> np.ndarray:
     """Move points closer than ``clearance_m`` to the head (or inside it) out along the
-    distance gradient.  points (..., 3) -> same shape."""
-    p = np.array(points, dtype=np.float64)
-    flat = p.reshape(-1, 3)
-    for _ in range(iterations):
-        d = distance_field.sample(flat)
-        bad = np.isfinite(d) & (d < clearance_m)
-        if not np.any(bad):
-            break
-        g = distance_field.gradient(flat[bad])
-        gn = np.linalg.norm(g, axis=1, keepdims=True)
-        g = np.where(gn > 0, g / np.maximum(gn, 1e-12), 0.0)
-        flat[bad] += (clearance_m - d[bad])[:, None] * g
-    return flat.reshape(p.shape)
+    distance gradient (``DistanceField.push_out``, compiled).  points (..., 3) -> same shape."""
+    return distance_field.push_out(np.asarray(points, dtype=np.float64), clearance_m,
+                                   iterations)
 
 
 def snap_to_skin(points: np.ndarray, distance_field, iterations: int = 3) -> np.ndarray:
     """Move points onto the head surface (signed distance 0) along the distance gradient, from
-    inside or outside.  Interpolated roots lie on chords between guide roots, up to a few mm off
-    a curved scalp; snapped, they sit on the mesh (to the field's accuracy, ~0.1 mm).
-    points (..., 3) -> same shape."""
-    p = np.array(points, dtype=np.float64)
-    flat = p.reshape(-1, 3)
-    for _ in range(iterations):
-        d = distance_field.sample(flat)
-        ok = np.isfinite(d)
-        if not np.any(ok):
-            break
-        g = distance_field.gradient(flat[ok])
-        gn = np.linalg.norm(g, axis=1, keepdims=True)
-        g = np.where(gn > 0, g / np.maximum(gn, 1e-12), 0.0)
-        flat[ok] -= d[ok][:, None] * g
-    return flat.reshape(p.shape)
+    inside or outside (``DistanceField.snap``).  Interpolated roots lie on chords between
+    guide roots, up to a few mm off a curved scalp; snapped, they sit on the mesh (to the
+    field's accuracy, ~0.1 mm).  points (..., 3) -> same shape."""
+    return distance_field.snap(np.asarray(points, dtype=np.float64), iterations)
 
 
 def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangles: np.ndarray,
@@ -144,27 +127,55 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         if strand_groups is not None:
             strand_groups = strand_groups[idx]
         n_strands = len(idx)
-    rel = np.einsum("nk,nkmd->nmd", w, shapes[verts])
-    strands = root[:, None, :] + rel
-    u = np.linspace(0.0, 1.0, m)[None, :, None]
-    if clumping > 0:
-        nearest = verts[np.arange(n_strands), np.argmax(w, axis=1)]
-        target = guides_m[nearest] - guide_roots_m[nearest][:, None, :] + root[:, None, :]
-        strands += clumping * u ** 0.7 * (target - strands)
+    nearest = verts[np.arange(n_strands), np.argmax(w, axis=1)]
+    amp, keep = np.zeros(n_strands), np.ones(n_strands)
+    phase = freq = np.zeros((n_strands, 3))
     if variation > 0:
-        # lateral wander: a smooth random offset perpendicular-ish to the strand, growing to the tip
+        # lateral wander: a smooth random offset perpendicular-ish to the strand, growing to
+        # the tip; then a length variation (shortened by up to `variation`, resampled)
         edge = np.linalg.norm(guide_roots_m[verts[:, 0]] - guide_roots_m[verts[:, 1]], axis=1)
-        amp = variation * np.maximum(edge, 1e-3)[:, None, None] * 2.0
-        phase = rng.uniform(0, 2 * np.pi, (n_strands, 1, 3))
-        freq = rng.uniform(0.25, 0.75, (n_strands, 1, 3))
-        strands += amp * u * np.sin(2 * np.pi * freq * u + phase)
-        # length variation: shorten by up to `variation`, resampling along the strand
+        amp = variation * np.maximum(edge, 1e-3) * 2.0
+        phase = rng.uniform(0, 2 * np.pi, (n_strands, 1, 3))[:, 0]
+        freq = rng.uniform(0.25, 0.75, (n_strands, 1, 3))[:, 0]
         keep = 1.0 - variation * rng.random(n_strands)
-        t = np.linspace(0.0, 1.0, m)[None, :] * keep[:, None] * (m - 1)
-        i0 = np.clip(np.floor(t).astype(int), 0, m - 2)
-        f = (t - i0)[..., None]
-        rows = np.arange(n_strands)[:, None]
-        strands = strands[rows, i0] * (1 - f) + strands[rows, i0 + 1] * f
+    strands = np.empty((n_strands, m, 3))
+    _blend_strands(np.ascontiguousarray(shapes), np.ascontiguousarray(verts),
+                   np.ascontiguousarray(w), np.ascontiguousarray(root),
+                   np.ascontiguousarray(nearest), float(clumping), variation > 0,
+                   amp, np.ascontiguousarray(phase), np.ascontiguousarray(freq), keep, strands)
     if distance_field is not None:
         strands[:, 1:] = push_out_of_head(strands[:, 1:], distance_field)
     return strands if groups is None else (strands, strand_groups)
+
+
+@njit(cache=True)
+def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, freq, keep,
+                   out):
+    """The render strands (N, m, 3) into ``out``: per strand, the blend of its three guides'
+    relative shapes (G, m, 3) with weights w (N, 3) at its root (N, 3); pulled toward its
+    nearest guide's shape by ``clumping`` u^0.7; with ``vary``, the lateral wander
+    amp u sin(2 pi freq u + phase) and the shortening to ``keep`` of its length (the points
+    resampled linearly along it)."""
+    n_str, m = out.shape[0], out.shape[1]
+    buf = np.empty((m, 3))
+    for n in range(n_str):
+        for j in range(m):
+            u = j / (m - 1)
+            for d in range(3):
+                x = root[n, d] + (w[n, 0] * shapes[verts[n, 0], j, d]
+                                  + w[n, 1] * shapes[verts[n, 1], j, d]
+                                  + w[n, 2] * shapes[verts[n, 2], j, d])
+                if clumping > 0:
+                    x += clumping * u ** 0.7 * (shapes[nearest[n], j, d] + root[n, d] - x)
+                if vary:
+                    x += amp[n] * u * math.sin(2 * math.pi * freq[n, d] * u + phase[n, d])
+                buf[j, d] = x
+        if not vary:
+            out[n] = buf
+            continue
+        for j in range(m):
+            t = j / (m - 1) * keep[n] * (m - 1)
+            i0 = min(max(int(math.floor(t)), 0), m - 2)
+            f = t - i0
+            for d in range(3):
+                out[n, j, d] = buf[i0, d] * (1 - f) + buf[i0 + 1, d] * f

@@ -99,39 +99,6 @@ class _Stop(Exception):
     pass
 
 
-def _obstacle_key(o) -> tuple:
-    """What makes an obstacle: its type, offsets (to 0.5 mm) and, for a grid, a sample of it
-    (the shaped hulls of two volume strokes differ everywhere around the head)."""
-    key = (type(o).__name__, round(float(np.mean(getattr(o, "offset_m", 0.0))) * 2000))
-    values = getattr(o, "values", None)
-    if values is not None:
-        key += (values.shape, float(values[::5, ::5, ::5].sum()))
-    for a in ("center_m", "radius_m"):
-        if hasattr(o, a):
-            key += (np.round(np.asarray(getattr(o, a), float), 6).tobytes(),)
-    return key
-
-
-class _InferCache:
-    """``infer_strand`` remembered by stroke, root, clamp and obstacles."""
-
-    def __init__(self):
-        from photohair.sketch import infer_strand
-
-        self._infer = infer_strand
-        self._memo = {}
-
-    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(), elements=None,
-                 model="paper"):
-        key = (np.asarray(points, np.float64).tobytes(), np.round(np.asarray(root_m, float), 6).tobytes(),
-               np.round(np.asarray(root_direction, float), 6).tobytes(), elements, model,
-               tuple(_obstacle_key(o) for o in obstacles))
-        if key not in self._memo:
-            self._memo[key] = self._infer(points, root_direction=root_direction, root_m=root_m,
-                                          obstacles=obstacles, elements=elements, model=model)
-        return self._memo[key]
-
-
 def _away_from_head(points_uv, dist) -> tuple:
     """(distance to the head (n,), unit side-view direction away from it (n, 2)) of points."""
     from photohair.style.volume import side_view_to_sagittal
@@ -169,7 +136,10 @@ class _Problem:
         p = ctx.project
         self.settings = {"guides": min(guides, p.settings.guides), "strands": min(strands, p.settings.strands)}
         self.w_orient, self.w_prior = w_orient, w_prior
-        self.infer = infer or _InferCache()
+        if infer is None:
+            from photohair.sketch.memo import InferenceMemo
+            infer = InferenceMemo(maxsize=256)
+        self.infer = infer
         self.names, self.kinds = [], []
         # the strongest levers first: the search's first steps go along them in this order
         if p.face_sphere is not None and p.face_sphere.enabled:

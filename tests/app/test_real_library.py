@@ -89,3 +89,74 @@ def test_the_project_strand_model_reaches_the_example_preview(config, clock):
             assert ex.report[key] is not None, key
     finally:
         c.shutdown()
+
+
+def test_full_update_reuses_the_examples_an_edit_did_not_touch(real, monkeypatch):
+    """A slider or a cut stroke does not infer the examples again; a changed stroke is
+    inferred again; the same inputs are never inferred twice; and a build from remembered
+    inferences is the fresh build."""
+    import photohair.sketch
+    from photohair.sketch.memo import InferenceMemo
+    from photohair.style import build_hairstyle
+
+    original = photohair.sketch.infer_strand
+    key = InferenceMemo(original).key
+    inferred, seen = [], set()  # each inference's stroke start; every input set inferred
+
+    def recording(points, **kw):
+        k = key(points, **kw)
+        assert k not in seen, "the same inputs were inferred twice"
+        seen.add(k)
+        inferred.append(tuple(np.round(np.asarray(points)[0], 6)))
+        return original(points, **kw)
+
+    monkeypatch.setattr(photohair.sketch, "infer_strand", recording)
+    c = real
+    c.set_mode("hairline")
+    c.add_stroke(HAIRLINE)
+    c.set_mode("strand")
+    a, b = (-0.02, 0.118), (0.045, 0.10)
+    sa = c.add_stroke(strand_stroke(a, 0.25, 60))
+    sb = c.add_stroke(strand_stroke(b, 0.2, 40))
+    assert c.update_all() and not c.state.errors, c.state.errors
+    assert {a, b} <= set(inferred)
+    first = len(inferred)
+    c.set_override("curvature_per_m", 40.0, sa)   # a slider
+    assert c.update_all() and not c.state.errors, c.state.errors
+    c.set_mode("cut")                              # a cut line across the long strand
+    c.add_stroke(np.array([[-0.12, -0.04], [0.0, -0.06]]))
+    assert c.update_all() and not c.state.errors, c.state.errors
+    assert len(inferred) == first, inferred[first:]
+    # the remembered inferences build what a fresh build does
+    fresh = build_hairstyle(c.state.project, head=c.head(), overrides=c.state.overrides,
+                            infer=original)
+    assert c.state.hairstyle_current
+    np.testing.assert_array_equal(c.state.hairstyle.guides_m, fresh.guides_m)
+    np.testing.assert_array_equal(c.state.hairstyle.strands_m, fresh.strands_m)
+    # a changed stroke is inferred again (an unchanged one only where its inputs changed:
+    # the hull ramp follows the steepest clamp of all strokes)
+    c.set_mode("strand")
+    c.delete_example(sb)
+    b2 = (0.045, 0.095)
+    c.add_stroke(strand_stroke(b2, 0.2, 40, wiggle_m=0.01))
+    assert c.update_all() and not c.state.errors, c.state.errors
+    assert b2 in inferred[first:]
+
+
+def test_the_worker_full_update_reuses_its_examples(real, monkeypatch):
+    """The GUI's worker process (photohair.app.jobs.build_job) keeps the examples it
+    inferred: a slider edit is built without inferring them again."""
+    from photohair.app import jobs
+
+    monkeypatch.setattr(jobs, "_MEMO", None)
+    c = real
+    c.set_mode("hairline")
+    c.add_stroke(HAIRLINE)
+    c.set_mode("strand")
+    sid = c.add_stroke(strand_stroke((-0.02, 0.118), 0.25, 60))
+    view = jobs.build_job(c.state.project, None, 1)
+    misses = jobs._MEMO.misses
+    assert misses >= 1 and jobs._MEMO.hits == 0
+    slid = jobs.build_job(c.state.project, None, 2, {sid: {"curvature_per_m": 40.0}})
+    assert jobs._MEMO.misses == misses and jobs._MEMO.hits >= 1
+    assert not np.allclose(slid.guides_m, view.guides_m)  # the slider did act

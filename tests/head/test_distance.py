@@ -63,6 +63,43 @@ def test_gradient_matches_finite_differences(sphere_field):
     np.testing.assert_allclose(sphere_field.gradient(p), fd, atol=1e-4)
 
 
+def _newton_reference(field, p, level, iterations, only_below):
+    """The moves of DistanceField.push_out / snap written out with sample() and gradient()."""
+    p = np.array(p)
+    for _ in range(iterations):
+        d = field.sample(p)
+        move = np.isfinite(d) & ((d < level) if only_below else True)
+        g = field.gradient(p[move])
+        gn = np.linalg.norm(g, axis=1, keepdims=True)
+        g = np.where(gn > 0, g / np.maximum(gn, 1e-12), 0.0)
+        p[move] += (level - d[move])[:, None] * g
+    return p
+
+
+def test_push_out_and_snap_move_points_to_their_level(sphere_field):
+    rng = np.random.default_rng(7)
+    d = rng.normal(size=(3000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    p = d * rng.uniform(0.05, 0.16, size=(3000, 1))  # inside, on and outside the sphere
+    clearance = 0.004
+    out = sphere_field.push_out(p, clearance, iterations=5)
+    np.testing.assert_allclose(out, _newton_reference(sphere_field, p, clearance, 5, True),
+                               atol=1e-12)
+    far = sphere_field.sample(p) >= clearance
+    np.testing.assert_array_equal(out[far], p[far])  # clear points are not moved
+    assert sphere_field.sample(out).min() > clearance - 1e-4
+    # analytic: a pushed point ends on the sphere of radius R + clearance, along its ray
+    moved = ~far
+    np.testing.assert_allclose(np.linalg.norm(out[moved], axis=1), R + clearance, atol=2e-3)
+    cos = np.einsum("ij,ij->i", out[moved], d[moved]) / np.linalg.norm(out[moved], axis=1)
+    assert np.percentile(cos, 5) > 0.99
+    on = sphere_field.snap(p.reshape(30, 100, 3), iterations=3)
+    assert on.shape == (30, 100, 3)
+    np.testing.assert_allclose(on.reshape(-1, 3), _newton_reference(sphere_field, p, 0.0, 3,
+                                                                    False), atol=1e-12)
+    assert np.abs(sphere_field.sample(on)).max() < 1e-4
+
+
 def test_outside_grid(sphere_field):
     p = np.array([[1.0, 0.0, 0.0]])
     assert sphere_field.sample(p)[0] == pytest.approx(1.0 - R, abs=3e-3)

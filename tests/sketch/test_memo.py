@@ -1,0 +1,92 @@
+"""InferenceMemo: an inference is reused exactly when every input it reads is the same."""
+
+import numpy as np
+import pytest
+
+from photohair.sketch.memo import InferenceMemo
+from photohair.strand import SignedDistanceObstacle, SphereObstacle
+
+
+class Counting:
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, points, **kw):
+        self.calls += 1
+        return ("inference", self.calls)
+
+
+def _grid(bump=0.0):
+    v = np.linspace(-0.1, 0.1, 20)
+    x, y, z = np.meshgrid(v, v, v, indexing="ij")
+    values = np.sqrt(x * x + y * y + z * z) - 0.05
+    values[0, 0, 0] += bump  # on the digest's sample lattice
+    return values
+
+
+STROKE = np.c_[np.zeros(20), -np.linspace(0, 0.2, 20)]
+BASE = dict(root_direction=np.array([0.0, -1.0, 0.0]), root_m=np.array([0.0, 0.1, 0.0]),
+            elements=None, model="shape")
+
+
+def _obstacles(offset=0.01, ramp=0.8, radius=0.03, grid=None):
+    g = _grid() if grid is None else grid
+    return [SignedDistanceObstacle(np.full(3, -0.1), 0.2 / 19, g, offset, ramp=ramp),
+            SphereObstacle(np.array([0.0, 0.0, 0.1]), radius)]
+
+
+def test_same_inputs_reuse_and_each_input_counts():
+    f = Counting()
+    memo = InferenceMemo(f)
+    grid = _grid()
+    first = memo(STROKE, obstacles=_obstacles(grid=grid), **BASE)
+    # equal inputs in new objects: reused
+    again = memo(STROKE.copy(), obstacles=_obstacles(grid=grid.copy()), **BASE)
+    assert again is first and f.calls == 1 and (memo.hits, memo.misses) == (1, 1)
+    changed = [
+        dict(points=STROKE + [0.0, 1e-9]),
+        dict(obstacles=_obstacles(offset=0.0101)),
+        dict(obstacles=_obstacles(ramp=0.7)),
+        dict(obstacles=_obstacles(radius=0.031)),
+        dict(obstacles=_obstacles(grid=_grid(bump=1e-6))),
+        dict(obstacles=_obstacles()[:1]),
+        dict(root_m=BASE["root_m"] + 1e-9),
+        dict(root_direction=np.array([0.0, -1.0, 1e-9])),
+        dict(elements=40),
+        dict(model="paper"),
+    ]
+    for k, change in enumerate(changed):
+        kw = {**BASE, "obstacles": _obstacles(grid=grid), **change}
+        pts = kw.pop("points", STROKE)
+        assert memo(pts, **kw) == ("inference", k + 2), change
+    assert f.calls == 1 + len(changed) and memo.hits == 1
+
+
+def test_least_recently_used_are_dropped():
+    f = Counting()
+    memo = InferenceMemo(f, maxsize=2)
+    strokes = [STROKE + [0.0, 0.01 * i] for i in range(3)]
+    for s in strokes:
+        memo(s, **BASE)
+    memo(strokes[2], **BASE)
+    memo(strokes[1], **BASE)
+    assert f.calls == 3
+    memo(strokes[0], **BASE)  # dropped: inferred again
+    assert f.calls == 4
+    memo.clear()
+    memo(strokes[1], **BASE)
+    assert f.calls == 5
+
+
+def test_a_failed_inference_is_not_remembered():
+    calls = []
+
+    def failing(points, **kw):
+        calls.append(1)
+        raise ValueError("bad stroke")
+
+    memo = InferenceMemo(failing)
+    for _ in range(2):
+        with pytest.raises(ValueError):
+            memo(STROKE, **BASE)
+    assert len(calls) == 2
