@@ -52,11 +52,36 @@ MAX_REST_CURVATURE_PER_M = 1000.0
 MAX_PROFILE_ROWS = 1000
 
 
+class _Profile(tuple):
+    """A validated rest-curvature profile: a tuple of M 3-tuples of floats (what
+    StrandParams stores; equal to, and hashed as, the plain tuple), which also keeps its
+    (M, 3) read-only array, so that copies of a StrandParams (``replace``) are not validated
+    again and the statics need not convert it back."""
+
+    def __new__(cls, rows, array: np.ndarray | None = None):
+        self = super().__new__(cls, rows)
+        if array is None:  # (dataclasses.asdict and copies rebuild it from its rows)
+            array = np.array(tuple(self), dtype=np.float64).reshape(-1, 3)
+            array.flags.writeable = False
+        self.array = array
+        return self
+
+    def __reduce__(self):
+        return (_Profile, (tuple(self), self.array))
+
+
+def _profile_array(profile) -> np.ndarray:
+    """The (M, 3) array of a stored profile (read-only for a validated one)."""
+    return profile.array if isinstance(profile, _Profile) else np.array(profile)
+
+
 def _as_profile(value) -> tuple | None:
     """Validate a rest-curvature profile: None, or M >= 1 rows of finite (k1, k2, tau) in 1/m,
     returned as a tuple of 3-tuples of floats (hashable, so StrandParams stays frozen)."""
     if value is None:
         return None
+    if type(value) is _Profile:  # validated when it was made
+        return value
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
@@ -71,7 +96,10 @@ def _as_profile(value) -> tuple | None:
     if big > MAX_REST_CURVATURE_PER_M:
         raise ParameterError(f"StrandParams.rest_curvature has |entry| {big:.4g} 1/m, more than "
                              f"{MAX_REST_CURVATURE_PER_M:g} 1/m (a curl radius under 1 mm)")
-    return tuple(map(tuple, arr.tolist()))  # Python floats
+    rows = tuple(map(tuple, arr.tolist()))  # Python floats
+    arr = np.array(arr)  # a copy: the caller's array may change later
+    arr.flags.writeable = False
+    return _Profile(rows, arr)
 
 
 def clip_profile(profile, fraction: float = 0.9) -> np.ndarray:
@@ -215,14 +243,14 @@ class StrandParams:
             out = np.zeros((int(elements), 3))
             out[:, 1] = self.curvature_per_m
             return out
-        return resample_profile(np.array(self.rest_curvature), int(elements))
+        return resample_profile(_profile_array(self.rest_curvature), int(elements))
 
     @property
     def rest_curvature_scale_per_m(self) -> float:
         """Largest rest curvature magnitude, 1/m (kappa0 without a profile)."""
         if self.rest_curvature is None:
             return self.curvature_per_m
-        return float(np.max(np.linalg.norm(np.array(self.rest_curvature), axis=1)))
+        return float(np.max(np.linalg.norm(_profile_array(self.rest_curvature), axis=1)))
 
     def truncated(self, length_m: float) -> "StrandParams":
         """The same strand cut to ``length_m`` (<= its length): a rest-curvature profile keeps
@@ -230,7 +258,7 @@ class StrandParams:
         stretched over the shorter strand."""
         if self.rest_curvature is None or length_m >= self.length_m:
             return self.replace(length_m=length_m)
-        prof = np.array(self.rest_curvature)
+        prof = _profile_array(self.rest_curvature)
         m = len(prof)
         frac = length_m / self.length_m
         u = frac * (np.arange(m) + 0.5) / m

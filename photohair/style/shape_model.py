@@ -135,8 +135,8 @@ def cut_params(params, lengths_m, curvatures, roots, directions, curls, shape):
     keep = [k for k, (p, L) in enumerate(zip(params, lengths_m))
             if shape and p.rest_curvature is not None and L < p.length_m]
     if keep:
-        for k in keep:
-            q[k] = truncated_curvatures(q[k], params[k].length_m, float(lengths_m[k]), len(q[k]))
+        q[keep] = truncated_curvatures(q[keep], [params[k].length_m for k in keep],
+                                       np.asarray(lengths_m, dtype=np.float64)[keep], q.shape[1])
         q0 = inverse_rest_curvatures([cut[k] for k in keep], np.asarray(roots)[keep],
                                      np.asarray(directions)[keep], q[keep],
                                      np.asarray(curls)[keep])
@@ -145,23 +145,27 @@ def cut_params(params, lengths_m, curvatures, roots, directions, curls, shape):
     return cut, q
 
 
-def truncated_curvatures(q, length_m: float, cut_m: float, elements: int) -> np.ndarray:
+def truncated_curvatures(q, length_m, cut_m, elements: int) -> np.ndarray:
     """The first ``cut_m`` of a super-helix chain (curvatures q (N, 3) over ``length_m``) as
     ``elements`` equal elements: each new element turns its frame exactly as the stretch of
     the old chain it covers does (the rotations of the overlapped pieces composed, then its
     log), so the frames at the new nodes are the old chain's and no turning is lost; sampling
-    the rows instead put a cut wavy guide a quarter of its length off its shape."""
+    the rows instead put a cut wavy guide a quarter of its length off its shape.  A batch:
+    q (S, N, 3) with S lengths and cuts gives (S, elements, 3)."""
     q = np.asarray(q, dtype=np.float64)
-    n = len(q)
-    l_old, l_new = length_m / n, cut_m / elements
-    a = np.arange(elements) * l_new
+    if q.ndim == 2:
+        return truncated_curvatures(q[None], [length_m], [cut_m], elements)[0]
+    S, n = q.shape[:2]
+    l_old = np.asarray(length_m, dtype=np.float64).reshape(S, 1) / n
+    l_new = np.asarray(cut_m, dtype=np.float64).reshape(S, 1) / elements
+    a = np.arange(elements)[None, :] * l_new  # (S, elements)
     b = a + l_new
     j0 = np.minimum((a // l_old).astype(np.int64), n - 1)
-    rot = Rotation.identity(elements)
-    for p in range(int(np.ceil(l_new / l_old)) + 1):  # the old pieces each new one covers
+    rows = np.arange(S)[:, None]
+    rot = Rotation.identity(S * elements)
+    for p in range(int(np.ceil(np.max(l_new / l_old))) + 1):  # the old pieces a new one covers
         j = np.minimum(j0 + p, n - 1)
         span = np.minimum(b, (j + 1) * l_old) - np.maximum(a, j * l_old)
         span = np.where((j0 + p < n) & (span > 0), span, 0.0)
-        rot = rot * Rotation.from_rotvec(span[:, None] * q[j])
-    return rot.as_rotvec() / l_new
-
+        rot = rot * Rotation.from_rotvec((span[..., None] * q[rows, j]).reshape(-1, 3))
+    return rot.as_rotvec().reshape(S, elements, 3) / l_new[..., None]

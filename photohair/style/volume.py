@@ -148,6 +148,16 @@ def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
     the strand's segments walked root first, stopping at the first one that crosses."""
     S, n = P.shape[0], P.shape[1]
     out = np.full(S, np.inf)
+    # bounding boxes of the cut segments (a little grown: a crossing lies inside both boxes)
+    eps = 1e-9
+    lo = np.empty((seg.shape[0], 2))
+    hi = np.empty((seg.shape[0], 2))
+    for k in range(seg.shape[0]):
+        for c in range(2):
+            lo[k, c] = min(seg[k, 0, c], seg[k, 1, c]) - eps
+            hi[k, c] = max(seg[k, 0, c], seg[k, 1, c]) + eps
+    all_lo0, all_lo1 = lo[:, 0].min(), lo[:, 1].min()
+    all_hi0, all_hi1 = hi[:, 0].max(), hi[:, 1].max()
     for s in range(S):
         cum = 0.0
         for i in range(n - 1):
@@ -155,8 +165,15 @@ def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
             r0, r1 = P[s, i + 1, 2] - p0, P[s, i + 1, 1] - p1
             d0 = P[s, i + 1, 0] - P[s, i, 0]
             seg_len = math.sqrt(d0 * d0 + r0 * r0 + r1 * r1)
+            u_lo, u_hi = min(p0, p0 + r0), max(p0, p0 + r0)
+            v_lo, v_hi = min(p1, p1 + r1), max(p1, p1 + r1)
+            if u_hi < all_lo0 or u_lo > all_hi0 or v_hi < all_lo1 or v_lo > all_hi1:
+                cum += seg_len
+                continue
             best = np.inf
             for k in range(seg.shape[0]):
+                if u_hi < lo[k, 0] or u_lo > hi[k, 0] or v_hi < lo[k, 1] or v_lo > hi[k, 1]:
+                    continue
                 q0, q1 = seg[k, 0, 0], seg[k, 0, 1]
                 s0, s1 = seg[k, 1, 0] - q0, seg[k, 1, 1] - q1
                 rxs = r0 * s1 - r1 * s0
@@ -221,11 +238,24 @@ def clip_at_crossings(strands_m: np.ndarray, segments_uv: np.ndarray,
     new_len = np.clip(at[idx] - margin_m, 0.1 * total, total)
     m = Q.shape[1]
     target = np.linspace(0.0, 1.0, m)[None, :] * new_len[:, None]  # (c, m)
-    # segment index of each target arc length, then linear interpolation (vectorised)
-    j = np.clip(np.array([np.searchsorted(c, t, side="right") for c, t in zip(cum, target)]) - 1,
-                0, m - 2)
-    rows = np.arange(len(Q))[:, None]
-    c0, c1 = cum[rows, j], cum[rows, j + 1]
-    f = np.where(c1 > c0, (target - c0) / np.maximum(c1 - c0, 1e-300), 0.0)[..., None]
-    P[idx] = Q[rows, j] * (1.0 - f) + Q[rows, j + 1] * f
+    P[idx] = _resample_at(Q, cum, target)
     return P, clipped
+
+
+@njit(cache=True)
+def _resample_at(Q: np.ndarray, cum: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Polylines Q (c, m, 3) with cumulative arc lengths cum (c, m) sampled at the arc
+    lengths target (c, k), linearly within the segment holding each (the last segment whose
+    start is <= it, clipped to the first and last)."""
+    c, m = Q.shape[0], Q.shape[1]
+    out = np.empty((c, target.shape[1], 3))
+    for r in range(c):
+        for t in range(target.shape[1]):
+            x = target[r, t]
+            j = np.searchsorted(cum[r], x, side="right") - 1
+            j = min(max(j, 0), m - 2)
+            c0, c1 = cum[r, j], cum[r, j + 1]
+            f = (x - c0) / max(c1 - c0, 1e-300) if c1 > c0 else 0.0
+            for d in range(3):
+                out[r, t, d] = Q[r, j, d] * (1.0 - f) + Q[r, j + 1, d] * f
+    return out
