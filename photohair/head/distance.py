@@ -41,7 +41,7 @@ from pathlib import Path
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 import trimesh
 from scipy import ndimage
 from scipy.spatial import cKDTree
@@ -123,6 +123,14 @@ class DistanceField:
             raise ParameterError(f"points must have shape (..., 3), got {p.shape}")
         return p.shape[:-1], np.ascontiguousarray(p.reshape(-1, 3))
 
+    @staticmethod
+    def _copy(points) -> np.ndarray:
+        """A C-contiguous float64 copy of points (..., 3) (one copy, whatever their layout)."""
+        p = np.array(points, dtype=np.float64, order="C")
+        if p.shape[-1:] != (3,):
+            raise ParameterError(f"points must have shape (..., 3), got {p.shape}")
+        return p
+
     def sample(self, points: np.ndarray) -> np.ndarray:
         """Signed distance at points by trilinear interpolation.
 
@@ -169,20 +177,18 @@ class DistanceField:
         """Points closer than ``clearance_m`` to the head (or inside it) moved out along the
         distance gradient to the clearance, ``iterations`` steps at most; the others as they
         are.  points (..., 3) -> a new array of the same shape."""
-        shape, flat = self._flat(points)
-        flat = np.array(flat)
-        _move_along_gradient(self.values, self.origin, self.spacing_m, flat,
+        p = self._copy(points)
+        _move_along_gradient(self.values, self.origin, self.spacing_m, p.reshape(-1, 3),
                              float(clearance_m), int(iterations), True)
-        return flat.reshape(shape + (3,))
+        return p
 
     def snap(self, points: np.ndarray, iterations: int = 3) -> np.ndarray:
         """Points moved onto the surface (signed distance 0) along the distance gradient,
         from inside or outside, ``iterations`` steps.  points (..., 3) -> a new array."""
-        shape, flat = self._flat(points)
-        flat = np.array(flat)
-        _move_along_gradient(self.values, self.origin, self.spacing_m, flat, 0.0,
+        p = self._copy(points)
+        _move_along_gradient(self.values, self.origin, self.spacing_m, p.reshape(-1, 3), 0.0,
                              int(iterations), False)
-        return flat.reshape(shape + (3,))
+        return p
 
 
 @njit(cache=True, inline="always")
@@ -248,13 +254,13 @@ def _trilinear(values, origin, h, pts, want_grad, out_d, out_g):
             out_g[q, 2] = gz
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _move_along_gradient(values, origin, h, pts, level, iterations, only_below):
     """Move each point (in place) toward the level set ``phi = level`` along the unit
     gradient, ``iterations`` Newton steps at most; with ``only_below`` only while
     ``phi < level`` (a point at or above it stays).  A point whose distance is not finite
     stays where it is."""
-    for q in range(pts.shape[0]):
+    for q in prange(pts.shape[0]):
         x, y, z = pts[q, 0], pts[q, 1], pts[q, 2]
         for _ in range(iterations):
             d, gx, gy, gz = _lookup(values, origin, h, x, y, z, True)

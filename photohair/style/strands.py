@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 #: Clearance (m) that interpolated strands keep from the skin.
 SKIN_CLEARANCE_M = 0.0015
@@ -40,8 +40,7 @@ def push_out_of_head(points: np.ndarray, distance_field, clearance_m: float = SK
                      iterations: int = 5) -> np.ndarray:
     """Move points closer than ``clearance_m`` to the head (or inside it) out along the
     distance gradient (``DistanceField.push_out``, compiled).  points (..., 3) -> same shape."""
-    return distance_field.push_out(np.asarray(points, dtype=np.float64), clearance_m,
-                                   iterations)
+    return distance_field.push_out(points, clearance_m, iterations)
 
 
 def snap_to_skin(points: np.ndarray, distance_field, iterations: int = 3) -> np.ndarray:
@@ -49,7 +48,7 @@ def snap_to_skin(points: np.ndarray, distance_field, iterations: int = 3) -> np.
     inside or outside (``DistanceField.snap``).  Interpolated roots lie on chords between
     guide roots, up to a few mm off a curved scalp; snapped, they sit on the mesh (to the
     field's accuracy, ~0.1 mm).  points (..., 3) -> same shape."""
-    return distance_field.snap(np.asarray(points, dtype=np.float64), iterations)
+    return distance_field.snap(points, iterations)
 
 
 def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangles: np.ndarray,
@@ -148,7 +147,7 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     return strands if groups is None else (strands, strand_groups)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, freq, keep,
                    out):
     """The render strands (N, m, 3) into ``out``: per strand, the blend of its three guides'
@@ -157,8 +156,8 @@ def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, 
     amp u sin(2 pi freq u + phase) and the shortening to ``keep`` of its length (the points
     resampled linearly along it)."""
     n_str, m = out.shape[0], out.shape[1]
-    buf = np.empty((m, 3))
-    for n in range(n_str):
+    for n in prange(n_str):
+        buf = np.empty((m, 3))
         for j in range(m):
             u = j / (m - 1)
             for d in range(3):
@@ -170,12 +169,13 @@ def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, 
                 if vary:
                     x += amp[n] * u * math.sin(2 * math.pi * freq[n, d] * u + phase[n, d])
                 buf[j, d] = x
-        if not vary:
-            out[n] = buf
-            continue
         for j in range(m):
-            t = j / (m - 1) * keep[n] * (m - 1)
-            i0 = min(max(int(math.floor(t)), 0), m - 2)
-            f = t - i0
-            for d in range(3):
-                out[n, j, d] = buf[i0, d] * (1 - f) + buf[i0 + 1, d] * f
+            if vary:
+                t = j / (m - 1) * keep[n] * (m - 1)
+                i0 = min(max(int(math.floor(t)), 0), m - 2)
+                f = t - i0
+                for d in range(3):
+                    out[n, j, d] = buf[i0, d] * (1 - f) + buf[i0 + 1, d] * f
+            else:
+                for d in range(3):
+                    out[n, j, d] = buf[j, d]
