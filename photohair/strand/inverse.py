@@ -177,8 +177,8 @@ def _contact_candidates(X: np.ndarray, pb, obstacles, s: int = 0
             v = X[1:] - np.asarray(ob.center_m)
             d = np.linalg.norm(v, axis=1)
             near = np.nonzero(d - ob.radius_m < CONTACT_GAP_M)[0]
-            nodes += list(near + 1)
-            normals += list(v[near] / np.maximum(d[near, None], 1e-12))
+            nodes.append(near + 1)
+            normals.append(v[near] / np.maximum(d[near, None], 1e-12))
         elif isinstance(ob, SignedDistanceObstacle):
             phi = np.full(len(X), np.inf)
             grad = np.zeros((len(X), 3))
@@ -187,9 +187,12 @@ def _contact_candidates(X: np.ndarray, pb, obstacles, s: int = 0
             gn = np.linalg.norm(grad, axis=1)
             near = np.nonzero(np.isfinite(phi) & (phi - pb.hull[s] < CONTACT_GAP_M)
                               & (gn > 1e-9))[0]
-            nodes += list(near)
-            normals += list(grad[near] / gn[near, None])
-    return np.array(nodes, dtype=np.int64), np.array(normals, dtype=np.float64).reshape(-1, 3)
+            nodes.append(near)
+            normals.append(grad[near] / gn[near, None])
+    if not nodes:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+    return (np.concatenate(nodes).astype(np.int64),
+            np.concatenate(normals).astype(np.float64).reshape(-1, 3))
 
 
 def _hold(q, pb, s, obstacles):

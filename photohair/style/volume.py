@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from photohair.errors import StrokeError
 
@@ -132,17 +132,11 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np
     seg = np.asarray(segments_uv, dtype=np.float64).reshape(-1, 2, 2)
     if len(seg) == 0 or n < 2 or S == 0:
         return out
-    # only segments whose bounding box meets the strands' can be crossed
-    uv_all = P[:, :, [2, 1]]
-    lo, hi = uv_all.reshape(-1, 2).min(axis=0), uv_all.reshape(-1, 2).max(axis=0)
-    near = np.all((seg.max(axis=1) >= lo) & (seg.min(axis=1) <= hi), axis=1)
-    seg = seg[near]
-    if len(seg) == 0:
-        return out
+    # (the kernel skips the strand segments outside the cut segments' bounding boxes)
     return _first_crossings(np.ascontiguousarray(P), np.ascontiguousarray(seg))
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
     """First crossing arc length (S,) of each strand (S, n, 3) with the segments (k, 2, 2):
     the strand's segments walked root first, stopping at the first one that crosses."""
@@ -158,7 +152,7 @@ def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
             hi[k, c] = max(seg[k, 0, c], seg[k, 1, c]) + eps
     all_lo0, all_lo1 = lo[:, 0].min(), lo[:, 1].min()
     all_hi0, all_hi1 = hi[:, 0].max(), hi[:, 1].max()
-    for s in range(S):
+    for s in prange(S):
         cum = 0.0
         for i in range(n - 1):
             p0, p1 = P[s, i, 2], P[s, i, 1]  # side view (u, v) = (z, y)
