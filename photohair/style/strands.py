@@ -27,12 +27,11 @@ def resample_polylines(polylines, lengths_m: np.ndarray, points: int) -> np.ndar
     length (m) (shorter than the polyline for cut strands).  Returns (S, points, 3)."""
     out = np.zeros((len(polylines), points, 3))
     for i, pl in enumerate(polylines):
-        pl = np.asarray(pl, dtype=np.float64)
+        pl = np.ascontiguousarray(pl, dtype=np.float64)
         seg = np.linalg.norm(np.diff(pl, axis=0), axis=1)
         cum = np.concatenate([[0.0], np.cumsum(seg)])
         target = np.linspace(0.0, min(float(lengths_m[i]), cum[-1]), points)
-        for a in range(3):
-            out[i, :, a] = np.interp(target, cum, pl[:, a])
+        _interp_polyline(pl, cum, target, out[i])
     return out
 
 
@@ -179,3 +178,37 @@ def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, 
             else:
                 for d in range(3):
                     out[n, j, d] = buf[j, d]
+
+
+@njit(cache=True)
+def _interp_polyline(pl, cum, target, out):
+    """``np.interp(target, cum, pl[:, a])`` for a = 0, 1, 2 into ``out`` (len(target), 3):
+    numpy's own rule, written out (cum non-decreasing, from 0)."""
+    n = cum.shape[0]
+    for t in range(target.shape[0]):
+        x = target[t]
+        if math.isnan(x):
+            for a in range(3):
+                out[t, a] = x
+            continue
+        if x > cum[n - 1]:
+            j = n
+        elif x < cum[0]:
+            j = -1
+        else:
+            j = np.searchsorted(cum, x, side="right") - 1  # the last j with cum[j] <= x
+        for a in range(3):
+            if j == -1:
+                out[t, a] = pl[0, a]
+            elif j >= n - 1:
+                out[t, a] = pl[n - 1, a]
+            elif cum[j] == x:
+                out[t, a] = pl[j, a]
+            else:
+                slope = (pl[j + 1, a] - pl[j, a]) / (cum[j + 1] - cum[j])
+                v = slope * (x - cum[j]) + pl[j, a]
+                if math.isnan(v):
+                    v = slope * (x - cum[j + 1]) + pl[j + 1, a]
+                    if math.isnan(v) and pl[j, a] == pl[j + 1, a]:
+                        v = pl[j, a]
+                out[t, a] = v

@@ -62,3 +62,20 @@ def test_resample_respects_cut_length():
     pl = [np.c_[np.zeros(11), -np.linspace(0, 0.3, 11), np.zeros(11)]]
     out = resample_polylines(pl, np.array([0.12]), 7)
     np.testing.assert_allclose(out[0, :, 1], -np.linspace(0, 0.12, 7))
+
+
+def test_resample_is_numpy_interp_along_arc_length():
+    """The compiled resampling is np.interp of each coordinate over arc length, bit for bit
+    (random polylines, some with repeated points, cut short or not)."""
+    rng = np.random.default_rng(0)
+    for trial in range(200):
+        n = int(rng.integers(6, 80))
+        pl = np.cumsum(rng.normal(size=(n, 3)), axis=0)
+        if trial % 5 == 0:
+            pl[3:5] = pl[3]
+        length = rng.uniform(0, 200)
+        got = resample_polylines([pl], np.array([length]), int(rng.integers(2, 70)))[0]
+        cum = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(pl, axis=0), axis=1))]
+        t = np.linspace(0, min(length, cum[-1]), len(got))
+        ref = np.stack([np.interp(t, cum, pl[:, a]) for a in range(3)], axis=1)
+        np.testing.assert_array_equal(got, ref)
