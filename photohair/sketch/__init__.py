@@ -33,7 +33,7 @@ import numpy as np
 from photohair.errors import ParameterError, StrokeError
 from photohair.sketch.fit import SpanFit, embed_side_view, fit_span, infer_ellipticity
 from photohair.sketch.helix import HelixFit, fit_half_helices
-from photohair.sketch.inverse import fit_shape
+from photohair.sketch.inverse import fit_shape, shape_target
 from photohair.sketch.lift import denoise_straight, side_view
 from photohair.sketch.paper import fit_paper
 from photohair.sketch.segments import Segmentation, segment_stroke
@@ -42,7 +42,8 @@ from photohair.sketch.stroke import PreparedStroke, prepare_stroke
 from photohair.strand.params import StrandParams
 
 __all__ = [
-    "infer_strand", "SketchInference", "SketchReport", "measure_stroke", "StrokeMeasurement",
+    "infer_strand", "plan_strand", "StrandPlan", "SketchInference", "SketchReport",
+    "measure_stroke", "StrokeMeasurement",
     "prepare_stroke", "segment_stroke", "fit_half_helices", "detect_straight", "fit_span",
     "infer_ellipticity", "embed_side_view", "PreparedStroke", "Segmentation", "HelixFit",
     "StraightTest", "SpanFit",
@@ -256,8 +257,98 @@ def _root_frame(m: StrokeMeasurement, root_direction) -> tuple[np.ndarray, np.nd
     return d, n / np.linalg.norm(n)
 
 
+def _read_stroke(points, root_direction, root_m, model: str):
+    """Sections 2.1-2.3 and the clamp frame: (measurement, base params, root (3,), clamp
+    direction, curl normal, the denoised samples of a straight stroke in the shape model or
+    None)."""
+    m = measure_stroke(points)
+    direction, normal = _root_frame(m, root_direction)
+    base = StrandParams(length_m=m.length_m, curvature_per_m=m.curvature_per_m,
+                        ellipticity=m.ellipticity)
+    pts = m.stroke.points_m
+    root = embed_side_view(pts[0]) if root_m is None else np.asarray(root_m, dtype=np.float64)
+    if root.shape != (3,) or not np.all(np.isfinite(root)):
+        raise ParameterError(f"root_m must be 3 finite numbers, got {root_m!r}")
+    denoised = None
+    if model == "shape":
+        denoised, jitter = denoise_straight(pts)
+        if not m.straight.straight and jitter <= JITTER_RMS_M:
+            # within hand jitter of a smooth low-degree curve: straight hair (Section 2.3's
+            # tests miss a slow millimetre wobble)
+            st = dataclasses.replace(m.straight, straight=True,
+                                     reasons=(*m.straight.reasons, "jitter"))
+            m = dataclasses.replace(m, straight=st, curvature_per_m=0.0,
+                                    median_inflection_fraction=None, ellipticity=0.0,
+                                    length_m=float(np.sum(np.linalg.norm(
+                                        np.diff(denoised, axis=0), axis=1))))
+            base = base.replace(length_m=m.length_m, curvature_per_m=0.0, ellipticity=0.0)
+        if m.straight.straight:  # jitter on a straight stroke: its low-degree shape
+            if root_direction is None:
+                direction, normal = _root_frame(m, embed_side_view(denoised[1] - denoised[0]))
+        else:
+            denoised = None
+    return m, base, root, direction, normal, denoised
+
+
+@dataclass(frozen=True)
+class StrandPlan:
+    """A stroke read for the shape model up to its element count (:func:`plan_strand`): what
+    :func:`infer_strand` computes before the inverse step, so that several examples can be
+    inferred at one common resolution without being inferred twice.
+
+    Attributes
+    ----------
+    measurement : StrokeMeasurement
+    base : StrandParams
+        The paper's reading (length, kappa0, e) and the natural material.
+    root_m, direction, normal : (3,) ndarray
+        The clamp.
+    denoised : (n, 2) ndarray or None
+        The low-degree samples a straight stroke is read from.
+    target : photohair.sketch.inverse.ShapeTarget
+        The 3-D target and its fit at the fewest elements that follow it.
+    started_s, read_s : float
+        ``time.perf_counter()`` at the start and after the reading (for the report).
+    """
+
+    measurement: StrokeMeasurement
+    base: StrandParams
+    root_m: np.ndarray
+    direction: np.ndarray
+    normal: np.ndarray
+    denoised: np.ndarray | None
+    target: object
+    started_s: float
+    read_s: float
+
+    @property
+    def elements(self) -> int:
+        """The element count the stroke asks for by itself (``infer_strand(elements=None)``'s)."""
+        return self.target.elements
+
+
+def plan_strand(points, *, root_direction=None, root_m=None, obstacles=()) -> StrandPlan:
+    """The shape model's reading of a stroke up to its element count (the first part of
+    :func:`infer_strand`, same arguments); ``infer_strand(..., plan=plan)`` goes on from it,
+    at any element count, with exactly the result it would give without it.
+
+    Raises
+    ------
+    StrokeError, ParameterError
+        As :func:`infer_strand`.
+    """
+    t0 = time.perf_counter()
+    m, base, root, direction, normal, denoised = _read_stroke(points, root_direction, root_m,
+                                                              "shape")
+    t1 = time.perf_counter()
+    target = shape_target(m, root, direction, normal, obstacles=obstacles,
+                          denoised_uv=denoised)
+    return StrandPlan(m, base, root, direction, normal, denoised, target, t0, t1)
+
+
 def infer_strand(points, *, root_direction=None, elements: int | None = None, root_m=None,
-                 obstacles=(), model: str = "shape") -> SketchInference:
+                 obstacles=(), model: str = "shape", plan: StrandPlan | None = None
+                 ) -> SketchInference:
     """Infer a physically-based strand from one stroke drawn over the side view (Section 2).
 
     Parameters
@@ -275,6 +366,9 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     obstacles : sequence, optional
         Contact terms for the simulated strands (the head's hull, a sphere), so that the span
         is matched by a strand lying on the head as it will on the full head of hair.
+    plan : StrandPlan, optional
+        :func:`plan_strand` of these same points, clamp, root and obstacles (shape model):
+        the reading and the target are taken from it instead of being made again.
     model : str
         ``"shape"`` (default): the drawn shape, lifted to 3-D, made the strand's stable
         equilibrium by inverse statics (photohair.sketch.inverse); ``params.rest_curvature``
@@ -295,36 +389,19 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
     """
     if model not in STRAND_MODELS:
         raise ParameterError(f"model must be one of {', '.join(STRAND_MODELS)}, got {model!r}")
+    if plan is not None and model == "shape":  # read already (plan_strand)
+        return _infer_shape(plan.measurement, plan.base, plan.root_m, plan.direction,
+                            plan.normal, elements, obstacles, plan.denoised, plan.started_s,
+                            plan.read_s, plan.target)
     t0 = time.perf_counter()
-    m = measure_stroke(points)
-    direction, normal = _root_frame(m, root_direction)
-    base = StrandParams(length_m=m.length_m, curvature_per_m=m.curvature_per_m,
-                        ellipticity=m.ellipticity)
+    m, base, root, direction, normal, denoised = _read_stroke(points, root_direction, root_m,
+                                                              model)
     t1 = time.perf_counter()
-    pts = m.stroke.points_m
-    span_drawn = float(np.linalg.norm(pts[-1] - pts[0]))
-    root = embed_side_view(pts[0]) if root_m is None else np.asarray(root_m, dtype=np.float64)
-    if root.shape != (3,) or not np.all(np.isfinite(root)):
-        raise ParameterError(f"root_m must be 3 finite numbers, got {root_m!r}")
     if model == "shape":
-        denoised, jitter = denoise_straight(pts)
-        if not m.straight.straight and jitter <= JITTER_RMS_M:
-            # within hand jitter of a smooth low-degree curve: straight hair (Section 2.3's
-            # tests miss a slow millimetre wobble)
-            st = dataclasses.replace(m.straight, straight=True,
-                                     reasons=(*m.straight.reasons, "jitter"))
-            m = dataclasses.replace(m, straight=st, curvature_per_m=0.0,
-                                    median_inflection_fraction=None, ellipticity=0.0,
-                                    length_m=float(np.sum(np.linalg.norm(
-                                        np.diff(denoised, axis=0), axis=1))))
-            base = base.replace(length_m=m.length_m, curvature_per_m=0.0, ellipticity=0.0)
-        if m.straight.straight:  # jitter on a straight stroke: its low-degree shape
-            if root_direction is None:
-                direction, normal = _root_frame(m, embed_side_view(denoised[1] - denoised[0]))
-        else:
-            denoised = None
         return _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised,
                             t0, t1)
+    pts = m.stroke.points_m
+    span_drawn = float(np.linalg.norm(pts[-1] - pts[0]))
     pf = fit_paper(m, base, root, direction, normal, span_drawn, elements=elements,
                    obstacles=obstacles)
     t2 = time.perf_counter()
@@ -357,10 +434,11 @@ def _report(m, params, direction, normal, span_drawn, span_sim, t0, t1, t2, **ex
         geometry_s=t1 - t0, total_s=t2 - t0, **extra)
 
 
-def _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised, t0, t1):
+def _infer_shape(m, base, root, direction, normal, elements, obstacles, denoised, t0, t1,
+                 target=None):
     """The shape path of :func:`infer_strand` (photohair.sketch.inverse)."""
     sf = fit_shape(m, base, root, direction, normal, obstacles=obstacles, elements=elements,
-                   denoised_uv=denoised)
+                   denoised_uv=denoised, target=target)
     t2 = time.perf_counter()
     pts = m.stroke.points_m
     span_drawn = float(np.linalg.norm(pts[-1] - pts[0]))

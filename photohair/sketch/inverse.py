@@ -191,15 +191,26 @@ def parametric_fit(base: StrandParams, q: np.ndarray, gforce: np.ndarray):
     return best
 
 
-def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
-              elements: int | None = None, gravity=(0.0, -9.81, 0.0),
-              denoised_uv=None) -> ShapeFit:
-    """The inverse step for a measured stroke ``m`` (photohair.sketch.StrokeMeasurement).
+@dataclass(frozen=True)
+class ShapeTarget:
+    """The drawn shape a stroke asks for, before the inverse step: the 3-D target curve
+    (n, 3) with its clamp transition, its side-view error measure, and its super-helix fit
+    (photohair.strand.shape.CurveFit) at ``elements``."""
 
-    ``base`` holds the paper's reading (kappa0, e) and the material; its length is replaced by
-    the target's.  ``root``, ``direction``, ``normal``: the clamp, as for solve_statics.
-    """
-    t0 = time.perf_counter()
+    curve: np.ndarray
+    error: SideViewError
+    fit: object
+
+    @property
+    def elements(self) -> int:
+        return len(self.fit.curvatures)
+
+
+def shape_target(m, root, direction, normal, *, obstacles=(), elements: int | None = None,
+                 denoised_uv=None) -> ShapeTarget:
+    """The target of a measured stroke ``m`` (photohair.sketch.StrokeMeasurement) fitted at
+    ``elements`` (None: the fewest that follow it, :func:`fit_target`); ``root``,
+    ``direction``, ``normal``: the clamp, as for solve_statics."""
     root = np.asarray(root, dtype=np.float64)
     depth_sign = 1.0 if root[0] > 1e-3 else -1.0
     curve = target_curve(m, root, depth_sign=depth_sign, denoised_uv=denoised_uv,
@@ -210,6 +221,28 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
     fit = fit_target(curve, direction, normal, elements,
                      MAX_CONTACT_ELEMENT_LENGTH_M if len(obstacles) else MAX_ELEMENT_LENGTH_M,
                      error)
+    return ShapeTarget(curve, error, fit)
+
+
+def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
+              elements: int | None = None, gravity=(0.0, -9.81, 0.0),
+              denoised_uv=None, target: ShapeTarget | None = None) -> ShapeFit:
+    """The inverse step for a measured stroke ``m`` (photohair.sketch.StrokeMeasurement).
+
+    ``base`` holds the paper's reading (kappa0, e) and the material; its length is replaced by
+    the target's.  ``root``, ``direction``, ``normal``: the clamp, as for solve_statics.
+    ``target``: the :func:`shape_target` of these same inputs, if already made (at
+    ``elements`` or at its own count; refitted at ``elements`` if that differs).
+    """
+    t0 = time.perf_counter()
+    root = np.asarray(root, dtype=np.float64)
+    if target is None:
+        target = shape_target(m, root, direction, normal, obstacles=obstacles,
+                              elements=elements, denoised_uv=denoised_uv)
+    elif elements is not None and target.elements != int(elements):
+        target = ShapeTarget(target.curve, target.error,
+                             fit_target(target.curve, direction, normal, elements))
+    curve, error, fit = target.curve, target.error, target.fit
     n_el = len(fit.curvatures)
     params = base.replace(length_m=fit.length_m, rest_curvature=None)
     e_nat = params.young_modulus_pa

@@ -8,7 +8,8 @@ earlier inference when the stroke's points *and* every other input are the same:
 clamp direction, the strand model, the element count and each obstacle (type, hull offsets,
 ramp, penalty stiffness, sphere, and a fingerprint of the distance grid).  So a slider, a cut
 or a guide count reuses the examples, while a changed stroke, a moved hull layer (a volume
-stroke that changes the example's offset) or another root tilt infers again.
+stroke that changes the example's offset) or another root tilt infers again.  The shape
+model's readings (:func:`photohair.sketch.plan_strand`) are remembered the same way.
 """
 
 from __future__ import annotations
@@ -94,21 +95,36 @@ class InferenceMemo:
                 None if elements is None else int(elements), str(model),
                 tuple(obstacle_key(o, self._digest) for o in obstacles))
 
-    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(),
-                 elements=None, model="shape"):
-        key = self.key(points, root_direction=root_direction, root_m=root_m,
-                       obstacles=obstacles, elements=elements, model=model)
+    def _remembered(self, key, make):
         if key in self._memo:
             self.hits += 1
             self._memo.move_to_end(key)
             return self._memo[key]
         self.misses += 1
-        out = self._infer(points, root_direction=root_direction, root_m=root_m,
-                          obstacles=obstacles, elements=elements, model=model)
+        out = make()
         self._memo[key] = out
         while len(self._memo) > self.maxsize:
             self._memo.popitem(last=False)
         return out
+
+    def __call__(self, points, *, root_direction=None, root_m=None, obstacles=(),
+                 elements=None, model="shape", plan=None):
+        """``infer(...)``, remembered (``plan``, made from the same inputs, is not a key)."""
+        key = self.key(points, root_direction=root_direction, root_m=root_m,
+                       obstacles=obstacles, elements=elements, model=model)
+        kw = {} if plan is None else {"plan": plan}
+        return self._remembered(key, lambda: self._infer(
+            points, root_direction=root_direction, root_m=root_m, obstacles=obstacles,
+            elements=elements, model=model, **kw))
+
+    def plan(self, points, *, root_direction=None, root_m=None, obstacles=()):
+        """:func:`photohair.sketch.plan_strand`, remembered."""
+        from photohair.sketch import plan_strand
+
+        key = ("plan",) + self.key(points, root_direction=root_direction, root_m=root_m,
+                                   obstacles=obstacles)
+        return self._remembered(key, lambda: plan_strand(
+            points, root_direction=root_direction, root_m=root_m, obstacles=obstacles))
 
     def clear(self) -> None:
         """Forget every inference."""

@@ -242,9 +242,10 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     if not strokes:
         raise StrokeError("the project has no strand stroke: draw at least one example strand "
                           "starting on the scalp")
-    from photohair.sketch import infer_strand
+    from photohair.sketch import infer_strand, plan_strand
 
     infer_strand = infer or infer_strand
+    plan_strand = getattr(infer, "plan", plan_strand)
     shape = settings.strand_model == "shape"
 
     labels = [f"strand stroke {i + 1} (id {st.id})" for i, st in enumerate(strokes)]
@@ -267,44 +268,39 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     ex_params, ex_reports, ex_offsets = [], [], []
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
-        label, root, clamp = labels[i], ex_roots[i], ex_dirs[i]
-        offset = float(hull_offsets(np.array([root[1]]), max_offset, layer_range)[0])
+        offset = float(hull_offsets(np.array([ex_roots[i][1]]), max_offset, layer_range)[0])
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
-        obstacles += obstacles_extra
+        ex_obstacles.append(obstacles + obstacles_extra)
+        ex_offsets.append(offset)
+    plans, elements = [{}] * len(strokes), settings.elements
+    if shape:  # one resolution for every profile: the finest any example's drawing asks
+        plans = []
+        for i, st in enumerate(strokes):
+            try:
+                plans.append({"plan": plan_strand(st.points, root_direction=ex_dirs[i],
+                                                  root_m=ex_roots[i],
+                                                  obstacles=ex_obstacles[i])})
+            except StrokeError as exc:
+                raise StrokeError(f"{labels[i]}: {exc}") from None
+        elements = max(p["plan"].elements for p in plans)
+    for i, st in enumerate(strokes):
         try:
-            inference = infer_strand(st.points, root_direction=clamp, root_m=root,
-                                     obstacles=obstacles, model=settings.strand_model,
-                                     elements=None if shape else settings.elements)
+            inference = infer_strand(st.points, root_direction=ex_dirs[i], root_m=ex_roots[i],
+                                     obstacles=ex_obstacles[i], model=settings.strand_model,
+                                     elements=elements, **plans[i])
         except StrokeError as exc:
-            raise StrokeError(f"{label}: {exc}") from None
-        ex_obstacles.append(obstacles)
+            raise StrokeError(f"{labels[i]}: {exc}") from None
         params = inference.params
         ex_inferred.append(params)
         if overrides and overrides.get(st.id):
             try:
                 params = apply_overrides(params, overrides[st.id])
             except (TypeError, ValueError) as exc:
-                raise StrokeError(f"{label}: bad parameter override: {exc}") from None
+                raise StrokeError(f"{labels[i]}: bad parameter override: {exc}") from None
         ex_params.append(params)
         ex_curls.append(inference.report.curl_normal)
         ex_reports.append(inference.report)
         ex_dense.append(inference.dense_points_m)
-        ex_offsets.append(offset)
-    if shape:  # one resolution for every profile: examples solved at another are redone
-        n_shape = max(len(p.rest_curvature) for p in ex_params if p.rest_curvature is not None)
-        for k, st in enumerate(strokes):
-            if ex_params[k].rest_curvature is not None and len(ex_params[k].rest_curvature) \
-                    != n_shape:
-                inference = infer_strand(st.points, root_direction=ex_dirs[k],
-                                         root_m=ex_roots[k], obstacles=ex_obstacles[k],
-                                         model="shape", elements=n_shape)
-                params = inference.params
-                ex_inferred[k] = params
-                if overrides and overrides.get(st.id):
-                    params = apply_overrides(params, overrides[st.id])
-                ex_params[k] = params
-                ex_reports[k] = inference.report
-                ex_dense[k] = inference.dense_points_m
     ex_offsets = np.array(ex_offsets)
     timings["examples_s"] = time.perf_counter() - t
 

@@ -103,12 +103,12 @@ def test_full_update_reuses_the_examples_an_edit_did_not_touch(real, monkeypatch
     key = InferenceMemo(original).key
     inferred, seen = [], set()  # each inference's stroke start; every input set inferred
 
-    def recording(points, **kw):
+    def recording(points, plan=None, **kw):
         k = key(points, **kw)
         assert k not in seen, "the same inputs were inferred twice"
         seen.add(k)
         inferred.append(tuple(np.round(np.asarray(points)[0], 6)))
-        return original(points, **kw)
+        return original(points, plan=plan, **kw)
 
     monkeypatch.setattr(photohair.sketch, "infer_strand", recording)
     c = real
