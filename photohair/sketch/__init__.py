@@ -38,7 +38,7 @@ from photohair.sketch.lift import denoise_straight, side_view
 from photohair.sketch.paper import fit_paper
 from photohair.sketch.segments import Segmentation, segment_stroke
 from photohair.sketch.straight import StraightTest, detect_straight
-from photohair.sketch.stroke import PreparedStroke, prepare_stroke
+from photohair.sketch.stroke import MIN_STROKE_LENGTH_M, PreparedStroke, prepare_stroke
 from photohair.strand.params import StrandParams
 
 __all__ = [
@@ -319,6 +319,12 @@ def infer_strand(points, *, root_direction=None, elements: int | None = None, ro
                                         np.diff(denoised, axis=0), axis=1))))
             base = base.replace(length_m=m.length_m, curvature_per_m=0.0, ellipticity=0.0)
         if m.straight.straight:  # jitter on a straight stroke: its low-degree shape
+            clean = float(np.sum(np.linalg.norm(np.diff(denoised, axis=0), axis=1)))
+            if clean < MIN_STROKE_LENGTH_M:  # a jittered click: ink, but no hair
+                raise StrokeError(
+                    f"stroke is too short: {clean * 1e3:.2f} mm of hair once its "
+                    f"{jitter * 1e3:.3f} mm of hand jitter is removed, at least "
+                    f"{MIN_STROKE_LENGTH_M * 1e3:.0f} mm needed")
             if root_direction is None:
                 direction, normal = _root_frame(m, embed_side_view(denoised[1] - denoised[0]))
         else:

@@ -263,12 +263,21 @@ def chamfer_over_length(uv_a: np.ndarray, uv_b: np.ndarray, length_m: float) -> 
 
 def curliness_by_quarter(uv: np.ndarray) -> np.ndarray:
     """(4,) 1 - chord / arc of each quarter (by arc length) of a 2-D polyline."""
-    p = _dense(np.asarray(uv, dtype=np.float64), 2.5e-4)
-    s = _arc(p)
+    uv = np.asarray(uv, dtype=np.float64)
+    length = _arc(uv)[-1]
     out = np.zeros(4)
+    if length <= 0:
+        return out
+    p = _dense(uv, min(2.5e-4, length / 64))  # at least 16 steps a quarter on short curves
+    s = _arc(p)
+    # the quarter boundaries are points of the polyline too, so that every quarter has its two
+    # end points however short the curve is (a sub-millimetre curve has fewer dense points
+    # than quarters)
+    s_all = np.union1d(s, s[-1] * np.arange(5) / 4)
+    p = np.column_stack([np.interp(s_all, s, p[:, k]) for k in range(p.shape[1])])
     for i in range(4):
-        sel = (s >= s[-1] * i / 4) & (s <= s[-1] * (i + 1) / 4)
+        sel = (s_all >= s[-1] * i / 4) & (s_all <= s[-1] * (i + 1) / 4)
         q = p[sel]
-        arc = s[sel][-1] - s[sel][0]
+        arc = np.sum(np.linalg.norm(np.diff(q, axis=0), axis=1))
         out[i] = 0.0 if arc <= 0 else 1.0 - np.linalg.norm(q[-1] - q[0]) / arc
     return out

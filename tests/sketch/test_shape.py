@@ -8,6 +8,7 @@ forward solver made from known parameters (for the parametric fit).
 import numpy as np
 import pytest
 
+from photohair.errors import StrokeError
 from photohair.sketch import infer_strand, measure_stroke
 from photohair.sketch.inverse import parametric_fit
 from photohair.sketch.lift import (chamfer_over_length, curliness_by_quarter, lift_depth,
@@ -168,3 +169,24 @@ def test_side_view_error_is_the_chamfer_metric():
     assert curl == pytest.approx(np.abs(curliness_by_quarter(side_view(other))
                                         - curliness_by_quarter(side_view(curve))).max())
     assert err > 1e-4
+
+
+def test_curliness_by_quarter_of_a_short_curve():
+    """Every quarter of a curve shorter than the densifying step still has its end points and
+    enough steps: a semicircle of radius 0.2 mm (each quarter a 45 deg arc: 1 - chord/arc =
+    1 - sin(pi/8) / (pi/8)) and a straight 0.1 mm segment (0); the fuzz found an IndexError
+    here."""
+    t = np.linspace(0.0, np.pi, 400)
+    arc = np.column_stack([2e-4 * np.cos(t), 2e-4 * np.sin(t)])
+    q = np.pi / 8
+    assert np.allclose(curliness_by_quarter(arc), 1.0 - np.sin(q) / q, atol=1e-3)
+    assert np.allclose(curliness_by_quarter(np.array([[0.0, 0.0], [1e-4, 0.0]])), 0.0, atol=1e-12)
+
+
+def test_a_jittered_click_is_refused_with_its_length():
+    """A 25 um zig-zag that moves 0.5 mm (the fuzz's seed 620): 9 mm of ink, but under 1 mm of
+    hair once the jitter is removed, so the shape model refuses it and says why."""
+    y = -np.linspace(0.0, 5e-4, 367)
+    x = np.where(np.arange(367) % 2 == 0, -1.25e-5, 1.25e-5)
+    with pytest.raises(StrokeError, match=r"too short: 0\.\d+ mm of hair once its"):
+        infer_strand(np.column_stack([x, y]))
