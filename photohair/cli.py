@@ -180,7 +180,8 @@ def _overrides_of(args) -> dict:
 
 def cmd_build(args) -> int:
     from photohair.io import load_project
-    from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
+    from photohair.io.atomic import atomic_output_dir, check_output_dir
+    from photohair.io.project_file import project_digest
     from photohair.io.build import write_build
 
     formats = parse_formats(args.formats)
@@ -318,7 +319,8 @@ def render_views(hs, out: Path, size: int, views: list, *, project=None, mask: b
 
 def cmd_render(args) -> int:
     from photohair.io import load_project
-    from photohair.io.atomic import atomic_output_dir, check_output_dir, project_digest
+    from photohair.io.atomic import atomic_output_dir, check_output_dir
+    from photohair.io.project_file import project_digest
     from photohair.style import build_hairstyle
 
     from photohair.render.camera import MAX_IMAGE_SIDE_PX

@@ -24,6 +24,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+import photohair.app.jobs as jobs  # not via the package: its __init__ imports this module
 from photohair.app.actions import guarded as _guarded
 from photohair.app.state import ExampleView
 from photohair.errors import PhotohairError, StrokeError
@@ -69,7 +70,6 @@ class DerivedJobs:
     def _make_pools(self) -> None:
         """Start (or restart, after a worker process died) the two worker processes."""
         import multiprocessing
-        from photohair.app import jobs
         ctx = multiprocessing.get_context("spawn")
         self._progress_q = ctx.Queue()
         me = os.getpid()  # the workers end themselves when this process dies (even kill -9)
@@ -130,7 +130,6 @@ class DerivedJobs:
             st.examples.clear()
             if key is not None and not self._pending("scalp", key):
                 if self.processes:
-                    from photohair.app import jobs
                     self._submit(self._qp, "scalp", key, jobs.scalp_job, st.project.head_mesh,
                                  st.project.hairline.points)
                 else:
@@ -148,7 +147,6 @@ class DerivedJobs:
             if s.id not in st.examples and not self._pending("example", k):
                 ov = dict(st.overrides.get(s.id, {}))
                 if self.processes:
-                    from photohair.app import jobs
                     self._submit(self._qp, "example", k, jobs.example_job, k,
                                  st.project.head_mesh, st.scalp, s.points, ov)
                 else:
@@ -214,7 +212,6 @@ class DerivedJobs:
         if self._pending("full", st.revision):
             return False
         if self.processes:
-            from photohair.app import jobs
             scalp = st.scalp if st.scalp_key == self._scalp_key() else None
             st.progress = ("starting", 0.0)
             st.status = "updating the whole head..."

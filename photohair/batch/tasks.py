@@ -138,7 +138,7 @@ def task_params(task: BatchTask, project) -> dict:
 def _fingerprint(task: BatchTask):
     """(project, digest, params) of a task; raises what loading the project raises."""
     from photohair.io import load_project
-    from photohair.io.atomic import project_digest
+    from photohair.io.project_file import project_digest
 
     project = load_project(task.project, require_files=task.kind != "build")
     if task.settings:

@@ -16,12 +16,13 @@ and two runs must not write the same folder at once.  :func:`atomic_output_dir` 
 5. on an exception it deletes the staging folder: ``-o`` is left as it was.
 
 :func:`read_marker` and :func:`is_complete` answer "are complete outputs of this project, with
-these parameters, present?" (what ``photohair batch`` needs to resume).  :func:`check_output_dir`
+these parameters, present?" (what ``photohair batch`` needs to resume; a project's digest is
+:func:`photohair.io.project_file.project_digest`).  :func:`check_output_dir`
 validates a ``-o`` path up front (an existing file, a read-only parent, a folder with somebody
 else's files) so that a command fails before it starts work.  :func:`atomic_write_bytes` is the
 one-file counterpart (the project saves use it through :mod:`photohair.io.safe_save`).
 
-Example::
+Example (:func:`~photohair.io.project_file.project_digest` names the project)::
 
     with atomic_output_dir("out/build", kind="build", project_sha256=project_digest(project),
                            params={"formats": ["usdc"]}) as out:
@@ -51,7 +52,7 @@ from photohair.errors import OutputError, OutputLockedError
 
 __all__ = [
     "MARKER_NAME", "OUTPUT_NAME_PATTERNS", "AtomicOutput", "atomic_output_dir", "check_output_dir",
-    "output_lock", "read_marker", "is_complete", "project_digest", "clean_stale",
+    "output_lock", "read_marker", "is_complete", "clean_stale",
     "atomic_write_bytes", "fsync_tree",
 ]
 
@@ -113,21 +114,6 @@ def _sha256_file(path: Path) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
-
-
-def project_digest(project) -> str:
-    """SHA-256 of a project's canonical JSON (paths absolute): the same project, the same digest.
-
-    Accepts a :class:`~photohair.io.Project` or an already-built project dict.
-    """
-    if isinstance(project, Mapping):
-        data = project
-    else:
-        from photohair.io.project_file import project_to_dict
-
-        data = project_to_dict(project)
-    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False, default=str)
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes, *, mode: int = 0o644) -> Path:
@@ -353,7 +339,8 @@ def atomic_output_dir(path: str | os.PathLike, *, kind: str,
     kind : str
         What the folder holds (``"build"``, ``"render"``, ``"report"``), stored in the marker.
     project_sha256 : str, optional
-        :func:`project_digest` of the project the outputs come from (for resuming).
+        :func:`photohair.io.project_file.project_digest` of the project the outputs come from
+        (for resuming).
     params : mapping, optional
         The options that shaped the outputs (formats, overrides, size...), stored in the marker.
     allow_foreign : bool

@@ -25,9 +25,11 @@ behind are removed.  Paths in the file are relative to the project file.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -41,7 +43,8 @@ from photohair.io.safe_save import (STALE_TEMP_AGE_S, atomic_write_text, clean_s
 from photohair.io.schema import schema_problems
 
 __all__ = [
-    "project_to_dict", "project_from_dict", "migrate_v1", "save_project", "load_project", "missing_files",
+    "project_to_dict", "project_from_dict", "project_digest", "migrate_v1", "save_project",
+    "load_project", "missing_files",
     "autosave_path", "write_autosave", "find_recovery", "discard_autosave", "file_fingerprint",
     "STALE_TEMP_AGE_S", "clean_stale_temps", "resolve_save_target",
 ]
@@ -123,6 +126,18 @@ def project_to_dict(project: Project, base_dir: str | os.PathLike | None = None)
         "settings": settings,
         "photo": photo,
     }
+
+
+def project_digest(project) -> str:
+    """SHA-256 of a project's canonical JSON (paths absolute): the same project, the same digest.
+
+    Accepts a :class:`~photohair.io.Project` or an already-built project dict.  The output
+    folders record it (:func:`photohair.io.atomic.atomic_output_dir`) so that a batch knows
+    whether they are up to date.
+    """
+    data = project if isinstance(project, Mapping) else project_to_dict(project)
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False, default=str)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def project_from_dict(data: Any, base_dir: str | os.PathLike | None = None) -> Project:

@@ -18,8 +18,8 @@ from typing import Sequence
 
 import numpy as np
 
+import photohair.strand._kernel as _kernel  # not via the package: its __init__ imports this module
 from photohair.errors import ParameterError
-from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
 from photohair.strand.params import StrandParams
 from photohair.strand.tie import anchor_rows

@@ -9,13 +9,19 @@
 * :mod:`~photohair.style.directions`  clamp directions: root tilt, direction strokes (issue 16)
 * :mod:`~photohair.style.partings`    partings: tilt away, no blend across, a line of scalp
 * :mod:`~photohair.style.project_head` the project's head, scalp and colour, cached
-* :mod:`~photohair.style.hairstyle`   ``build_hairstyle(project) -> Hairstyle``
+* :mod:`~photohair.style.hairstyle`   the Hairstyle and the plain build of the paper
+* :mod:`~photohair.style.updo`        ties, tails and braids (issue 16: ``ponytail``, ``tail``,
+  ``braid``)
+* :mod:`~photohair.style.stroke_checks` a stroke checked on the head when it is drawn
+* :mod:`~photohair.style.build`       ``build_hairstyle(project) -> Hairstyle``: the plain build
+  or the tied one
 """
 
-from photohair.style.directions import check_stroke
+from photohair.style.build import build_hairstyle
 from photohair.style.examples import ExampleStrand, locate_root, solve_example
-from photohair.style.hairstyle import Hairstyle, build_hairstyle, hair_colour
+from photohair.style.hairstyle import Hairstyle, hair_colour
 from photohair.style.interpolate import blend_params, interpolate_params, interpolation_weights
+from photohair.style.stroke_checks import check_stroke
 
 __all__ = ["Hairstyle", "build_hairstyle", "solve_example", "ExampleStrand", "locate_root",
            "interpolate_params", "interpolation_weights", "blend_params", "hair_colour",

@@ -103,7 +103,7 @@ def braid_root(stroke, head, scalp, ties: dict):
     """(root (3,), clamp direction (3,)) of a braid stroke: the tie's centre (its ``tie_id``) or
     the stroke's first point on the scalp.  StrokeError ("without a root") otherwise."""
     from photohair.style.examples import locate_root
-    from photohair.style.hairstyle import drawn_direction
+    from photohair.style.clamps import drawn_direction
     from photohair.style.directions import default_vectors, tilt_toward
 
     params = dict(getattr(stroke, "params", None) or {})

@@ -35,10 +35,10 @@ from photohair.head.views import project_to_head
 from photohair.style.partings import _resample_line as _resample
 from photohair.style.partings import _unit
 from photohair.style.partings import _vertex_normals_at as _normals_at
-from photohair.style.partings import check_length, parting_lines
+from photohair.style.partings import check_length
 
 __all__ = ["DirectionSamples", "direction_samples", "direction_field", "field_at",
-           "default_vectors", "tilt_toward", "clamp_directions", "check_stroke", "DIRECTION_SAMPLE_SPACING_M",
+           "default_vectors", "tilt_toward", "clamp_directions", "DIRECTION_SAMPLE_SPACING_M",
            "SCREENING_LENGTH_M"]
 
 #: Spacing of a direction stroke's samples on the head, metres.
@@ -271,20 +271,3 @@ def clamp_directions(head, roots, example_roots_m: np.ndarray, example_normals: 
         g_dirs = partings.tilt(roots.positions_m, roots.normals, g_dirs)
         e_dirs = partings.tilt(example_roots_m, example_normals, e_dirs)
     return g_dirs, e_dirs
-
-
-def check_stroke(head, scalp, stroke) -> None:
-    """Refuse a parting off the scalp, a direction stroke off the head, a tie inside (or far
-    from) the head, a braid without a root (no tie and not on the scalp) (StrokeError naming the
-    stroke and where), as the build would; other kinds pass.  The app calls it when a stroke is
-    drawn."""
-    if stroke.kind == "parting":
-        parting_lines(head, scalp, [stroke])
-    elif stroke.kind == "direction":
-        direction_samples(head, [stroke])
-    elif stroke.kind == "tie":
-        from photohair.style.ponytail import place_tie
-        place_tie(stroke, head)
-    elif stroke.kind == "braid" and stroke.params.get("tie_id") is None and scalp is not None:
-        from photohair.style.braid import braid_root
-        braid_root(stroke, head, scalp, {})

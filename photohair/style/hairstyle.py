@@ -1,13 +1,15 @@
-"""The full head of hair (paper Section 3): Project -> Hairstyle.
+"""The full head of hair (paper Section 3): the Hairstyle type and the plain build.
 
-``build_hairstyle`` runs the paper's steps in order: the scalp from the hairline (3.2), evenly
-spread guide roots (3.3), each example stroke's parameters (Section 2) distributed over the guides
-(3.4), the clamp directions of all roots (the root tilt, the sketched direction strokes and the
-partings of issue 16: photohair.style.directions, photohair.style.partings), the hull offsets and
-cuts from the volume and cut strokes and the push-back sphere (3.5), all guides solved physically
-with the head as an obstacle, cut guides solved again at their new length, and thousands of render
-strands interpolated from the guides (not across a parting).  The app and the CLI call
-this same function; ``progress(stage, fraction)`` lets both show progress.
+``build_loose`` (what :func:`photohair.style.build_hairstyle` runs for a project without ties
+or braids, and :mod:`photohair.style.updo` for the loose hair of one with them) runs the
+paper's steps in order: the scalp from the hairline (3.2), evenly spread guide roots (3.3), each
+example stroke's parameters (Section 2) distributed over the guides (3.4), the clamp directions
+of all roots (the root tilt, the sketched direction strokes and the partings of issue 16:
+photohair.style.directions, photohair.style.partings), the hull offsets and cuts from the volume
+and cut strokes and the push-back sphere (3.5), all guides solved physically with the head as
+an obstacle, cut guides solved again at their new length, and thousands of render strands
+interpolated from the guides (not across a parting).  ``progress(stage, fraction)`` lets the
+app and the CLI show progress.
 """
 
 from __future__ import annotations
@@ -157,10 +159,13 @@ def root_seeds(seed: int, roots_m: np.ndarray) -> np.ndarray:
                     dtype=np.int64)
 
 
-def build_hairstyle(project, *, head: Head | None = None, progress: Progress | None = None,
-                    scalp: Scalp | None = None, overrides: dict | None = None,
-                    infer: Callable | None = None) -> Hairstyle:
-    """Build the full head of hair of a project (paper Section 3).
+def build_loose(project, *, head: Head | None = None, progress: Progress | None = None,
+                scalp: Scalp | None = None, overrides: dict | None = None,
+                infer: Callable | None = None) -> Hairstyle:
+    """Build the full head of hair of a project without ties or braids (paper Section 3).
+
+    :func:`photohair.style.build_hairstyle` calls it for such a project, and
+    :func:`photohair.style.updo.build_updo` for the loose hair of a tied or braided one.
 
     Parameters
     ----------
@@ -185,11 +190,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         With a message naming the stroke and the problem (e.g. a parting off the scalp, a
         direction stroke off the head); nothing is modified.
     """
-    from photohair.style.updo import build_updo, has_updo
-
-    if has_updo(project):  # ties and braids (issue 16): the loose hair is built below
-        return build_updo(project, head=head, progress=progress, scalp=scalp,
-                          overrides=overrides, infer=infer)
     progress = progress or _noop
     timings: dict[str, float] = {}
     t_all = time.perf_counter()
@@ -446,4 +446,4 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                      timings=timings)
 
 
-__all__ = ["Hairstyle", "build_hairstyle", "hair_colour", "load_project_head", "project_scalp"]
+__all__ = ["Hairstyle", "build_loose", "hair_colour", "load_project_head", "project_scalp"]

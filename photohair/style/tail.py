@@ -161,7 +161,7 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
                obstacles_extra=()) -> Tail:
     """Solve the tail of ``tie`` from its example ``strokes`` (at least one): ``guides`` guides
     on the tie's disc, with ``model`` ("shape" or "paper") and ``elements`` per guide."""
-    from photohair.style.hairstyle import curl_normals, drawn_direction
+    from photohair.style.clamps import curl_normals, drawn_direction
 
     dist = head.distance_field
     obstacle = SignedDistanceObstacle.from_field(dist, offset_m=TAIL_OFFSET_M)

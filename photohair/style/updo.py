@@ -26,8 +26,10 @@ import numpy as np
 from photohair.errors import StrokeError
 from photohair.strand import SphereObstacle
 from photohair.style.braid import braid_shapes, solve_braid
+from photohair.style.hairstyle import GUIDE_TOLERANCE, build_loose
 from photohair.style.ponytail import assign_roots, place_tie, solve_tied_guides
 from photohair.style.partings import parting_lines
+from photohair.style.project_head import load_project_head, project_scalp
 from photohair.style.strands import interpolate_strands, push_out_of_head, resample_polylines
 from photohair.style.tail import build_tail, continue_strands, resample_by_length, tail_shapes
 from photohair.style.volume import clip_at_crossings, cutting_segments_from_volume, stroke_segments
@@ -141,9 +143,6 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     parameters and errors as :func:`photohair.style.build_hairstyle`, and StrokeError for a
     tie inside the head, a tail stroke far from its tie, a tie without tail or braid, a braid
     without a root (no tie and not on the scalp)."""
-    from photohair.style.hairstyle import (GUIDE_TOLERANCE, build_hairstyle,
-                                           load_project_head, project_scalp)
-
     progress = progress or (lambda stage, fraction: None)
     t_all = time.perf_counter()
     head = head if head is not None else load_project_head(project)
@@ -161,8 +160,8 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     base_project = dataclasses.replace(project, strokes=base_strokes).with_settings(strands=1)
     if scalp is None and project.hairline is not None:
         scalp = project_scalp(head, project.hairline.points)
-    base = build_hairstyle(base_project, head=head, scalp=scalp, overrides=overrides,
-                           infer=infer, progress=lambda s, f: progress(s, 0.6 * f))
+    base = build_loose(base_project, head=head, scalp=scalp, overrides=overrides,
+                       infer=infer, progress=lambda s, f: progress(s, 0.6 * f))
     timings = dict(base.timings)
     extra = []
     if project.face_sphere is not None and project.face_sphere.enabled:

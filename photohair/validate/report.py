@@ -281,7 +281,7 @@ def write_report(project_path, out_dir, *, progress=None, settings=None,
     t = stage("write", 0.9)
     out.mkdir(parents=True, exist_ok=True)
     from photohair.io import project_to_dict
-    from photohair.io.atomic import project_digest
+    from photohair.io.project_file import project_digest
 
     pdict = project_to_dict(project, base_dir=project_path.parent)
     data = {
