@@ -22,14 +22,13 @@ import time
 from pathlib import Path
 
 from photohair import __version__
+from photohair.cli_options import (DEFAULT_FORMATS, EXPORT_FORMATS, add_overrides,
+                                   add_verbosity, overrides_of)
 from photohair.errors import PhotohairError
 from photohair.samples import SAMPLES_DIR
 
 log = logging.getLogger("photohair")
 
-#: Formats ``build --formats`` accepts; DEFAULT_FORMATS are written when it is not given.
-EXPORT_FORMATS = ("usdc", "usda", "abc", "hair", "ply", "obj")
-DEFAULT_FORMATS = ("usdc", "hair", "ply", "obj")
 DEMO_PROJECT = "photo_long_wavy.project.json"
 
 
@@ -85,18 +84,8 @@ def _say(args, text: str) -> None:
 
 def _with_overrides(project, args):
     """The project with the --guides / --strands / --seed options applied (not saved)."""
-    changes = _overrides_of(args)
+    changes = overrides_of(args)
     return project.with_settings(**changes) if changes else project
-
-
-def _add_verbosity(p, suppress: bool = True) -> None:
-    """-q / -v on the main parser and on each command (``photohair -q build`` and
-    ``photohair build -q`` both work: a command's own default never hides the main one)."""
-    d = argparse.SUPPRESS if suppress else None
-    p.add_argument("-q", "--quiet", action="store_true", default=d if suppress else False,
-                   help="only warnings and errors: no progress, no messages")
-    p.add_argument("-v", "--verbose", action="count", default=d if suppress else 0,
-                   help="more messages (debug); repeatable")
 
 
 def setup_logging(args) -> None:
@@ -131,20 +120,13 @@ def _project_command(sub, name: str, func, *, help: str, description: str,
     p = sub.add_parser(name, help=help, description=description)
     p.add_argument("project", help="project file (.project.json)")
     p.add_argument("-o", "--output", required=output_required, default=None, help=output_help)
-    _add_verbosity(p)
+    add_verbosity(p)
     p.set_defaults(func=func)
     return p
 
 
 def _add_mask(p) -> None:
     p.add_argument("--mask", default=None, help="the photo's hair mask (PNG, hair white) if known")
-
-
-def _add_overrides(p) -> None:
-    p.add_argument("--guides", type=int, default=None, help="override the number of guides")
-    p.add_argument("--strands", type=int, default=None,
-                   help="override the number of render strands")
-    p.add_argument("--seed", type=int, default=None, help="override the random seed")
 
 
 def parse_formats(text: str) -> list[str]:
@@ -172,12 +154,6 @@ def parse_formats(text: str) -> list[str]:
     return formats
 
 
-def _overrides_of(args) -> dict:
-    """The --guides / --strands / --seed options given, as settings."""
-    return {k: getattr(args, k) for k in ("guides", "strands", "seed")
-            if getattr(args, k, None) is not None}
-
-
 def cmd_build(args) -> int:
     from photohair.io import load_project
     from photohair.io.atomic import atomic_output_dir, check_output_dir
@@ -192,7 +168,7 @@ def cmd_build(args) -> int:
             raise OutputError(f"--formats abc: {MISSING_EXTRA}")
     check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
-    params = {"formats": formats, "overrides": _overrides_of(args), "frame": args.frame,
+    params = {"formats": formats, "overrides": overrides_of(args), "frame": args.frame,
               "up_axis": args.up_axis, "units": args.units}
     with atomic_output_dir(args.output, kind="build", project_sha256=project_digest(project),
                            params=params) as out:
@@ -217,106 +193,6 @@ def cmd_build(args) -> int:
 EXIT_NOT_CONVERGED = 3
 
 
-#: The four views ``render`` makes without --camera: name -> (azimuth, elevation) in degrees.
-_EL_DEG = 6.875493541569878  # 0.12 rad, a little from above
-DEFAULT_VIEWS = {"front": (0.0, _EL_DEG), "side": (-90.0, _EL_DEG), "back": (180.0, _EL_DEG),
-                 "three_quarter": (-45.0, _EL_DEG)}
-
-
-def parse_camera(text: str | None) -> list:
-    """``--camera`` -> a list of (name, spec) views, checked before any work.
-
-    ``side`` (the sketch canvas's orthographic side view), ``orbit:AZ,EL`` (degrees: azimuth
-    from the front toward +X, elevation above the horizon; repeatable with ``;``) or ``photo``
-    (the project's registered photo camera, at the photo's size).  None: the four default
-    orbit views.
-    """
-    from photohair.errors import OutputError
-
-    if text is None:
-        return [(name, ("orbit", az, el)) for name, (az, el) in DEFAULT_VIEWS.items()]
-    views = []
-    for item in str(text).split(";"):
-        item = item.strip()
-        if item in ("side", "photo"):
-            views.append((item, (item,)))
-            continue
-        if item.startswith("orbit:"):
-            try:
-                az, el = (float(v) for v in item[len("orbit:"):].split(","))
-            except ValueError:
-                az = el = None
-            if az is not None and abs(el) < 89.9 and all(map(lambda v: v == v, (az, el))):
-                views.append((f"orbit_{az:g}_{el:g}", ("orbit", az, el)))
-                continue
-        raise OutputError(f"--camera {item!r}: use side, photo or orbit:AZ,EL (degrees, "
-                          f"|EL| < 89.9), e.g. orbit:-45,10")
-    return views
-
-
-def _camera_for(spec, hs, size: int, project):
-    import numpy as np
-
-    from photohair.render import OrbitCamera, SideViewCamera
-
-    pts = hs.strands_m.reshape(-1, 3) if len(hs.strands_m) else hs.guides_m.reshape(-1, 3)
-    head_lo, head_hi = hs.head.bounds_m
-    lo, hi = np.minimum(pts.min(0), head_lo), np.maximum(pts.max(0), head_hi)
-    target = 0.5 * (lo + hi)
-    extent = float(np.max(hi - lo))
-    if spec[0] == "orbit":
-        return OrbitCamera(azimuth_rad=np.radians(spec[1]), elevation_rad=np.radians(spec[2]),
-                           distance_m=2.6 * extent, width_px=size, height_px=size,
-                           target_m=tuple(target), yfov_rad=0.45)
-    if spec[0] == "side":
-        half = 0.55 * max(hi[2] - lo[2], hi[1] - lo[1])
-        return SideViewCamera(u_min_m=target[2] - half, u_max_m=target[2] + half,
-                              v_min_m=target[1] - half, v_max_m=target[1] + half,
-                              width_px=size, height_px=size, distance_m=1.0 + extent,
-                              zfar_m=2.0 + 2 * extent)
-    # the registered photo camera, at the photo's own size
-    from photohair.errors import OutputError
-    from photohair.photo import Registration, load_photo
-    from photohair.render import RegisteredCamera
-
-    blk = project.photo
-    if blk is None or blk.registration is None:
-        raise OutputError("--camera photo: the project has no registered photo (register it in "
-                          "the app, or use side / orbit:AZ,EL)")
-    photo = load_photo(blk.image)
-    h, w = photo.rgb.shape[:2]
-    return RegisteredCamera.from_registration(Registration.from_dict(blk.registration), w, h)
-
-
-def render_views(hs, out: Path, size: int, views: list, *, project=None, mask: bool = True,
-                 prefix: str = "render") -> list[Path]:
-    """Render a hairstyle from each view: ``NAME.png`` (RGBA) and, with ``mask``, beside it
-    ``NAME_mask.png`` (8-bit, 255 = visible hair) and ``NAME_depth.png`` (16-bit, distance from
-    the camera plane in units of 0.1 mm, 0 where empty)."""
-    import numpy as np
-    from PIL import Image
-
-    from photohair.render import HairColour, render_hair
-
-    colour = HairColour.from_base(hs.colour)
-    paths = []
-    for name, spec in views:
-        cam = _camera_for(spec, hs, size, project)
-        res = render_hair(hs.strands_m, cam, head=hs.head.mesh, widths_m=hs.strand_widths_m,
-                          colour=colour, light_dir="key", with_mask=mask)
-        p = out / f"{prefix}_{name}.png"
-        Image.fromarray(res.rgba).save(p)
-        paths.append(p)
-        if mask:
-            Image.fromarray(np.where(res.hair_mask, 255, 0).astype(np.uint8)).save(
-                out / f"{prefix}_{name}_mask.png")
-            d = np.asarray(res.depth_m, dtype=np.float64)
-            d01 = np.where(np.isfinite(d), np.clip(np.round(d * 1e4), 1, 65535), 0)
-            Image.fromarray(d01.astype(np.uint16)).save(out / f"{prefix}_{name}_depth.png")
-            paths += [out / f"{prefix}_{name}_mask.png", out / f"{prefix}_{name}_depth.png"]
-    return paths
-
-
 def cmd_render(args) -> int:
     from photohair.io import load_project
     from photohair.io.atomic import atomic_output_dir, check_output_dir
@@ -327,6 +203,8 @@ def cmd_render(args) -> int:
     if not 16 <= args.size <= MAX_IMAGE_SIDE_PX:
         from photohair.errors import OutputError
         raise OutputError(f"--size must be 16..{MAX_IMAGE_SIDE_PX} pixels, got {args.size}")
+    from photohair.render.views import parse_camera, render_views
+
     views = parse_camera(args.camera)
     check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
@@ -335,7 +213,7 @@ def cmd_render(args) -> int:
         from photohair.errors import OutputError
         raise OutputError("--camera photo: the project has no registered photo (register it "
                           "in the app, or use side / orbit:AZ,EL)")
-    params = {"size": args.size, "overrides": _overrides_of(args), "camera": args.camera,
+    params = {"size": args.size, "overrides": overrides_of(args), "camera": args.camera,
               "mask": not args.no_mask}
     with atomic_output_dir(args.output, kind="render", project_sha256=project_digest(project),
                            params=params) as out:
@@ -447,7 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Realistic, physically-based 3D hair from strokes drawn over a side view or "
                     "a photograph (Wither, Bertails & Cani, SMI 2007).")
     parser.add_argument("--version", action="version", version=f"photohair {__version__}")
-    _add_verbosity(parser, suppress=False)
+    add_verbosity(parser, suppress=False)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -470,7 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--min-converged", type=_fraction, default=0.5, metavar="FRACTION",
                    help="fail (exit 3) when fewer guides than this fraction converge "
                         "(default 0.5; any unconverged guide is a warning)")
-    _add_overrides(p)
+    add_overrides(p)
 
     p = _project_command(
         sub, "render", cmd_render, help="render a project's hair offscreen (RGBA, mask, depth)",
@@ -485,7 +363,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "with ';') or photo (the registered photo camera, at the photo's size)")
     p.add_argument("--no-mask", action="store_true", dest="no_mask",
                    help="write only the images, no mask and depth")
-    _add_overrides(p)
+    add_overrides(p)
 
     _project_command(
         sub, "report", cmd_report, help="photo project -> side-by-side validation report",
@@ -523,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Full pipeline on the bundled sample photo project; prints "
                                    "where the report is.")
     p.add_argument("-o", "--output", default="out/demo")
-    _add_verbosity(p)
+    add_verbosity(p)
     p.set_defaults(func=cmd_demo)
 
     from photohair.batch.cli import add_parser as add_batch_parser

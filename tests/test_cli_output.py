@@ -14,7 +14,8 @@ from PIL import Image
 
 import photohair
 import photohair.style
-from photohair.cli import Progress, build_parser, main, parse_camera
+from photohair.cli import Progress, build_parser, main
+from photohair.render.views import parse_camera
 
 SAMPLE = Path(photohair.__file__).parent / "samples" / "short_straight.project.json"
 

@@ -10,18 +10,16 @@ Run: python docs/scripts/render_directions.py
 
 from __future__ import annotations
 
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+from docs_views import FRONT_AND_TOP, rendered_views
 
-from photohair.cli import parse_camera, render_views
 from photohair.io import Stroke, load_project
 from photohair.style import build_hairstyle
 
 ROOT = Path(__file__).resolve().parents[2]
-BACKGROUND = (236, 234, 230)
 STROKES = (
     Stroke("direction", [[-0.04, 0.0], [0.0, 0.0], [0.04, 0.0]], view="top",
            params={"tilt_deg": 75.0}),
@@ -37,13 +35,8 @@ def main(size: int = 384) -> None:
         swept = swept.with_stroke(s)
     tiles = []
     for p in (project, swept):
-        hs = build_hairstyle(p)
-        with tempfile.TemporaryDirectory() as tmp:
-            for q in render_views(hs, Path(tmp), size, parse_camera("orbit:0,25;orbit:0,70"),
-                                  mask=False):
-                rgba = Image.open(q)
-                bg = Image.new("RGBA", rgba.size, BACKGROUND + (255,))
-                tiles.append(np.asarray(Image.alpha_composite(bg, rgba).convert("RGB")))
+        tiles += [np.asarray(img) for _, img in rendered_views(build_hairstyle(p), size,
+                                                                FRONT_AND_TOP)]
     Image.fromarray(np.concatenate(tiles, axis=1)).save(ROOT / "docs" / "img" /
                                                         "directions_sweep.png", optimize=True)
 

@@ -14,19 +14,17 @@ Each picture is the front view (a little above the eyes) beside a view from abov
 from __future__ import annotations
 
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+from docs_views import FRONT_AND_TOP, rendered_views
 
-from photohair.cli import parse_camera, render_views
 from photohair.io import Stroke, load_project
 from photohair.style import build_hairstyle
 
 ROOT = Path(__file__).resolve().parents[2]
 IMG = ROOT / "docs" / "img"
-BACKGROUND = (236, 234, 230)
 #: The parting's params: leaning 60-70 degrees away (the hair lies down on each side), reaching
 #: 5-6 cm, a 6 mm line of bare scalp.
 STYLES = {
@@ -47,13 +45,7 @@ def main(size: int = 512) -> None:
         project = load_project(ROOT / "samples" / f"{sample}.project.json")
         hs = build_hairstyle(project.with_stroke(parting_stroke(x_m, params)))
         print(tag, sample, {k: round(v, 2) for k, v in hs.timings.items()})
-        tiles = []
-        with tempfile.TemporaryDirectory() as tmp:
-            for p in render_views(hs, Path(tmp), size, parse_camera("orbit:0,25;orbit:0,70"),
-                                  mask=False):
-                rgba = Image.open(p)
-                bg = Image.new("RGBA", rgba.size, BACKGROUND + (255,))
-                tiles.append(np.asarray(Image.alpha_composite(bg, rgba).convert("RGB")))
+        tiles = [np.asarray(img) for _, img in rendered_views(hs, size, FRONT_AND_TOP)]
         Image.fromarray(np.concatenate(tiles, axis=1)).save(IMG / f"parting_{tag}.png",
                                                             optimize=True)
 

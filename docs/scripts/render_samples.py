@@ -8,19 +8,17 @@ Writes docs/img/render_<sample>_<view>.png (hair and head over a light backgroun
 from __future__ import annotations
 
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
+from docs_views import rendered_views
 
-from photohair.cli import parse_camera, render_views
 from photohair.io import load_project
 from photohair.style import build_hairstyle
 
 ROOT = Path(__file__).resolve().parents[2]
 IMG = ROOT / "docs" / "img"
-BACKGROUND = (236, 234, 230)
 
 
 def main(names=("short_straight", "long_wavy", "curly"), size=1024, model=None) -> None:
@@ -33,16 +31,10 @@ def main(names=("short_straight", "long_wavy", "curly"), size=1024, model=None) 
             project = project.with_settings(strand_model=model)
             tag = f"{name}_{model}"
         hs = build_hairstyle(project)
-        with tempfile.TemporaryDirectory() as tmp:
-            paths = render_views(hs, Path(tmp), size, parse_camera(None), mask=False)
-            tiles = []
-            for p in paths:
-                rgba = Image.open(p)
-                bg = Image.new("RGBA", rgba.size, BACKGROUND + (255,))
-                img = Image.alpha_composite(bg, rgba).convert("RGB")
-                view = p.stem.split("_", 1)[1]
-                img.save(IMG / f"render_{tag}_{view}.png", optimize=True)
-                tiles.append(np.asarray(img.resize((size // 2, size // 2), Image.LANCZOS)))
+        tiles = []
+        for view, img in rendered_views(hs, size):
+            img.save(IMG / f"render_{tag}_{view}.png", optimize=True)
+            tiles.append(np.asarray(img.resize((size // 2, size // 2), Image.LANCZOS)))
         Image.fromarray(np.concatenate(tiles, axis=1)).save(IMG / f"sample_{tag}.png",
                                                             optimize=True)
         print("rendered", name, {k: round(v, 2) for k, v in hs.timings.items()})

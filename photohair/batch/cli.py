@@ -13,6 +13,8 @@ import signal
 import sys
 from pathlib import Path
 
+from photohair.cli_options import DEFAULT_FORMATS, add_overrides, add_verbosity, overrides_of
+
 __all__ = ["add_parser", "cmd_batch"]
 
 
@@ -28,8 +30,6 @@ def _positive_int(text: str) -> int:
 
 def add_parser(sub) -> argparse.ArgumentParser:
     """Add the ``batch`` command to the CLI's sub-parsers."""
-    from photohair.batch.runner import DEFAULT_FORMATS
-
     p = sub.add_parser(
         "batch", help="build, report or fit many projects; one table of results",
         description="Run build, report or fit over many projects (files, folders, globs) on "
@@ -57,11 +57,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--min-converged", type=float, default=0.5, metavar="FRACTION",
                    help="a build fails when fewer of its guides converge (default 0.5)")
     p.add_argument("--no-thumbnails", action="store_true", help="no thumbnail per project")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    for name, what in (("guides", "the number of guides"), ("strands", "the number of render "
-                                                                        "strands"),
-                       ("seed", "the random seed")):
-        p.add_argument(f"--{name}", type=int, default=None, help=f"override {what} of every project")
+    add_verbosity(p)  # -q: no progress lines
+    add_overrides(p, of=" of every project")
     p.set_defaults(func=cmd_batch)
     return p
 
@@ -74,8 +71,7 @@ def cmd_batch(args) -> int:
     from photohair.batch.progress import stderr_printer
     from photohair.batch.runner import exit_code, run
 
-    settings = {k: getattr(args, k) for k in ("guides", "strands", "seed")
-                if getattr(args, k, None) is not None}
+    settings = overrides_of(args)
     previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         rows = run(args.inputs, args.output, kind=args.kind, workers=args.workers,
@@ -84,7 +80,7 @@ def cmd_batch(args) -> int:
                    settings=settings, thumbnails=not args.no_thumbnails, budget_s=args.budget,
                    max_evaluations=args.max_evaluations,
                    min_converged=args.min_converged,
-                   progress=stderr_printer(args.quiet), as_frame=False)
+                   progress=stderr_printer(getattr(args, "quiet", False)), as_frame=False)
     except KeyboardInterrupt:
         sys.stderr.write("\nphotohair batch: interrupted; finished projects are kept, a re-run "
                          "does the rest\n")

@@ -22,13 +22,13 @@ from typing import Any, Callable, Mapping
 from photohair.batch.inputs import expand_inputs, project_names
 from photohair.batch.progress import BatchProgress
 from photohair.batch.tasks import KINDS, BatchTask, skipped_record, up_to_date
+from photohair.cli_options import DEFAULT_FORMATS, OVERRIDES
 from photohair.errors import BatchError
 
-__all__ = ["run", "fit_available", "DEFAULT_FORMATS", "exit_code"]
+__all__ = ["run", "fit_available", "exit_code"]
 
-DEFAULT_FORMATS = ("usdc", "hair", "ply", "obj")
 #: Settings a batch may override on every project.
-OVERRIDABLE = ("guides", "strands", "seed")
+OVERRIDABLE = tuple(OVERRIDES)
 #: Seconds between rewrites of the table while the batch runs.
 TABLE_PERIOD_S = 2.0
 

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from photohair.cli_options import DEFAULT_FORMATS
+
 __all__ = ["KINDS", "BatchTask", "execute", "up_to_date", "task_params", "skipped_record",
            "THUMBNAIL_NAME"]
 
@@ -72,7 +74,7 @@ class BatchTask:
     project: str
     name: str
     out_dir: str
-    formats: tuple = ("usdc", "hair", "ply", "obj")
+    formats: tuple = DEFAULT_FORMATS
     settings: tuple = ()
     thumbnail: bool = True
     budget_s: float = 60.0

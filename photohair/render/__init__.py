@@ -4,7 +4,8 @@ Strands ``(S, n, 3)`` metres are shaded on the CPU (Kajiya-Kay diffuse, Marschne
 highlights, deep-opacity self-shadowing, density ambient occlusion) and drawn as one
 camera-facing ribbon mesh through pyrender/EGL, from the side-view, an orbit or a registered
 photo camera, giving RGBA, an exact hair mask and depth.  pyrender is imported lazily (only when
-something is drawn), see :mod:`photohair.render.context`.
+something is drawn), see :mod:`photohair.render.context`.  :mod:`photohair.render.views` renders
+a built hairstyle from named views to PNG files (what ``photohair render`` writes).
 """
 
 from .camera import OrbitCamera, RegisteredCamera, SideViewCamera
