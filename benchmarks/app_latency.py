@@ -84,7 +84,7 @@ def _ui_child(processes: bool) -> None:
         phase["last"] = now
         name = phase["name"]
         if name == "warm":
-            if len(c.state.examples) == 3 and not c.busy and ui.render_future is None:
+            if len(c.state.examples) == 3 and not c.busy and ui.result.future is None:
                 phase.update(name="idle", t=now)
         elif name == "idle":
             rec["idle"].append(dt)

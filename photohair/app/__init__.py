@@ -7,11 +7,11 @@ solved strands and, after an update, the whole head of hair, from a camera the u
 The layers, thinnest on top:
 
 * :mod:`~photohair.app.ui`         the window, built in one function; thin callbacks
-  (:mod:`~photohair.app.canvas` one sketch view, :mod:`~photohair.app.panels`,
-  :mod:`~photohair.app.dialogs`);
+  (:mod:`~photohair.app.canvas` one sketch view, :mod:`~photohair.app.result_view` the result
+  view, :mod:`~photohair.app.panels`, :mod:`~photohair.app.dialogs`);
 * :mod:`~photohair.app.controller` the actions (plain data in, state out), with
-  :mod:`~photohair.app.derived` (worker jobs), :mod:`~photohair.app.photo_actions` and
-  :mod:`~photohair.app.files`;
+  :mod:`~photohair.app.stroke_actions` (the sketch edits), :mod:`~photohair.app.derived`
+  (worker jobs), :mod:`~photohair.app.photo_actions` and :mod:`~photohair.app.files`;
 * :mod:`~photohair.app.transform`  screen pixels <-> view metres <-> photo pixels;
 * :mod:`~photohair.app.state`      all state in one object.
 

@@ -6,8 +6,9 @@ altered by the user."  :func:`build_ui` makes the whole window from declarative 
 calls: the fixed sketch views in two tabs, the side view and the top view (issue 16), each a
 :class:`~photohair.app.canvas.SketchCanvas` (the head, the photo under the side view with an
 opacity slider, the strokes of that view drawn with a drawlist), the result view
-(a texture rendered by a :class:`~photohair.render.RenderWorker` on its own thread and GL context
-from an :class:`~photohair.render.OrbitCamera`; drag orbits, wheel zooms, right/middle drag pans),
+(:class:`~photohair.app.result_view.ResultView`: a texture rendered by a
+:class:`~photohair.render.RenderWorker` on its own thread and GL context from an
+:class:`~photohair.render.OrbitCamera`; drag orbits, wheel zooms, right/middle drag pans),
 mode buttons and keys, the parameter panel of the selected example (or of the selected parting
 or direction stroke), colour, progress, menus, a help overlay, and the error area.  Callbacks are thin: each calls one
 :class:`~photohair.app.controller.Controller` method.  :func:`run` is the frame loop: it never
@@ -21,32 +22,22 @@ and for :meth:`AppUI.inject_stroke` (:mod:`photohair.app.canvas`).
 from __future__ import annotations
 
 import json
-import math
 import os
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from photohair.app.canvas import CANVAS_PX, Drag, SketchCanvas, rgba_float, silhouette_image
+from photohair.app.canvas import CANVAS_PX, SketchCanvas, rgba_float, silhouette_image
 from photohair.app.controller import Controller
 from photohair.app.dialogs import SHORTCUTS, add_file_dialogs, add_prompts
 from photohair.app.panels import _STROKE_SLIDER_SCALE, Panels, _from_slider, _mode_label
+from photohair.app.result_view import RESULT_PX, ResultView
 from photohair.app.state import OVERRIDABLE_PARAMS, STROKE_PARAM_SLIDERS, Mode
-from photohair.errors import PhotohairError
 
 __all__ = ["AppUI", "build_ui", "run", "SHORTCUTS", "silhouette_image"]
 
-RESULT_PX = 480
 PHOTO_TEXTURE_MAX_PX = 1024
 FRAME_CAP_S = 1.0 / 60.0
-
-@dataclass
-class _Orbit:
-    azimuth_rad: float = -math.pi / 2 + 0.6
-    elevation_rad: float = 0.15
-    distance_m: float = 0.95
-    target_m: tuple = (0.0, -0.06, 0.0)
 
 
 class AppUI(Panels):
@@ -63,13 +54,9 @@ class AppUI(Panels):
         self.use_renderer = use_renderer
         self.ids: dict = {}
         self.canvases = {view: SketchCanvas(self, view) for view in ("side", "top")}
-        self.orbit = _Orbit()
-        self.result_drag: Drag | None = None
+        self.result = ResultView(self)
         self.last_left_down = False
         self.worker = None
-        self.render_future = None
-        self.render_wanted = True
-        self.render_key = None
         self.photo_key = None
         self.panel_key = None
         self.frame_times: list = []
@@ -95,56 +82,10 @@ class AppUI(Panels):
             self.c.report_error("renderer", f"no offscreen renderer ({exc}); the canvas shows "
                                             f"the head's silhouette and the result view is off")
 
-    def _request_result_render(self) -> None:
-        if self.worker is None:
-            return
-        if self.render_future is not None and not self.render_future.done():
-            return  # one at a time; the newest view is rendered when this one is done
-        from photohair.render import HairColour, OrbitCamera
-        o = self.orbit
-        key = (o.azimuth_rad, o.elevation_rad, o.distance_m, o.target_m, self.c.state.revision,
-               len(self.c.state.examples), id(self.c.state.hairstyle), self.c.hair_colour())
-        if key == self.render_key:
-            self.render_wanted = False
-            return
-        try:
-            head = self.c.head()
-        except PhotohairError:
-            return
-        cam = OrbitCamera(o.azimuth_rad, o.elevation_rad, o.distance_m, RESULT_PX, RESULT_PX,
-                          target_m=o.target_m)
-        strands = self.c.result_strands()
-        dragging = self.result_drag is not None
-        hs = self.c.state.hairstyle
-        width = 1.2e-4 if (hs is None or not self.c.state.hairstyle_current) else 8e-5
-        if hs is None or not (self.c.state.hairstyle_current or not self.c.state.examples):
-            width = 1.5e-3  # a few example strands: draw them thick enough to see
-        self.render_future = self.worker.submit(
-            strands, cam, head=head.mesh, widths_m=width,
-            colour=HairColour.from_base(self.c.hair_colour()),
-            supersample=1 if dragging else 2)
-        self.render_key = key
-        self.render_wanted = False
-
     def _collect_renders(self) -> None:
-        import dearpygui.dearpygui as dpg
         for canvas in self.canvases.values():
             canvas.collect()
-        if self.render_future is not None and self.render_future.done():
-            try:
-                res = self.render_future.result()
-                img = res.rgba.astype(np.float32) / 255.0
-                a = img[..., 3:4]
-                bg = np.array([0.16, 0.17, 0.19], np.float32)
-                img[..., :3] = img[..., :3] * a + bg * (1 - a)
-                img[..., 3] = 1.0
-                dpg.set_value(self.ids["result_tex"], img.reshape(-1))
-                self.hair_pixels = int(res.hair_mask.sum())
-            except Exception as exc:  # noqa: BLE001
-                self.c.report_error("renderer", f"result view: {exc}")
-                self.worker = None if isinstance(exc, PhotohairError) else self.worker
-            self.render_future = None
-            self._request_result_render()
+        self.result.collect()
 
     # --- photo texture ----------------------------------------------------------------------
     def _sync_photo_texture(self) -> None:
@@ -212,50 +153,13 @@ class AppUI(Panels):
         """Draw a stroke given in a view's metres through the same path as the mouse."""
         return self.canvases[view].inject_stroke(points_uv, unsnapped=unsnapped)
 
-    def _poll_result(self) -> None:
-        import dearpygui.dearpygui as dpg
-        down = [dpg.is_mouse_button_down(b) for b in (0, 1, 2)]
-        if self.result_drag is None:
-            p = self.mouse_in(self.ids["result"])
-            if p is not None and dpg.is_item_hovered(self.ids["result"]):
-                for b in (0, 1, 2):
-                    if down[b]:
-                        self.result_drag = Drag(b, p.copy(), p.copy())
-                        break
-            return
-        d = self.result_drag
-        cur = np.asarray(dpg.get_mouse_pos(local=False), float) - \
-            np.asarray(dpg.get_item_rect_min(self.ids["result"]), float)
-        if not down[d.button]:
-            self.result_drag = None
-            self.render_wanted = True
-            self.render_key = None  # full-quality render of the final view
-            return
-        dx, dy = cur - d.last_px
-        d.last_px = cur
-        if dx == 0 and dy == 0:
-            return
-        o = self.orbit
-        if d.button == 0:
-            o.azimuth_rad -= 0.01 * dx
-            o.elevation_rad = float(np.clip(o.elevation_rad + 0.01 * dy, -1.4, 1.4))
-        else:
-            # pan in the camera plane
-            right = np.array([math.cos(o.azimuth_rad), 0.0, -math.sin(o.azimuth_rad)])
-            scale = o.distance_m * 0.0012
-            t = np.asarray(o.target_m) - scale * dx * right + scale * dy * np.array([0, 1, 0])
-            o.target_m = tuple(float(x) for x in t)
-        self.render_wanted = True
-
     def on_wheel(self, delta: float) -> None:
         """Mouse wheel: zoom a sketch view / scale the photo (mode P) / zoom the result view."""
         factor = 1.1 ** float(delta)
         canvas = self.canvases[self.active_view()]
         if canvas.wheel(factor):
             return
-        if self.mouse_in(self.ids["result"]) is not None:
-            self.orbit.distance_m = float(np.clip(self.orbit.distance_m / factor, 0.2, 5.0))
-            self.render_wanted = True
+        self.result.wheel(factor)
 
     def on_key(self, key_code: int) -> None:
         """Key press: F1/? help, otherwise the controller's shortcuts."""
@@ -316,12 +220,12 @@ class AppUI(Panels):
             self.c.end_gesture()   # end of a slider drag: the next change is a new undo step
         self.last_left_down = left
         view.poll()
-        self._poll_result()
+        self.result.poll()
         self._collect_renders()
         self._sync_photo_texture()
         view.draw()
         self._update_panels()
-        self._request_result_render()
+        self.result.request_render()
         if self.probe_path and now - self.last_probe_s > 0.25:
             self.last_probe_s = now
             self.write_probe(self.probe_path)
@@ -349,8 +253,8 @@ class AppUI(Panels):
             "strokes": len(st.project.strokes), "examples": len(st.examples),
             "selected": st.selected_id, "mode": st.mode.value, "status": st.status,
             "hairstyle_current": st.hairstyle_current, "busy": self.c.busy,
-            "rendering": self.render_future is not None,
-            "hair_pixels": getattr(self, "hair_pixels", 0),
+            "rendering": self.result.future is not None,
+            "hair_pixels": self.result.hair_pixels,
             "median_frame_s": float(np.median(ft)), "max_frame_s": float(ft.max()),
             "errors": [e.message for e in st.errors], "latencies_s": self.latencies_s[-20:],
         }
@@ -411,8 +315,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
     with dpg.texture_registry() as ids["textures"]:
         for canvas in ui.canvases.values():
             canvas.add_texture(ids["textures"])
-        bg = np.tile(np.array([0.16, 0.17, 0.19, 1.0], np.float32), RESULT_PX * RESULT_PX)
-        ids["result_tex"] = dpg.add_dynamic_texture(RESULT_PX, RESULT_PX, bg)
+        ui.result.add_texture(ids["textures"])
 
     add_file_dialogs(ui)
 
@@ -498,8 +401,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
             ids["canvas"] = ui.canvases["side"].item
             with dpg.child_window(width=RESULT_PX + 16, height=CANVAS_PX + 64, no_scrollbar=True):
                 dpg.add_text("Result: drag to orbit, wheel to zoom, right-drag to pan")
-                ids["result"] = dpg.add_image(ids["result_tex"], width=RESULT_PX,
-                                              height=RESULT_PX)
+                ui.result.add_image()
             with dpg.child_window(width=-1, height=CANVAS_PX + 64):
                 dpg.add_text("Selected", color=(120, 220, 255))
                 ids["params_text"] = dpg.add_text("", wrap=300)
@@ -561,7 +463,6 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
     ui._start_renderer()
     for canvas in ui.canvases.values():
         canvas.head_texture()
-    c.on_change.append(lambda: setattr(ui, "render_wanted", True))
     return ui
 
 

@@ -7,8 +7,8 @@ import threading
 import numpy as np
 import pytest
 
-from photohair.app.controller import (AUTOSAVE_DELAY_S, Controller, add_recent, load_recent,
-                                      overrides_path)
+from photohair.app.controller import Controller
+from photohair.app.files import AUTOSAVE_DELAY_S, add_recent, load_recent, overrides_path
 from photohair.app.state import AppState, Mode
 from photohair.io import Project, autosave_path, load_project, project_to_dict, read_hair_file
 

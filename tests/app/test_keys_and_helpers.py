@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from photohair.app.controller import initial_registration, resample_strand
+from photohair.app.derived import resample_strand
+from photohair.app.photo_actions import initial_registration
 from photohair.app.state import Mode
 from photohair.app.ui import SHORTCUTS, silhouette_image
 from photohair.io import project_to_dict

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from photohair.app.controller import DEFAULT_HEAD_MESH, Controller
+from photohair.app.controller import Controller
+from photohair.app.files import DEFAULT_HEAD_MESH
 from photohair.app.state import AppState
 from photohair.io import Project
 

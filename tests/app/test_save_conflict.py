@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from photohair.app.controller import overrides_path
+from photohair.app.files import overrides_path
 from photohair.io import Project, load_project, save_project
 
 from .test_controller import _with_hairline
@@ -67,7 +67,7 @@ def test_huge_integer_in_the_overrides_side_file_is_ignored(make_controller, tmp
     overrides_path(path).write_text(
         '{"s1": {"young_modulus_pa": ' + "9" * 400 + ', "ellipticity": 0.1, '
         '"length_m": true, "curvature_per_m": "x"}}')
-    from photohair.app.controller import _read_overrides
+    from photohair.app.files import _read_overrides
     assert _read_overrides(path) == {"s1": {"ellipticity": 0.1}}
     c = make_controller()
     assert c.open(path)  # no traceback
