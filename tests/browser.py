@@ -24,7 +24,8 @@ def chromium() -> str:
 def run_chromium(args, url: str, profile: Path, timeout: float = 90) -> subprocess.CompletedProcess:
     """Run headless Chromium on ``url`` with ``args`` (``--dump-dom``, ``--screenshot=...``),
     a fresh profile in ``profile`` and no network of its own."""
-    cmd = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    cmd = [chromium(), "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync",
            f"--user-data-dir={profile}", *args, url]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)

@@ -12,7 +12,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
-import subprocess
 from dataclasses import dataclass, field
 from html.parser import HTMLParser
 from pathlib import Path
@@ -25,6 +24,8 @@ from photohair.io import load_project, save_project
 from photohair.photo import register_landmarks
 from photohair.validate import METRIC_DEFINITIONS
 from photohair.validate.report import make_report, mask_difference_image, orientation_image
+
+from tests.browser import run_chromium
 
 ROOT = Path(__file__).resolve().parents[2]
 SAMPLE = ROOT / "samples" / "photo_bob_synthetic.project.json"
@@ -174,24 +175,6 @@ def test_errors_name_the_problem(tmp_path):
 
 
 # ---------------------------------------------------------------- in a real browser
-def _chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
-def _browser(args, tmp_path, url, timeout=90):
-    exe = _chromium()
-    if exe is None:
-        pytest.skip("Chromium is not installed (scripts/apt-deps.sh installs it): cannot check the report in a browser")
-    cmd = [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           f"--user-data-dir={tmp_path / 'chromium-profile'}", *args, url]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-
-
 class _Dom(HTMLParser):
     def __init__(self):
         super().__init__()
@@ -223,7 +206,8 @@ class _Dom(HTMLParser):
 def test_report_in_headless_chromium(report, tmp_path):
     res, _ = report
     url = res.html_path.resolve().as_uri()
-    run = _browser(["--dump-dom", "--virtual-time-budget=5000"], tmp_path, url)
+    run = run_chromium(["--dump-dom", "--virtual-time-budget=5000"], url,
+                       tmp_path / "chromium-profile")
     assert run.returncode == 0, run.stderr[-2000:]
     dom = _Dom()
     dom.feed(run.stdout)
@@ -257,8 +241,8 @@ def test_report_in_headless_chromium(report, tmp_path):
 def test_report_screenshot_shows_the_page(report, tmp_path):
     res, _ = report
     shot = tmp_path / "shot.png"
-    run = _browser(["--hide-scrollbars", "--window-size=1400,1800", f"--screenshot={shot}"], tmp_path,
-                   res.html_path.resolve().as_uri())
+    run = run_chromium(["--hide-scrollbars", "--window-size=1400,1800", f"--screenshot={shot}"],
+                       res.html_path.resolve().as_uri(), tmp_path / "chromium-profile")
     assert run.returncode == 0 and shot.is_file(), run.stderr[-2000:]
     from PIL import Image
     img = np.asarray(Image.open(shot).convert("RGB")).astype(float)
