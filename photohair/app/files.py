@@ -16,7 +16,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +25,7 @@ from photohair.errors import ExportError, ParameterError, ProjectFileError, Repo
     SaveConflictError
 from photohair.io import (Project, discard_autosave, export_hair, file_fingerprint,
                           find_recovery, load_project, save_project, write_autosave)
+from photohair.io.atomic import atomic_write_bytes
 from photohair.samples import SAMPLES_DIR
 
 __all__ = ["FileActions", "DEFAULT_HEAD_MESH", "AUTOSAVE_DELAY_S", "MAX_RECENT", "config_dir",
@@ -49,20 +49,18 @@ def config_dir() -> Path:
 
 
 def _atomic_write_json(path: Path, data: Any) -> None:
+    """One of the app's own files (recent list, overrides), written whole or not at all."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=1)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    atomic_write_bytes(path, json.dumps(data, indent=1).encode("utf-8"), mode=0o600)
+
+
+def _write_overrides(project_path, overrides: dict) -> None:
+    """The overrides side file of a saved project or autosave; removed when there are none."""
+    ov = overrides_path(project_path)
+    if overrides:
+        _atomic_write_json(ov, overrides)
+    elif ov.exists():
+        ov.unlink()
 
 
 def load_recent(folder: Path | None = None) -> list:
@@ -194,8 +192,7 @@ class FileActions:
             return False
         project = load_project(rec)
         target = self.state.project_path
-        ov_file = Path(rec).with_name(Path(rec).name + ".overrides.json")
-        overrides = _read_overrides(rec) if ov_file.exists() else {}
+        overrides = _read_overrides(rec) if overrides_path(rec).exists() else {}
         self._reset(project, target, dirty=True, overrides=overrides)
         self.state.recovery_path = None
         self.state.status = "recovered the autosave: save to keep it"
@@ -240,11 +237,7 @@ class FileActions:
         save_project(st.project, target)
         st.save_conflict = None
         st.file_fingerprint = file_fingerprint(target)
-        ov = overrides_path(target)
-        if st.overrides:
-            _atomic_write_json(ov, st.overrides)
-        elif ov.exists():
-            ov.unlink()
+        _write_overrides(target, st.overrides)
         if st.project_path and os.path.abspath(st.project_path) != target:
             pass  # Save As: the old file's autosave stays with it
         discard_autosave(target)
@@ -352,11 +345,7 @@ class FileActions:
         target = self.autosave_target()
         target.parent.mkdir(parents=True, exist_ok=True)
         p = write_autosave(st.project, target)
-        ov = Path(p).with_name(Path(p).name + ".overrides.json")
-        if st.overrides:
-            _atomic_write_json(ov, st.overrides)
-        elif ov.exists():
-            ov.unlink()
+        _write_overrides(p, st.overrides)
         st.autosaved_revision = st.revision
         return True
 

@@ -165,30 +165,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     """Build the full head of hair of a project without ties or braids (paper Section 3).
 
     :func:`photohair.style.build_hairstyle` calls it for such a project, and
-    :func:`photohair.style.updo.build_updo` for the loose hair of a tied or braided one.
-
-    Parameters
-    ----------
-    project : photohair.io.Project
-        Strokes in side-view metres: one hairline, 1+ strand strokes, optional volume and cut
-        strokes; optional face sphere; settings (guides, strands, seed, ...).
-    head : Head, optional
-        The project's head if already loaded (else loaded from ``project.head_mesh``).
-    progress : callable(stage, fraction), optional
-    scalp : Scalp, optional
-        A scalp already computed from this project's hairline (the app caches it).
-    overrides : dict, optional
-        ``{stroke_id: {StrandParams field: value}}``: parameters the user set after the
-        inference (the app's sliders, "dry/wet, smooth/curly"), applied to those examples.
-    infer : callable, optional
-        Replaces :func:`photohair.sketch.infer_strand` (same signature), e.g. a memo of it
-        when only settings change between builds (``photohair.validate.fit``).
-
-    Raises
-    ------
-    ScalpError, StrokeError
-        With a message naming the stroke and the problem (e.g. a parting off the scalp, a
-        direction stroke off the head); nothing is modified.
+    :func:`photohair.style.updo.build_updo` for the loose hair of a tied or braided one; the
+    parameters and errors are :func:`~photohair.style.build_hairstyle`'s.
     """
     progress = progress or _noop
     timings: dict[str, float] = {}
