@@ -262,12 +262,15 @@ def chamfer_over_length(uv_a: np.ndarray, uv_b: np.ndarray, length_m: float) -> 
 
 
 def curliness_by_quarter(uv: np.ndarray) -> np.ndarray:
-    """(4,) 1 - chord / arc of each quarter (by arc length) of a 2-D polyline."""
+    """(4,) 1 - chord / arc of each quarter (by arc length) of a 2-D polyline (0 for a quarter
+    too short to hold two of the 0.25 mm samples: it cannot curl)."""
     p = _dense(np.asarray(uv, dtype=np.float64), 2.5e-4)
     s = _arc(p)
     out = np.zeros(4)
     for i in range(4):
         sel = (s >= s[-1] * i / 4) & (s <= s[-1] * (i + 1) / 4)
+        if np.count_nonzero(sel) < 2:
+            continue
         q = p[sel]
         arc = s[sel][-1] - s[sel][0]
         out[i] = 0.0 if arc <= 0 else 1.0 - np.linalg.norm(q[-1] - q[0]) / arc

@@ -168,3 +168,19 @@ def test_side_view_error_is_the_chamfer_metric():
     assert curl == pytest.approx(np.abs(curliness_by_quarter(side_view(other))
                                         - curliness_by_quarter(side_view(curve))).max())
     assert err > 1e-4
+
+
+def test_curliness_of_a_polyline_shorter_than_its_samples():
+    """A 0.4 mm strand has quarters without two 0.25 mm samples: they do not curl (the fuzz's
+    0.5 mm zigzag stroke, seed 620, raised IndexError); a longer arc measures as before."""
+    tiny = np.array([[0.0, 0.0], [0.0, -4e-4]])
+    assert np.array_equal(curliness_by_quarter(tiny), np.zeros(4))
+    from tests.fuzz import cases
+
+    inf = infer_strand(cases.stroke_case(np.random.default_rng(620)))
+    assert np.isfinite(inf.params.length_m)
+    # a half circle of radius 5 cm: each quarter is a 45-degree arc, 1 - chord/arc = 1 - sinc
+    t = np.linspace(0.0, np.pi, 400)
+    arc = 0.05 * np.stack([np.cos(t), np.sin(t)], axis=1)
+    half = np.pi / 8
+    assert curliness_by_quarter(arc) == pytest.approx(np.full(4, 1 - np.sin(half) / half), abs=2e-3)
