@@ -10,8 +10,8 @@ import pytest
 from photohair.errors import ScalpError, StrokeError
 from photohair.io import Stroke, load_project, save_project
 from photohair.photo import Registration
-from photohair.style import build_hairstyle, locate_root
-from photohair.style.hairstyle import project_scalp
+from photohair.style import locate_root
+from photohair.style.project_head import load_project_head, project_scalp
 from photohair.validate import make_report
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples"
@@ -46,7 +46,7 @@ def test_off_head_root_reported_in_photo_pixels_with_a_valid_place(tmp_path):
     np.testing.assert_allclose(_pixels(msg, "at photo pixel"), bad_px[0], atol=1)
     near_px = _pixels(msg, "nearest valid place: photo pixel")
     # the place it names is valid: a stroke starting there finds its root on the scalp
-    head = build_hairstyle.__globals__["load_project_head"](project)
+    head = load_project_head(project)
     scalp = project_scalp(head, project.hairline.points)
     uv = reg.to_side_view(np.vstack([near_px, near_px + [10, 40], near_px + [15, 90]]))
     locate_root(head, scalp, uv)
