@@ -38,8 +38,10 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         ``{stroke_id: {StrandParams field: value}}``: parameters the user set after the
         inference (the app's sliders, "dry/wet, smooth/curly"), applied to those examples.
     infer : callable, optional
-        Replaces :func:`photohair.sketch.infer_strand` (same signature), e.g. a memo of it
-        when only settings change between builds (``photohair.validate.fit``).
+        Replaces :func:`photohair.sketch.infer_strand` (same signature, with ``plan=``), e.g.
+        a memo of it when only settings change between builds
+        (:class:`photohair.sketch.memo.InferenceMemo`: the app's full update, the photo fit);
+        its ``plan`` attribute, if it has one, replaces :func:`photohair.sketch.plan_strand`.
 
     Raises
     ------
