@@ -33,6 +33,7 @@ parallel (numba prange).  Units: SI throughout.
 from __future__ import annotations
 
 import math
+import types
 
 import numpy as np
 from numba import njit, prange
@@ -702,7 +703,20 @@ def _solve_batch(om_init, om0, kdiag, lengths, R0, x0, mass, gvec, sdf, sdf_orig
         out_om[s] = om
 
 
+def _named(fn, name: str):
+    """``fn`` under another name.  Numba's on-disk cache is keyed by the function's name and
+    signature, not by its compile options: two dispatchers of one function (parallel and
+    serial) read each other's entries, and the parallel solver ran on one thread with the
+    serial code."""
+    out = types.FunctionType(fn.__code__, fn.__globals__, name, fn.__defaults__,
+                             fn.__closure__)
+    out.__qualname__ = name
+    out.__doc__ = fn.__doc__
+    return out
+
+
 #: The batch solver, compiled twice: threads for many strands, serial for few (the parallel
-#: launch costs more than a small solve).
-solve_batch_parallel = njit(cache=True, parallel=True)(_solve_batch)
-solve_batch_serial = njit(cache=True)(_solve_batch)
+#: launch costs more than a small solve); each under its own name, so its own cache entries.
+solve_batch_parallel = njit(cache=True, parallel=True)(_named(_solve_batch,
+                                                              "_solve_batch_parallel"))
+solve_batch_serial = njit(cache=True)(_named(_solve_batch, "_solve_batch_serial"))
