@@ -18,7 +18,10 @@ SHORTCUTS = (
     ("F", "face sphere: press at its centre, release at its radius"),
     ("R", "parting mode: draw a parting on the scalp (side or top view); click it to select"),
     ("D", "direction mode: draw the way hair leaves the scalp (side or top view)"),
-    ("Top view tab", "the head seen from above (face at the bottom): partings, directions"),
+    ("T", "tie mode: a ponytail's tie, press at its centre, release at its radius; strands "
+          "drawn from it are its tail"),
+    ("B", "braid mode: draw a braid root first, from a tie (or the scalp)"),
+    ("Top view tab", "the head seen from above (face at the bottom): partings, directions, ties"),
     ("L", "landmarks: click the nose tip, chin, ... on the photo (N: next landmark)"),
     ("P", "photo alignment: drag = move, wheel = scale about the cursor, Q/E = rotate, M = mirror"),
     ("Shift + draw", "draw without snapping to the photo"),
@@ -69,8 +72,8 @@ def add_prompts(ui) -> None:
     import dearpygui.dearpygui as dpg
     c, ids = ui.c, ui.ids
 
-    with dpg.window(label="Shortcuts", show=False, modal=False, width=760, height=580,
-                    pos=(200, 120), no_collapse=True,
+    with dpg.window(label="Shortcuts", show=False, modal=False, width=760, height=690,
+                    pos=(200, 90), no_collapse=True,
                     on_close=lambda *_: setattr(ui, "help_shown", False)) as ids["help"]:
         dpg.add_text("photohair: sketch a few strands over the side view, get a whole head of "
                      "hair (Wither et al. 2007)", wrap=720)

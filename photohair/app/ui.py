@@ -372,7 +372,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
                                callback=lambda s, a, u: c.set_mode(u), user_data=mode)
             dpg.add_spacer(width=12)
             dpg.add_button(label="Update whole head (U)", callback=lambda *_: c.update_all())
-            ids["progress"] = dpg.add_progress_bar(default_value=0.0, width=260, overlay="")
+            ids["progress"] = dpg.add_progress_bar(default_value=0.0, width=190, overlay="")
             dpg.add_button(label="Help (F1)", callback=lambda *_: ui.toggle_help())
         with dpg.group(horizontal=True):
             dpg.add_text("Mode:")
@@ -396,7 +396,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
                         ui.canvases["side"].add_drawlist()
                     with dpg.tab(label="Top view") as ui.canvases["top"].ids["tab"]:
                         dpg.add_text("Seen from above, face at the bottom: partings (R), "
-                                     "directions (D)")
+                                     "directions (D), ties (T)")
                         ui.canvases["top"].add_drawlist()
             ids["canvas"] = ui.canvases["side"].item
             with dpg.child_window(width=RESULT_PX + 16, height=CANVAS_PX + 64, no_scrollbar=True):

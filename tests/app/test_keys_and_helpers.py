@@ -1,5 +1,7 @@
 """Shortcut keys, photo snapping of strokes, and the pure helpers of the app."""
 
+import re
+
 import numpy as np
 import pytest
 import trimesh
@@ -36,9 +38,12 @@ def test_shortcut_keys(make_controller):
 
 
 def test_every_mode_key_is_in_the_help():
-    keys = " ".join(k for k, _ in SHORTCUTS)
-    for k in "HSVCLPFU":
-        assert k in keys.split() or k in keys
+    """Each mode's key, and U, is a key of its own in the help overlay's list."""
+    from photohair.app.state import MODE_KEYS
+
+    keys = {part for k, _ in SHORTCUTS for part in re.split(r"[ /+,]+", k)}
+    missing = [k for k in (*MODE_KEYS.values(), "U") if k not in keys]
+    assert not missing, f"keys missing from the help overlay: {missing}"
 
 
 def test_strokes_snap_to_the_photo_unless_unsnapped(make_controller):
