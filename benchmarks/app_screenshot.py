@@ -42,6 +42,15 @@ def _click_until(app, d, x, y, done, what: str, tries: int = 4) -> dict:
     return app.wait_for(done, 5, what)
 
 
+def _update_and_grab(app, d, work, name, out, what: str) -> None:
+    """Press U away from the canvases, wait for the whole head and its render, grab the screen."""
+    d.xdotool("mousemove", "900", "300")
+    d.xdotool("key", "u")
+    app.wait_for(lambda p: p["hairstyle_current"] and not p["rendering"], 400, what)
+    time.sleep(1.5)                                      # a few frames to show the texture
+    _grab(d, work, name, out)
+
+
 def _grab(d, work, name, out) -> None:
     img = d.screenshot(work / name)[:VIEWPORT[1], :VIEWPORT[0]]
     cv2.imwrite(str(out / name), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
@@ -63,12 +72,7 @@ def main() -> None:
             d.xdotool("key", "s")
             _click_until(app, d, x, y, lambda p: p["selected"] is not None,
                          "the first example selected")
-            d.xdotool("mousemove", "900", "300")
-            d.xdotool("key", "u")
-            app.wait_for(lambda p: p["hairstyle_current"] and not p["rendering"], 400,
-                         "the full update")
-            time.sleep(1.5)
-            _grab(d, work, "app.png", out)
+            _update_and_grab(app, d, work, "app.png", out, "the full update")
             d.xdotool("key", "F1")
             time.sleep(1.0)
             _grab(d, work, "app_help.png", out)
@@ -84,12 +88,8 @@ def main() -> None:
             app.wait_for(lambda p: p["mode"] == "parting", 30, "parting mode")
             app.draw(screen)
             app.wait_for(lambda p: ["parting", "top"] in p["stroke_kinds"], 60, "the parting")
-            d.xdotool("mousemove", "900", "300")
-            d.xdotool("key", "u")
-            app.wait_for(lambda p: p["hairstyle_current"] and not p["rendering"], 400,
-                         "the full update with the parting")
-            time.sleep(1.5)
-            _grab(d, work, "app_top_view.png", out)
+            _update_and_grab(app, d, work, "app_top_view.png", out,
+                             "the full update with the parting")
         finally:
             app.close()
     print(f"wrote {out / 'app.png'}, {out / 'app_help.png'} and {out / 'app_top_view.png'}")
