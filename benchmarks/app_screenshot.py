@@ -1,9 +1,9 @@
 """The app's screenshots for docs/app.md: docs/img/app.png, app_help.png and app_top_view.png.
 
 Opens (a copy of) the demo project (tests/app/data/demo.project.json: a hairline and three
-example strands on the bundled head) in the real app under Xvfb, selects an example by clicking its root
-(xdotool), presses U, waits for the whole head, and grabs the screen (the side view's tab);
-then opens the help overlay (F1) for the second picture; then closes it, clicks the top view's
+example strands on the bundled head) in the real app under Xvfb, selects an example by clicking
+its root (xdotool), presses U, waits for the whole head, and grabs the screen (the side view's
+tab); then opens the help overlay (F1) for the second picture; then closes it, clicks the top view's
 tab, draws a side parting there in parting mode (R), presses U and grabs the third picture
 (issue 16's top view).  Run: ``PYTHONPATH=. python benchmarks/app_screenshot.py``.
 """

@@ -77,9 +77,9 @@ class StrokeActions:
         radius to the last.  tie (issue 16): the same gesture places a ponytail's tie
         (:meth:`add_tie`).  A strand or braid stroke starting inside a tie's circle belongs to
         that tie (``params["tie_id"]``: a tail stroke, never replacing another, or the tie's
-        braid); a braid elsewhere must start on the scalp (checked when drawn).  With a registered photo, strand/hairline/volume strokes snap to it
-        unless ``unsnapped`` (the modifier key); the raw stroke is kept in
-        ``Stroke.raw_points``.
+        braid); a braid elsewhere must start on the scalp (checked when drawn).  With a
+        registered photo, strand/hairline/volume strokes snap to it unless ``unsnapped`` (the
+        modifier key); the raw stroke is kept in ``Stroke.raw_points``.
 
         Parameters
         ----------
@@ -272,13 +272,14 @@ class StrokeActions:
     def toggle_face_sphere(self) -> bool:
         """Enable or disable the push-back sphere."""
         fs = self.state.project.face_sphere
-        if fs is None:  # placed from the head's landmarks by default (drag one in mode F to change it)
+        if fs is None:  # from the head's landmarks by default (drag one in mode F to change it)
             sphere = self._landmark_sphere()
             if sphere is None:
-                raise ParameterError("there is no face sphere yet and the head has no nose/chin/forehead "
-                                     "landmarks: drag one in mode F (press at its centre, release at "
-                                     "its radius)")
-            self._commit(self.state.project.with_face_sphere(sphere), label="face sphere from landmarks")
+                raise ParameterError("there is no face sphere yet and the head has no "
+                                     "nose/chin/forehead landmarks: drag one in mode F (press "
+                                     "at its centre, release at its radius)")
+            self._commit(self.state.project.with_face_sphere(sphere),
+                         label="face sphere from landmarks")
             return True
         sphere = dataclasses.replace(fs, enabled=not fs.enabled)
         self._commit(self.state.project.with_face_sphere(sphere), label="face sphere on/off")
