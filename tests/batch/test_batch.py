@@ -19,7 +19,7 @@ from photohair.batch.tasks import THUMBNAIL_NAME
 from photohair.errors import BatchError, OutputLockedError
 from photohair.io.atomic import MARKER_NAME, output_lock, read_marker
 
-from tests.browser import run_chromium
+from tests.browser import page_dom
 from tests.processes import alive, children
 
 from .conftest import BROKEN_MESSAGE, BUILD_SAMPLES, ROOT, cli, small_copy
@@ -400,11 +400,7 @@ def test_index_sorts_in_chromium(reported, tmp_path):
                         ("name", sorted(rows, reverse=True)),
                         ("silhouette_iou", ["photo_bob_synthetic", "short_straight"])):  # empty last
         url = (out / "index.html").resolve().as_uri() + f"#sort={key}:desc"
-        res = run_chromium(["--dump-dom", "--virtual-time-budget=5000"], url,
-                           tmp_path / "profile")
-        assert res.returncode == 0, res.stderr[-2000:]
-        dom = Dom()
-        dom.feed(res.stdout)
+        dom = page_dom(url, tmp_path / "profile", Dom())
         assert dom.body.get("data-sorted") == f"{key}:desc"
         assert dom.order == expect
         assert len(dom.imgs) == 1 and all(i.get("data-decoded") == "1" for i in dom.imgs)

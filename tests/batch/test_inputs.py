@@ -178,26 +178,15 @@ def test_index_errors_readable_and_sortable_in_chromium(tmp_path):
     """In a real browser at a laptop's width: the failed rows' messages are drawn inside the
     first screen (red text in the failed rows), and sorting by the message keeps empty cells
     last (descending: carol's "9 of ..." before bob's "3 problems")."""
-    from PIL import Image
-
-    from tests.browser import run_chromium
+    from tests.browser import page_dom, screenshot
 
     page, _ = _index(tmp_path)
     url = page.resolve().as_uri()
-    res = run_chromium(["--dump-dom", "--virtual-time-budget=5000"], url + "#sort=error:desc",
-                       tmp_path / "profile")
-    assert res.returncode == 0, res.stderr[-2000:]
-    dom = _IndexTable()
-    dom.feed(res.stdout)
+    dom = page_dom(url + "#sort=error:desc", tmp_path / "profile", _IndexTable())
     assert dom.body.get("data-sorted") == "error:desc"
     assert [cells[0][0] for _, cells in dom.rows] == ["carol", "bob", "alice", "dave"]
 
-    shot = tmp_path / "index.png"
-    res = run_chromium(["--hide-scrollbars", "--window-size=1024,480", f"--screenshot={shot}"],
-                       url, tmp_path / "profile")
-    assert res.returncode == 0 and shot.is_file(), res.stderr[-2000:]
-    img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
-    assert img.shape[:2] == (480, 1024)
+    img = screenshot(url, tmp_path / "profile", 1024, 480).astype(int)
     # the error text (#a00 on the failed rows' pale red) is the only saturated red on the page
     red = (img[..., 0] > 120) & (img[..., 1] < 70) & (img[..., 2] < 70)
     rows_y = np.flatnonzero(red.any(axis=1))

@@ -25,7 +25,7 @@ from photohair.photo import register_landmarks
 from photohair.validate import METRIC_DEFINITIONS
 from photohair.validate.report import make_report, mask_difference_image, orientation_image
 
-from tests.browser import run_chromium
+from tests.browser import page_dom, screenshot
 
 ROOT = Path(__file__).resolve().parents[2]
 SAMPLE = ROOT / "samples" / "photo_bob_synthetic.project.json"
@@ -206,11 +206,7 @@ class _Dom(HTMLParser):
 def test_report_in_headless_chromium(report, tmp_path):
     res, _ = report
     url = res.html_path.resolve().as_uri()
-    run = run_chromium(["--dump-dom", "--virtual-time-budget=5000"], url,
-                       tmp_path / "chromium-profile")
-    assert run.returncode == 0, run.stderr[-2000:]
-    dom = _Dom()
-    dom.feed(run.stdout)
+    dom = page_dom(url, tmp_path / "chromium-profile", _Dom())
     assert dom.body.get("data-ready") == "1", "the page's load handler did not run"
     assert len(dom.imgs) >= 8
     for img in dom.imgs:
@@ -240,13 +236,8 @@ def test_report_in_headless_chromium(report, tmp_path):
 @pytest.mark.browser
 def test_report_screenshot_shows_the_page(report, tmp_path):
     res, _ = report
-    shot = tmp_path / "shot.png"
-    run = run_chromium(["--hide-scrollbars", "--window-size=1400,1800", f"--screenshot={shot}"],
-                       res.html_path.resolve().as_uri(), tmp_path / "chromium-profile")
-    assert run.returncode == 0 and shot.is_file(), run.stderr[-2000:]
-    from PIL import Image
-    img = np.asarray(Image.open(shot).convert("RGB")).astype(float)
-    assert img.shape[:2] == (1800, 1400)
+    img = screenshot(res.html_path.resolve().as_uri(), tmp_path / "chromium-profile", 1400,
+                     1800).astype(float)
     # the photo (first figure) is drawn: the top-left panel area is not blank page background
     assert img[130:560, 20:440].std() > 20
 
