@@ -30,14 +30,16 @@ from photohair.style.directions import clamp_directions
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
 from photohair.style.project_head import hair_colour, load_project_head, project_scalp
 from photohair.style.shape_model import (SHAPE_MIN_TILT_DEG, cut_params, example_points,
-                                         hold_blended_shapes, shape_feedback)
+                                         hold_blended_shapes, shape_feedback, shape_nodes,
+                                         stiffen_until_held)
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, resample_polylines
-from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
+from photohair.sketch.lift import HULL_CLEARANCE_M
+from photohair.style.volume import (BASE_OFFSET_M, DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     clip_at_crossings, cutting_segments_from_volume,
-                                    distance_to_segments,
-                                    first_crossing_lengths,
+                                    distance_to_segments, drawn_clearance,
+                                    example_hull_ratio, first_crossing_lengths,
                                     hull_offsets, max_offset_from_volume, stroke_segments)
 
 #: Points per guide and render strand in the output polylines.
@@ -264,11 +266,22 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         -1.0, 1.0)))
     hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
 
-    ex_params, ex_reports, ex_offsets = [], [], []
+    ex_offsets = hull_offsets(ex_roots[:, 1], max_offset, layer_range)
+    if shape:  # the drawing is where the user wants the hair (the paper's Figure 4): an
+        # example's hull is at most its stroke's clearance from the head, and the guides
+        # near it keep the same fraction of their layer's offset (photohair.style.volume)
+        cap = np.array([drawn_clearance(dist, st.points, r, hull_ramp, HULL_CLEARANCE_M)
+                        for st, r in zip(strokes, ex_roots)])
+        layers = ex_offsets
+        ex_offsets = np.minimum(layers, np.maximum(cap, BASE_OFFSET_M))
+        ratio = example_hull_ratio(ex_offsets / layers, weights, ex_roots[:, [2, 1]],
+                                   roots.positions_m[:, [2, 1]])
+        offsets = np.maximum(offsets * ratio, np.minimum(offsets, BASE_OFFSET_M))
+    ex_params, ex_reports = [], []
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
         label, root, clamp = labels[i], ex_roots[i], ex_dirs[i]
-        offset = float(hull_offsets(np.array([root[1]]), max_offset, layer_range)[0])
+        offset = float(ex_offsets[i])
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         obstacles += obstacles_extra
         try:
@@ -289,7 +302,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         ex_curls.append(inference.report.curl_normal)
         ex_reports.append(inference.report)
         ex_dense.append(inference.dense_points_m)
-        ex_offsets.append(offset)
     if shape:  # one resolution for every profile: examples solved at another are redone
         n_shape = max(len(p.rest_curvature) for p in ex_params if p.rest_curvature is not None)
         for k, st in enumerate(strokes):
@@ -305,7 +317,6 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                 ex_params[k] = params
                 ex_reports[k] = inference.report
                 ex_dense[k] = inference.dense_points_m
-    ex_offsets = np.array(ex_offsets)
     timings["examples_s"] = time.perf_counter() - t
 
     # --- guide parameters (Section 3.4) ------------------------------------------------
@@ -361,6 +372,16 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                                                                n_el)
                                          for p, r in zip(ex_params, ex_reports)]])
     res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds, initial=initial)
+    if shape:  # guides that slid off the shapes they hold: stiffer, as an example would be
+        def resolve_guides(idx, params):
+            return solve(params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
+                         offsets[idx], seeds[idx], initial=laid[idx])
+
+        guide_params, res = stiffen_until_held(
+            guide_params, laid, res,
+            shape_nodes(guide_params, roots.positions_m, guide_dirs, guide_curls, laid),
+            resolve_guides)
+        all_params = list(guide_params) + list(ex_params)
     dense = helix_points(res, per_element=2)
     lengths = np.array([p.length_m for p in all_params])
     converged = res.converged.copy()

@@ -8,11 +8,15 @@ the build summary carries the inverse step's numbers.  See docs/sketch.md, "The 
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
+from scipy.ndimage import gaussian_filter1d
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvatures
 from photohair.strand.params import clip_profile, resample_profile
+from photohair.strand.shape import chain
 from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
 
@@ -20,6 +24,19 @@ from photohair.style.examples import scale_curl
 #: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
 #: asks the first centimetre for a hairpin the forward solve does not follow.
 SHAPE_MIN_TILT_DEG = 70.0
+#: A guide whose solved shape is farther than this from the shape it holds (mean node distance
+#: over its length) is stiffened REACH_STIFFENING times and solved again, at most REACH_ROUNDS
+#: times, as an example is (photohair.sketch.inverse): grown to full gravity, a guide softer
+#: than its blended shape needs slides off it to another equilibrium (long wavy guides of 2-5x
+#: natural stiffness ended 15 % of their length away).
+GUIDE_REACH_TOLERANCE = 0.01
+REACH_STIFFENING = 4.0
+REACH_ROUNDS = 2
+#: The drawn shapes' waves and curls, for the blend: what a Gaussian of this width (a fraction
+#: of the normalised length) smooths out of a curvature profile; and the most the blend's
+#: waves are amplified back to the examples' (where the examples' waves cancel out).
+WAVE_SCALE = 1.0 / 16.0
+MAX_WAVE_GAIN = 3.0
 
 
 def shape_feedback(report) -> dict:
@@ -58,6 +75,38 @@ def mirrored(q) -> np.ndarray:
     out[:, 0] *= -1.0
     out[:, 2] *= -1.0
     return out
+
+
+def blend_keeping_waves(w_same, w_mirror, targets, mirror) -> np.ndarray:
+    """Curvature profiles (G, m, 3) blended from the examples' (E, m, 3) ``targets`` (weights
+    ``w_same`` (G, E)) and their mirror images ``mirror`` (weights ``w_mirror``), keeping the
+    waves as strong as the examples' blended strength.
+
+    Blended row by row, examples whose waves are out of phase (other lengths, other wave
+    counts) cancel them: between two wavy examples a guide hung straight.  So each profile is
+    split into its smooth part (a Gaussian over WAVE_SCALE of the length) and its waves (the
+    rest); both are blended, and the blend's waves are scaled, along the strand, until their
+    local strength (RMS over the same scale) is the examples' strengths blended, as the paper
+    blends kappa0, by at most MAX_WAVE_GAIN.  A guide with one example's weight takes that
+    example's profile as it is."""
+    m = targets.shape[1]
+    sigma = max(WAVE_SCALE * m, 0.5)
+
+    def split(q):
+        smooth = gaussian_filter1d(q, sigma, axis=1, mode="nearest")
+        return smooth, q - smooth
+
+    def strength(waves):
+        return np.sqrt(gaussian_filter1d(np.sum(waves * waves, axis=2), sigma, axis=1,
+                                         mode="nearest"))
+
+    (s_t, w_t), (s_m, w_m) = split(targets), split(mirror)
+    smooth = np.einsum("ge,emc->gmc", w_same, s_t) + np.einsum("ge,emc->gmc", w_mirror, s_m)
+    waves = np.einsum("ge,emc->gmc", w_same, w_t) + np.einsum("ge,emc->gmc", w_mirror, w_m)
+    want = (w_same + w_mirror) @ strength(w_t)  # mirror images are as strong
+    have = strength(waves)
+    gain = np.clip(want / np.maximum(have, 1e-12), 1.0, MAX_WAVE_GAIN)
+    return smooth + gain[..., None] * waves
 
 
 def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
@@ -100,8 +149,7 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     side_g = np.where(np.asarray(roots_m)[:, 0] > 0.0, 1.0, -1.0)
     same = side_g[:, None] == side_ex[None, :]  # (G, E)
     W = np.asarray(weights)
-    blended = (np.einsum("ge,emc->gmc", W * same, targets)
-               + np.einsum("ge,emc->gmc", W * ~same, mirror))
+    blended = blend_keeping_waves(W * same, W * ~same, targets, mirror)
     curls = head_frames(normals, dirs)
     e_inferred = np.exp(W @ np.log([p.young_modulus_pa for p in ex_inferred]))
     e_slider = np.exp(W @ np.log([p.young_modulus_pa for p in ex_params]))
@@ -114,6 +162,68 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     out = [p.replace(rest_curvature=clip_profile(q0[g]), young_modulus_pa=float(e_slider[g]))
            for g, p in enumerate(guide_params)]
     return out, curls, np.asarray(blended)
+
+
+def shape_nodes(params, roots, directions, curls, curvatures) -> np.ndarray:
+    """Nodes (G, N+1, 3) of the super-helix chains with curvatures (G, N, 3), clamped at
+    ``roots`` along ``directions`` with d1 toward ``curls`` (solve_statics' conventions)."""
+    q = np.asarray(curvatures, dtype=np.float64)
+    out = np.zeros((len(q), q.shape[1] + 1, 3))
+    for g, (p, r, d, c) in enumerate(zip(params, roots, directions, curls)):
+        d3 = d / np.linalg.norm(d)
+        d1 = c - (c @ d3) * d3
+        d1 /= np.linalg.norm(d1)
+        out[g] = chain(np.ascontiguousarray(q[g]), p.length_m / len(q[g]),
+                       np.stack([d1, np.cross(d3, d1), d3], axis=1), np.asarray(r, float))[0]
+    return out
+
+
+def stiffen_until_held(params, held, result, targets, resolve):
+    """Guides that slid off the shapes they hold, stiffened until they hold them.
+
+    ``params`` (G StrandParams whose rest curvature holds the curvatures ``held`` (G, N, 3)),
+    ``result`` a StaticsResult whose first G strands are theirs, ``targets`` (G, N+1, 3) the held shapes' nodes,
+    ``resolve(indices, params)`` solves those guides again (from their held shapes).  A guide
+    farther than GUIDE_REACH_TOLERANCE from its shape gets REACH_STIFFENING x the stiffness
+    and the rest curvature that holds the same shape at it (q0 - q* scales as 1 / stiffness:
+    the pushes of the head do not change); its better solve is kept.  Returns (params,
+    result)."""
+    params = list(params)
+    lengths = np.array([p.length_m for p in params])
+
+    def deviation(points, idx):
+        return np.linalg.norm(points - targets[idx], axis=2).mean(axis=1) / lengths[idx]
+
+    off = deviation(result.points[:len(params)], np.arange(len(params)))
+    for _ in range(REACH_ROUNDS):
+        idx = np.nonzero(off > GUIDE_REACH_TOLERANCE)[0]
+        if not len(idx):
+            break
+        stiffer = []
+        for g in idx:
+            q = resample_profile(np.asarray(held[g]), len(params[g].rest_curvature))
+            q0 = np.asarray(params[g].rest_curvature)
+            stiffer.append(params[g].replace(
+                young_modulus_pa=REACH_STIFFENING * params[g].young_modulus_pa,
+                rest_curvature=clip_profile(q + (q0 - q) / REACH_STIFFENING)))
+        sub = resolve(idx, stiffer)
+        new = deviation(sub.points, idx)
+        better = new < off[idx]
+        result = _replaced(result, idx[better], sub, np.nonzero(better)[0])
+        for j in np.nonzero(better)[0]:
+            params[idx[j]] = stiffer[j]
+        off[idx[better]] = new[better]
+    return params, result
+
+
+def _replaced(result, idx, sub, rows):
+    """``result`` with its strands ``idx`` replaced by the strands ``rows`` of ``sub``."""
+    changes = {}
+    for f in dataclasses.fields(result):
+        a = np.array(getattr(result, f.name))
+        a[idx] = getattr(sub, f.name)[rows]
+        changes[f.name] = a
+    return dataclasses.replace(result, **changes)
 
 
 def example_points(batch, inferred, shape: bool, overridden: bool):

@@ -5,6 +5,12 @@
   ``BASE_OFFSET_M`` at the lowest root to the maximum offset at the highest.  The volume stroke is
   projected on the sagittal plane x = 0. Its points above the lowest point of the scalp are
   measured with the head's distance field, and the largest distance becomes the maximum offset.
+* The examples' own hulls (issue 11, the shape model): an example stroke drawn inside the volume
+  is where the user wants that strand, so its hull offset is at most the clearance its drawing
+  has from the head (:func:`drawn_clearance`), and guides rooted near it (in the side view)
+  take the same fraction of their layer's offset, fading into the volume's layers over
+  ``EXAMPLE_REACH_M`` (:func:`example_hull_ratio`): the volume still lifts the hair away from
+  the examples, and the strands the user drew are not pushed off their drawing.
 * Cutting by the volume stroke (3.5.2): the stroke's segments, in drawing order, get normals that
   a vote turns to the interior side. A segment below the scalp whose interior normal points up
   (within 90 deg of +Y) trims every strand whose side-view projection crosses it.
@@ -35,6 +41,15 @@ DEFAULT_MAX_OFFSET_M = 0.008
 MAX_OFFSET_LIMIT_M = 0.15
 #: Shortest length a cut leaves (m).
 MIN_CUT_LENGTH_M = 0.01
+#: Fraction of an example stroke's points that may dip inside its hull (and be moved out onto
+#: it): a hand-drawn line wavers by a millimetre or two over the head.
+CLEARANCE_QUANTILE = 0.02
+#: How far (m) a point of an example's drawing may be moved out onto its hull: about the
+#: accuracy of a hand-drawn line.
+CLEARANCE_TOLERANCE_M = 5e-4
+#: Side-view distance (m) over which an example's hull fades into the volume's layers: the
+#: lock of hair one drawn strand stands for (two guide spacings of a 200-guide head).
+EXAMPLE_REACH_M = 0.03
 
 
 def side_view_to_sagittal(uv: np.ndarray) -> np.ndarray:
@@ -82,6 +97,64 @@ def hull_offsets(root_heights_m: np.ndarray, max_offset_m: float,
     span = hi - lo
     t = np.clip((y - lo) / span, 0.0, 1.0) if span > 0 else np.ones_like(y)
     return BASE_OFFSET_M + (max(max_offset_m, BASE_OFFSET_M) - BASE_OFFSET_M) * t
+
+
+def drawn_clearance(distance_field, points_uv, root_m, ramp: float,
+                    clearance_m: float = 0.0) -> float:
+    """Largest hull offset (m) that moves an example's drawing by at most
+    CLEARANCE_TOLERANCE_M, but for CLEARANCE_QUANTILE of its points; +inf when nothing of it
+    is near the head.
+
+    The stroke is placed as its strand's target is (photohair.sketch.lift): in the side-view
+    plane through its root ``root_m``, root at the root.  Its points in the hair layer (outside
+    the head, signed distance ``phi`` >= 0) where the hull's ramp from the root,
+    ``min(offset, ramp s)``, reaches past their clearance are the ones a larger offset would
+    push off the drawing (a point rising from the root more steeply than the ramp is never
+    pushed); points inside the head are moved along the view direction, which the
+    side view does not see, and do not count.  ``clearance_m`` is kept between the drawing and
+    the hull.
+
+    Parameters
+    ----------
+    distance_field : photohair.head.DistanceField
+    points_uv : (n, 2) array
+        The stroke, side-view metres, root first.
+    root_m : (3,) array
+        Its root on the scalp, metres.
+    ramp : float
+        The hull obstacle's ramp (photohair.strand.SignedDistanceObstacle).
+    """
+    uv = np.asarray(points_uv, dtype=np.float64)
+    root = np.asarray(root_m, dtype=np.float64)
+    pts = np.column_stack([np.full(len(uv), root[0]), uv[:, 1] - uv[0, 1] + root[1],
+                           uv[:, 0] - uv[0, 0] + root[2]])
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(uv, axis=0), axis=1))])
+    phi = distance_field.sample(pts)
+    # a hull of offset h moves a point by min(h, ramp s) - phi: more than the tolerance only
+    # where the ramp reaches past it, and then exactly when h > phi + tolerance
+    bound = phi + CLEARANCE_TOLERANCE_M
+    near = np.isfinite(phi) & (phi >= 0.0) & (ramp * s > bound)
+    # the largest offset leaving at most CLEARANCE_QUANTILE of all the points moved more
+    k = int(CLEARANCE_QUANTILE * len(uv))
+    if k >= np.count_nonzero(near):
+        return float("inf")
+    return float(np.sort(bound[near])[k] - clearance_m)
+
+
+def example_hull_ratio(example_ratio, weights, example_uv, guide_uv,
+                       reach_m: float = EXAMPLE_REACH_M) -> np.ndarray:
+    """(G,) fraction of its layer's hull offset each guide keeps, from the examples'
+    fractions ``example_ratio`` (E,) (an example's own offset over its layer's, <= 1).
+
+    The interpolation weights (G, E) blend them as the other parameters, each example's
+    share faded by a Gaussian of the side-view distance from its root (``reach_m``), so that
+    a guide rooted at an example takes its fraction and a guide far from every example keeps
+    its full layer (the volume stroke's hair volume)."""
+    r = np.asarray(example_ratio, dtype=np.float64)
+    d = np.linalg.norm(np.asarray(guide_uv, dtype=np.float64)[:, None, :]
+                       - np.asarray(example_uv, dtype=np.float64)[None, :, :], axis=2)
+    share = np.asarray(weights, dtype=np.float64) * np.exp(-(d / reach_m) ** 2)
+    return 1.0 - share @ (1.0 - r)
 
 
 def cutting_segments_from_volume(volume_uv, scalp_low_v: float) -> np.ndarray:

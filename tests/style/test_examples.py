@@ -77,32 +77,91 @@ def test_full_build_hangs_each_example_as_it_was_fitted(name):
                                                              rel=0.01), ex.stroke_id
 
 
-def test_shape_model_on_the_head_keeps_the_drawn_waves():
-    # long_wavy in the shape model: the wavy examples look like their strokes (side view) and
-    # the guides carry waves (curliness of their side views), where the paper's strands hang
-    # almost straight
-    from photohair.sketch.lift import chamfer_over_length, curliness_by_quarter
+def _first_part(p, fraction, n=400):
+    """The first ``fraction`` of polyline p (k, d), n points evenly spaced by arc length."""
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+    t = np.linspace(0.0, fraction * s[-1], n)
+    return np.stack([np.interp(t, s, p[:, a]) for a in range(p.shape[1])], axis=1)
+
+
+@pytest.fixture(scope="module")
+def long_wavy_builds():
     from photohair.style import build_hairstyle
     project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
         guides=40, strands=100, strand_model="shape")
-    hs = build_hairstyle(project)
-    errs = []
-    for st, ex in zip(project.strand_strokes, hs.examples):
-        uv = ex.points_m[:, [2, 1]]
-        errs.append(chamfer_over_length(uv, st.points, ex.report.drawn_length_m))
+    return project, build_hairstyle(project), build_hairstyle(
+        project.with_settings(strand_model="paper"))
+
+
+def test_shape_model_on_the_head_keeps_the_drawn_waves(long_wavy_builds):
+    # long_wavy in the shape model: the wavy examples look like their strokes (side view),
+    # although the sample's volume stroke asks for a hull larger than the strokes' clearance
+    # from the head (the examples' hulls are capped at that clearance; pushed out onto the
+    # volume's hull they were 0.02-0.05 of their length off), and the guides carry waves
+    # where the paper's strands hang almost straight
+    from photohair.sketch.lift import chamfer_over_length, curliness_by_quarter
+    from photohair.style.interpolate import interpolation_weights
+    project, hs, paper = long_wavy_builds
+    assert project.volume is not None
+    strokes = [st.points for st in project.strand_strokes]
+    for st, ex in zip(strokes, hs.examples):
+        err = chamfer_over_length(ex.points_m[:, [2, 1]], st, ex.report.drawn_length_m)
+        assert err <= 0.01, (ex.stroke_id, err)
         assert ex.params.rest_curvature is not None
-    # (on the head the strokes are moved onto the hair volume's hull: above the 0.01 of a free
-    # strand, docs/sketch.md)
-    assert np.median(errs) < 0.03, errs
     # waves where they were drawn: per quarter of the length, the guides' median curliness
-    # (1 - chord / arc, side view) is the drawn strokes' (the paper's guides hang straight in
-    # the middle and gather their curl at the tip)
-    drawn = np.median([curliness_by_quarter(st.points) for st in project.strand_strokes], axis=0)
-    curl = lambda g: np.median([curliness_by_quarter(x[:, [2, 1]]) for x in g], axis=0)  # noqa
-    paper = build_hairstyle(project.with_settings(strand_model="paper"))
-    assert np.all(drawn[1:3] > 0.03), drawn  # the sample is wavy along its whole length
-    assert np.abs(curl(hs.guides_m) - drawn).max() < 0.04, (curl(hs.guides_m), drawn)
-    assert np.abs(curl(paper.guides_m) - drawn).max() > 0.1, (curl(paper.guides_m), drawn)
+    # (1 - chord / arc, side view) is that of the strokes they were blended from (each
+    # guide's examples with its interpolation weights, over the part of the strokes that a
+    # cut guide kept); the paper's guides hang straight in the middle and gather their curl
+    # at the tip
+    W = interpolation_weights(np.array([ex.root_uv for ex in hs.examples]),
+                              hs.roots.positions_m[:, [2, 1]])
+    full = W @ np.array([ex.params.length_m for ex in hs.examples])
+
+    def curliness(build):
+        got, want = [], []
+        for g, x in enumerate(build.guides_m):
+            kept = min(1.0, np.linalg.norm(np.diff(x, axis=0), axis=1).sum() / full[g])
+            want.append(W[g] @ [curliness_by_quarter(_first_part(s, kept)) for s in strokes])
+            got.append(curliness_by_quarter(x[:, [2, 1]]))
+        return np.median(got, axis=0), np.median(want, axis=0)
+
+    got, want = curliness(hs)
+    assert np.all(want[1:3] > 0.03), want  # the sample is wavy along its whole length
+    assert np.abs(got - want).max() < 0.04, (got, want)
+    got_paper, want_paper = curliness(paper)
+    assert np.abs(got_paper - want_paper).max() > 0.1, (got_paper, want_paper)
     assert hs.guide_converged.mean() > 0.9
     dist = hs.head.distance_field
     assert dist.sample(hs.guides_m[:, 2:].reshape(-1, 3)).min() > -0.003
+
+
+def test_the_volume_still_lifts_the_guides_away_from_the_examples(long_wavy_builds):
+    # the examples' capped hulls fade into the volume's layers: guides rooted two reaches
+    # (side view) from every example keep their layer's offset, and stand farther from the
+    # head than the same guides built without the volume stroke
+    from photohair.io import Project
+    from photohair.style import build_hairstyle
+    from photohair.style.volume import EXAMPLE_REACH_M, hull_offsets
+    project, hs, _ = long_wavy_builds
+    ex_uv = np.array([ex.root_uv for ex in hs.examples])
+    uv = hs.roots.positions_m[:, [2, 1]]
+    far = np.linalg.norm(uv[:, None] - ex_uv[None], axis=2).min(axis=1) > 2 * EXAMPLE_REACH_M
+    assert far.sum() >= 5
+    y = hs.roots.positions_m[:, 1]
+    layers = hull_offsets(y, hs.max_offset_m, (y.min(), y.max()))
+    np.testing.assert_allclose(hs.hull_offsets_m[far], layers[far], rtol=0.02)
+    near = np.linalg.norm(uv[:, None] - ex_uv[None], axis=2).min(axis=1) < 0.3 * EXAMPLE_REACH_M
+    assert np.all(hs.hull_offsets_m[near] < layers[near])
+    bare = build_hairstyle(Project(project.head_mesh, settings=project.settings, strokes=tuple(
+        st for st in project.strokes if st.kind != "volume"), face_sphere=project.face_sphere))
+    dist = hs.head.distance_field
+    thick = far & (layers >= 0.01)  # the volume's layers, well above the 8 mm default maximum
+    assert thick.sum() >= 3
+
+    def clearance(build):  # each guide's median distance from the head over its first half
+        half = build.guides_m.shape[1] // 2
+        return np.array([np.median(dist.sample(g[1:half])) for g in build.guides_m[thick]])
+
+    assert np.all(clearance(hs) >= 0.8 * layers[thick]), (clearance(hs), layers[thick])
+    assert clearance(hs).mean() > clearance(bare).mean() + 0.004, (clearance(hs),
+                                                                   clearance(bare))

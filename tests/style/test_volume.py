@@ -5,8 +5,9 @@ import pytest
 
 from photohair.errors import StrokeError
 from photohair.head import distance_field
-from photohair.style.volume import (BASE_OFFSET_M, cutting_segments_from_volume,
-                                    first_crossing_lengths, hull_offsets,
+from photohair.style.volume import (BASE_OFFSET_M, EXAMPLE_REACH_M,
+                                    cutting_segments_from_volume, drawn_clearance,
+                                    example_hull_ratio, first_crossing_lengths, hull_offsets,
                                     max_offset_from_volume)
 
 
@@ -32,6 +33,41 @@ def test_volume_stroke_inside_the_head_is_refused(sphere_field):
         max_offset_from_volume(sphere_field, [[0.0, 0.05], [0.01, 0.06]], scalp_low_v=0.0)
     with pytest.raises(StrokeError, match="no point above the scalp"):
         max_offset_from_volume(sphere_field, [[0.0, -0.2], [0.01, -0.3]], scalp_low_v=0.0)
+
+
+def test_drawn_clearance_is_how_far_the_stroke_runs_from_the_head(sphere_field):
+    # a stroke rooted on the sphere (radius 0.1) at the top that rises to 8 mm above it and
+    # runs round it: it may lie on a hull of 8 mm (+ the 0.5 mm tolerance; the field's
+    # accuracy: a few tenths of a mm), the steep rise from the root (above the hull's ramp)
+    # does not count; a stroke hanging free of the head has no clearance limit
+    a = np.linspace(np.pi / 2, np.pi / 2 - 1.2, 200)
+    r = 0.1 + 0.008 * np.clip((np.pi / 2 - a) / 0.05, 0.0, 1.0)
+    stroke = np.c_[r * np.cos(a), r * np.sin(a)]  # (u, v) = (z, y)
+    root = np.array([0.0, 0.1, 0.0])
+    assert drawn_clearance(sphere_field, stroke, root, ramp=0.8) == pytest.approx(0.0085,
+                                                                                  abs=5e-4)
+    # a few points dipping to 3 mm (under CLEARANCE_QUANTILE of the stroke) are moved out
+    dipped = stroke.copy()
+    dipped[100:103] *= 0.103 / np.linalg.norm(dipped[100:103], axis=1, keepdims=True)
+    assert drawn_clearance(sphere_field, dipped, root, ramp=0.8) == pytest.approx(0.0085,
+                                                                                  abs=5e-4)
+    # ... but a stroke lying 3 mm above the head for a third of its length may not be lifted
+    low = stroke.copy()
+    low[120:] *= 0.103 / np.linalg.norm(low[120:], axis=1, keepdims=True)
+    assert drawn_clearance(sphere_field, low, root, ramp=0.8) == pytest.approx(0.0035,
+                                                                               abs=5e-4)
+    hang = np.c_[np.zeros(50), np.linspace(-0.15, -0.3, 50)]
+    assert drawn_clearance(sphere_field, hang, np.array([0.0, -0.15, 0.0]), 0.8) == np.inf
+
+
+def test_example_hull_ratio_fades_from_the_example_to_the_volume():
+    ex = np.array([[0.0, 0.1]])
+    guides = np.array([[0.0, 0.1], [EXAMPLE_REACH_M, 0.1], [3 * EXAMPLE_REACH_M, 0.1]])
+    r = example_hull_ratio([0.25], np.ones((3, 1)), ex, guides)
+    np.testing.assert_allclose(r, [0.25, 1.0 - 0.75 / np.e, 1.0 - 0.75 * np.exp(-9.0)])
+    # two examples blended by their weights: a guide halfway between two at the same spot
+    r2 = example_hull_ratio([0.2, 0.6], np.array([[0.5, 0.5]]), np.r_[ex, ex], ex)
+    assert r2 == pytest.approx([0.4])
 
 
 def test_hull_offsets_grow_with_root_height():
