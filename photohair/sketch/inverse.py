@@ -18,6 +18,7 @@ squares in the K^-1 norm; its normalised residual is 0 when such a rod holds the
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -28,7 +29,7 @@ from scipy.spatial import cKDTree
 
 from photohair.sketch.lift import (CHAMFER_STEP_M, clamp_transition, curliness_by_quarter,
                                    side_view, target_curve)
-from photohair.strand import helix_points, solve_statics
+from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
 from photohair.strand.statics import helix_samples
 from photohair.strand.inverse import inverse_rest_curvature
 from photohair.strand.params import NATURAL_YOUNG_MODULUS_PA, StrandParams, clip_profile
@@ -225,12 +226,15 @@ def fit_shape(m, base: StrandParams, root, direction, normal, *, obstacles=(),
     # q0 - q* = (l K)^-1 (G - B lambda) and the pushes lambda minimise a K^-1-weighted norm,
     # so a stiffness factor a leaves lambda as it is and divides q0 - q* by a
     change = inv.rest_curvature - fit.curvatures
+    # the head's pushes counted on above, carried by the solve's hull penalty at a small depth
+    held = [dataclasses.replace(ob, min_stiffness_n_m=inv.hull_stiffness_n_m)
+            if isinstance(ob, SignedDistanceObstacle) else ob for ob in obstacles]
     for attempt in range(REACH_ATTEMPTS):
         trial = params.replace(young_modulus_pa=e_nat * scale)
         trial = trial.replace(rest_curvature=clip_profile(fit.curvatures + change / scale,
                                                           MAX_REST_FRACTION))
         res = solve_statics(trial, root[None], np.asarray(direction)[None],
-                            np.asarray(normal)[None], elements=n_el, obstacles=obstacles,
+                            np.asarray(normal)[None], elements=n_el, obstacles=held,
                             gravity=gravity)
         dense = helix_points(res, per_element=DENSE_PER_ELEMENT)[0]
         err = error(dense)[0]

@@ -40,6 +40,10 @@ from photohair.strand.statics import _prepare
 
 #: A node closer than this (m) to an obstacle's surface (its hull) may be pushed by it.
 CONTACT_GAP_M = 1e-3
+#: Penetration (m) at which the forward solve's hull penalty carries the pushes inverse statics
+#: chose: the solver's default penalty, tuned to the strand's own load, would let a node
+#: pushed by several times that load sink centimetres, and the shape slide off the head.
+PUSH_DEPTH_M = 2e-4
 #: Step of the Hessian's central differences: turning angle per element, radians.
 HESSIAN_STEP_RAD = 1e-5
 
@@ -79,6 +83,13 @@ class InverseResult:
     def stable(self) -> bool:
         """The target is a strict minimum at the strand's own stiffness."""
         return bool(self.min_eigenvalue > 0.0)
+
+    @property
+    def hull_stiffness_n_m(self) -> float:
+        """Hull penalty stiffness (N/m) that carries the largest push at PUSH_DEPTH_M: give it
+        to ``SignedDistanceObstacle(min_stiffness_n_m=)`` for the forward solve (0 without
+        pushes)."""
+        return float(np.max(self.contact_forces_n, initial=0.0)) / PUSH_DEPTH_M
 
     @property
     def max_rest_change_per_m(self) -> float:

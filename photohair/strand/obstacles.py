@@ -45,6 +45,10 @@ class SignedDistanceObstacle:
     ramp : float
         The hull offset at arc length s from the root is ``min(offset, ramp * s)``; a root
         leaving at angle a from the normal needs ``ramp < cos(a)`` to start clear of its hull.
+    min_stiffness_n_m : float or (S,) array
+        A floor on the automatic penalty stiffness of each strand (N/m), e.g. so that the
+        pushes inverse statics counted on are carried at a small penetration
+        (photohair.strand.inverse.InverseResult.hull_stiffness_n_m).
     """
 
     origin: np.ndarray
@@ -53,6 +57,7 @@ class SignedDistanceObstacle:
     offset_m: float | np.ndarray = 0.0
     stiffness_n_m: float | None = None
     ramp: float = 0.8
+    min_stiffness_n_m: float | np.ndarray = 0.0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.ramp) and 0.0 < self.ramp <= 1.0):
@@ -84,14 +89,18 @@ class SignedDistanceObstacle:
         object.__setattr__(self, "origin", origin)
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "offset_m", offset)
+        floor = np.asarray(self.min_stiffness_n_m, dtype=np.float64)
+        if not np.all(np.isfinite(floor)) or np.any(floor < 0):
+            raise ParameterError("SignedDistanceObstacle.min_stiffness_n_m must be finite and >= 0")
+        object.__setattr__(self, "min_stiffness_n_m", floor)
 
     @classmethod
-    def from_field(cls, dist, offset_m=0.0, stiffness_n_m=None,
-                   ramp: float = 0.8) -> "SignedDistanceObstacle":
+    def from_field(cls, dist, offset_m=0.0, stiffness_n_m=None, ramp: float = 0.8,
+                   min_stiffness_n_m=0.0) -> "SignedDistanceObstacle":
         """Build from any object with ``origin``, ``spacing_m`` and ``values`` (the head's
         ``DistanceField``)."""
         return cls(dist.origin, float(dist.spacing_m), dist.values, offset_m, stiffness_n_m,
-                   ramp)
+                   ramp, min_stiffness_n_m)
 
 
 @dataclass(frozen=True)

@@ -286,6 +286,7 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
     ramp_h = HULL_RAMP
     spheres = []
     kpen_user = None
+    kpen_floor = np.zeros(S)
     n_sdf = 0
     for ob in obstacles:
         if isinstance(ob, SignedDistanceObstacle):
@@ -296,6 +297,8 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
             off = np.broadcast_to(np.asarray(ob.offset_m, dtype=np.float64), (S,))
             offsets = np.array(off)
             ramp_h = float(ob.ramp)
+            kpen_floor = np.broadcast_to(np.asarray(ob.min_stiffness_n_m, dtype=np.float64),
+                                         (S,))
             kpen_user = ob.stiffness_n_m if ob.stiffness_n_m is not None else kpen_user
         elif isinstance(ob, SphereObstacle):
             spheres.append([*ob.center_m, ob.radius_m])
@@ -313,7 +316,7 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
     if kpen_user is not None:
         kpen = np.full(S, float(kpen_user))
     else:
-        kpen = load / PENALTY_DEPTH_M
+        kpen = np.maximum(load / PENALTY_DEPTH_M, kpen_floor)
     anchors = anchor_rows(ties, S, n_el, load)
 
     return _Problem(S, n_el, plist, gvec, lengths, kdiag, om0, mass, R0, roots, sdf,

@@ -168,3 +168,28 @@ def test_side_view_error_is_the_chamfer_metric():
     assert curl == pytest.approx(np.abs(curliness_by_quarter(side_view(other))
                                         - curliness_by_quarter(side_view(curve))).max())
     assert err > 1e-4
+
+
+def test_a_fringe_held_up_by_the_head_needs_no_styling_product():
+    # the long_wavy sample's fringe, swept forward over the forehead on the bundled head (5 mm
+    # hull): the forehead's push holds it up (inverse statics' NNLS), and the forward solve's
+    # hull penalty carries that push at a fraction of a millimetre (the solver's default,
+    # tuned to the strand's own weight, let the pushed node sink centimetres: the strand fell
+    # off its drawing and the inference stiffened it 64x to stand on its own)
+    from pathlib import Path
+
+    from photohair.io import load_project
+    from photohair.style.examples import head_obstacle, locate_root
+    from photohair.style.hairstyle import load_project_head, project_scalp
+    project = load_project(Path(__file__).resolve().parents[2] / "samples"
+                           / "long_wavy.project.json")
+    head = load_project_head(project)
+    scalp = project_scalp(head, project.hairline.points)
+    fringe = project.strand_strokes[1].points
+    root, _, _ = locate_root(head, scalp, fringe)
+    inf = infer_strand(fringe, root_m=root, obstacles=(head_obstacle(head, 0.005),))
+    rep = inf.report
+    assert rep.contact_force_n > 10 * inf.params.weight_per_length_n_m * inf.params.length_m
+    assert rep.stiffness_factor <= 4.0, rep.stiffness_factor
+    assert rep.shape_error <= 0.004  # the reach tolerance of the shape path
+    assert chamfer_over_length(_side(inf, fringe), fringe, rep.drawn_length_m) < 0.01
