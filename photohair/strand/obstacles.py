@@ -91,7 +91,8 @@ class SignedDistanceObstacle:
         object.__setattr__(self, "offset_m", offset)
         floor = np.asarray(self.min_stiffness_n_m, dtype=np.float64)
         if not np.all(np.isfinite(floor)) or np.any(floor < 0):
-            raise ParameterError("SignedDistanceObstacle.min_stiffness_n_m must be finite and >= 0")
+            raise ParameterError(
+                "SignedDistanceObstacle.min_stiffness_n_m must be finite and >= 0")
         object.__setattr__(self, "min_stiffness_n_m", floor)
 
     @classmethod

@@ -268,14 +268,13 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
 
     ex_offsets = hull_offsets(ex_roots[:, 1], max_offset, layer_range)
     if shape:  # the drawing is where the user wants the hair (the paper's Figure 4): an
-        # example's hull is at most its stroke's clearance from the head, and the guides
-        # near it keep the same fraction of their layer's offset (photohair.style.volume)
+        # example's hull is at most its stroke's clearance from the head, and the guides keep
+        # the examples' fractions of their layers' offsets, blended (photohair.style.volume)
         cap = np.array([drawn_clearance(dist, st.points, r, hull_ramp, HULL_CLEARANCE_M)
                         for st, r in zip(strokes, ex_roots)])
         layers = ex_offsets
         ex_offsets = np.minimum(layers, np.maximum(cap, BASE_OFFSET_M))
-        ratio = example_hull_ratio(ex_offsets / layers, weights, ex_roots[:, [2, 1]],
-                                   roots.positions_m[:, [2, 1]])
+        ratio = example_hull_ratio(ex_offsets / layers, weights)
         offsets = np.maximum(offsets * ratio, np.minimum(offsets, BASE_OFFSET_M))
     ex_params, ex_reports = [], []
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
@@ -373,6 +372,10 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                                          for p, r in zip(ex_params, ex_reports)]])
     res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds, initial=initial)
     if shape:  # guides that slid off the shapes they hold: stiffer, as an example would be
+        # (not those the stiffness slider softened: they are meant to sag)
+        softened = [bool(overrides and "young_modulus_pa" in overrides.get(st.id, {}))
+                    for st in strokes]
+
         def resolve_guides(idx, params):
             return solve(params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
                          offsets[idx], seeds[idx], initial=laid[idx])
@@ -380,7 +383,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         guide_params, res = stiffen_until_held(
             guide_params, laid, res,
             shape_nodes(guide_params, roots.positions_m, guide_dirs, guide_curls, laid),
-            resolve_guides)
+            resolve_guides, free=weights[:, softened].sum(axis=1) < 1e-9)
         all_params = list(guide_params) + list(ex_params)
     dense = helix_points(res, per_element=2)
     lengths = np.array([p.length_m for p in all_params])

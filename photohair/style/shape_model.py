@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.ndimage import gaussian_filter1d
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvatures
@@ -32,11 +31,6 @@ SHAPE_MIN_TILT_DEG = 70.0
 GUIDE_REACH_TOLERANCE = 0.01
 REACH_STIFFENING = 4.0
 REACH_ROUNDS = 2
-#: The drawn shapes' waves and curls, for the blend: what a Gaussian of this width (a fraction
-#: of the normalised length) smooths out of a curvature profile; and the most the blend's
-#: waves are amplified back to the examples' (where the examples' waves cancel out).
-WAVE_SCALE = 1.0 / 16.0
-MAX_WAVE_GAIN = 3.0
 
 
 def shape_feedback(report) -> dict:
@@ -75,38 +69,6 @@ def mirrored(q) -> np.ndarray:
     out[:, 0] *= -1.0
     out[:, 2] *= -1.0
     return out
-
-
-def blend_keeping_waves(w_same, w_mirror, targets, mirror) -> np.ndarray:
-    """Curvature profiles (G, m, 3) blended from the examples' (E, m, 3) ``targets`` (weights
-    ``w_same`` (G, E)) and their mirror images ``mirror`` (weights ``w_mirror``), keeping the
-    waves as strong as the examples' blended strength.
-
-    Blended row by row, examples whose waves are out of phase (other lengths, other wave
-    counts) cancel them: between two wavy examples a guide hung straight.  So each profile is
-    split into its smooth part (a Gaussian over WAVE_SCALE of the length) and its waves (the
-    rest); both are blended, and the blend's waves are scaled, along the strand, until their
-    local strength (RMS over the same scale) is the examples' strengths blended, as the paper
-    blends kappa0, by at most MAX_WAVE_GAIN.  A guide with one example's weight takes that
-    example's profile as it is."""
-    m = targets.shape[1]
-    sigma = max(WAVE_SCALE * m, 0.5)
-
-    def split(q):
-        smooth = gaussian_filter1d(q, sigma, axis=1, mode="nearest")
-        return smooth, q - smooth
-
-    def strength(waves):
-        return np.sqrt(gaussian_filter1d(np.sum(waves * waves, axis=2), sigma, axis=1,
-                                         mode="nearest"))
-
-    (s_t, w_t), (s_m, w_m) = split(targets), split(mirror)
-    smooth = np.einsum("ge,emc->gmc", w_same, s_t) + np.einsum("ge,emc->gmc", w_mirror, s_m)
-    waves = np.einsum("ge,emc->gmc", w_same, w_t) + np.einsum("ge,emc->gmc", w_mirror, w_m)
-    want = (w_same + w_mirror) @ strength(w_t)  # mirror images are as strong
-    have = strength(waves)
-    gain = np.clip(want / np.maximum(have, 1e-12), 1.0, MAX_WAVE_GAIN)
-    return smooth + gain[..., None] * waves
 
 
 def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
@@ -149,7 +111,8 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     side_g = np.where(np.asarray(roots_m)[:, 0] > 0.0, 1.0, -1.0)
     same = side_g[:, None] == side_ex[None, :]  # (G, E)
     W = np.asarray(weights)
-    blended = blend_keeping_waves(W * same, W * ~same, targets, mirror)
+    blended = (np.einsum("ge,emc->gmc", W * same, targets)
+               + np.einsum("ge,emc->gmc", W * ~same, mirror))
     curls = head_frames(normals, dirs)
     e_inferred = np.exp(W @ np.log([p.young_modulus_pa for p in ex_inferred]))
     e_slider = np.exp(W @ np.log([p.young_modulus_pa for p in ex_params]))
@@ -178,16 +141,17 @@ def shape_nodes(params, roots, directions, curls, curvatures) -> np.ndarray:
     return out
 
 
-def stiffen_until_held(params, held, result, targets, resolve):
+def stiffen_until_held(params, held, result, targets, resolve, free=None):
     """Guides that slid off the shapes they hold, stiffened until they hold them.
 
-    ``params`` (G StrandParams whose rest curvature holds the curvatures ``held`` (G, N, 3)),
-    ``result`` a StaticsResult whose first G strands are theirs, ``targets`` (G, N+1, 3) the held shapes' nodes,
-    ``resolve(indices, params)`` solves those guides again (from their held shapes).  A guide
-    farther than GUIDE_REACH_TOLERANCE from its shape gets REACH_STIFFENING x the stiffness
-    and the rest curvature that holds the same shape at it (q0 - q* scales as 1 / stiffness:
-    the pushes of the head do not change); its better solve is kept.  Returns (params,
-    result)."""
+    ``params``: G StrandParams whose rest curvature holds the curvatures ``held`` (G, N, 3);
+    ``result``: a StaticsResult whose first G strands are theirs; ``targets`` (G, N+1, 3):
+    the held shapes' nodes; ``resolve(indices, params)`` solves those guides again (from
+    their held shapes).  A guide farther than GUIDE_REACH_TOLERANCE from its shape gets
+    REACH_STIFFENING x the stiffness and the rest curvature that holds the same shape at it (q0 - q* scales as 1 / stiffness:
+    the pushes of the head do not change); its better solve is kept.  Only the guides of
+    ``free`` (G,) bool are stiffened (default all): a guide the user's stiffness slider
+    softened is meant to sag off its shape.  Returns (params, result)."""
     params = list(params)
     lengths = np.array([p.length_m for p in params])
 
@@ -196,7 +160,8 @@ def stiffen_until_held(params, held, result, targets, resolve):
 
     off = deviation(result.points[:len(params)], np.arange(len(params)))
     for _ in range(REACH_ROUNDS):
-        idx = np.nonzero(off > GUIDE_REACH_TOLERANCE)[0]
+        idx = np.nonzero((off > GUIDE_REACH_TOLERANCE)
+                         & (True if free is None else np.asarray(free)))[0]
         if not len(idx):
             break
         stiffer = []

@@ -7,10 +7,10 @@
   measured with the head's distance field, and the largest distance becomes the maximum offset.
 * The examples' own hulls (issue 11, the shape model): an example stroke drawn inside the volume
   is where the user wants that strand, so its hull offset is at most the clearance its drawing
-  has from the head (:func:`drawn_clearance`), and guides rooted near it (in the side view)
-  take the same fraction of their layer's offset, fading into the volume's layers over
-  ``EXAMPLE_REACH_M`` (:func:`example_hull_ratio`): the volume still lifts the hair away from
-  the examples, and the strands the user drew are not pushed off their drawing.
+  has from the head (:func:`drawn_clearance`), and the guides take the examples' fractions of
+  their layers' offsets blended with the interpolation weights, as their other parameters
+  (:func:`example_hull_ratio`): a guide's hull is the one its blended shape was drawn on.  An
+  example drawn clear of the head (on the volume's outline) keeps the volume's layer.
 * Cutting by the volume stroke (3.5.2): the stroke's segments, in drawing order, get normals that
   a vote turns to the interior side. A segment below the scalp whose interior normal points up
   (within 90 deg of +Y) trims every strand whose side-view projection crosses it.
@@ -47,9 +47,6 @@ CLEARANCE_QUANTILE = 0.02
 #: How far (m) a point of an example's drawing may be moved out onto its hull: about the
 #: accuracy of a hand-drawn line.
 CLEARANCE_TOLERANCE_M = 5e-4
-#: Side-view distance (m) over which an example's hull fades into the volume's layers: the
-#: lock of hair one drawn strand stands for (two guide spacings of a 200-guide head).
-EXAMPLE_REACH_M = 0.03
 
 
 def side_view_to_sagittal(uv: np.ndarray) -> np.ndarray:
@@ -141,20 +138,17 @@ def drawn_clearance(distance_field, points_uv, root_m, ramp: float,
     return float(np.sort(bound[near])[k] - clearance_m)
 
 
-def example_hull_ratio(example_ratio, weights, example_uv, guide_uv,
-                       reach_m: float = EXAMPLE_REACH_M) -> np.ndarray:
-    """(G,) fraction of its layer's hull offset each guide keeps, from the examples'
-    fractions ``example_ratio`` (E,) (an example's own offset over its layer's, <= 1).
+def example_hull_ratio(example_ratio, weights) -> np.ndarray:
+    """(G,) fraction of its layer's hull offset each guide keeps: the examples' fractions
+    ``example_ratio`` (E,) (an example's own offset over its layer's, <= 1) blended with the
+    interpolation weights (G, E), as the guides' other parameters are.
 
-    The interpolation weights (G, E) blend them as the other parameters, each example's
-    share faded by a Gaussian of the side-view distance from its root (``reach_m``), so that
-    a guide rooted at an example takes its fraction and a guide far from every example keeps
-    its full layer (the volume stroke's hair volume)."""
-    r = np.asarray(example_ratio, dtype=np.float64)
-    d = np.linalg.norm(np.asarray(guide_uv, dtype=np.float64)[:, None, :]
-                       - np.asarray(example_uv, dtype=np.float64)[None, :, :], axis=2)
-    share = np.asarray(weights, dtype=np.float64) * np.exp(-(d / reach_m) ** 2)
-    return 1.0 - share @ (1.0 - r)
+    The guides hold the examples' drawn shapes blended with the same weights, so each is laid
+    on the hull those shapes were drawn on: a guide given the shape of a strand drawn close to
+    the head on a hull five times larger was pushed out and kept the drawn curvature from
+    there, sticking out of the volume (a third of the curly sample's back guides when an
+    example's cap faded into the volume's layers with the distance from it)."""
+    return np.asarray(weights, dtype=np.float64) @ np.asarray(example_ratio, dtype=np.float64)
 
 
 def cutting_segments_from_volume(volume_uv, scalp_low_v: float) -> np.ndarray:

@@ -135,33 +135,41 @@ def test_shape_model_on_the_head_keeps_the_drawn_waves(long_wavy_builds):
     assert dist.sample(hs.guides_m[:, 2:].reshape(-1, 3)).min() > -0.003
 
 
-def test_the_volume_still_lifts_the_guides_away_from_the_examples(long_wavy_builds):
-    # the examples' capped hulls fade into the volume's layers: guides rooted two reaches
-    # (side view) from every example keep their layer's offset, and stand farther from the
-    # head than the same guides built without the volume stroke
+@pytest.mark.parametrize("name, clear_example", [("long_wavy", 1), ("curly", 0)])
+def test_the_volume_still_lifts_the_guides_of_examples_drawn_clear_of_the_head(
+        name, clear_example):
+    # the guides' hulls are their layers times the examples' fractions, blended: strands
+    # drawn along the head (long_wavy's crown and back, curly's fringe and back) bring their
+    # guides close to it; an example drawn clear of the head (long_wavy's fringe, curly's
+    # crown curl) keeps the volume's layers for its guides; where those lie on their hulls
+    # (curly's crown) they stand farther from the head than built without the volume stroke
     from photohair.io import Project
     from photohair.style import build_hairstyle
-    from photohair.style.volume import EXAMPLE_REACH_M, hull_offsets
-    project, hs, _ = long_wavy_builds
-    ex_uv = np.array([ex.root_uv for ex in hs.examples])
-    uv = hs.roots.positions_m[:, [2, 1]]
-    far = np.linalg.norm(uv[:, None] - ex_uv[None], axis=2).min(axis=1) > 2 * EXAMPLE_REACH_M
-    assert far.sum() >= 5
+    from photohair.style.interpolate import interpolation_weights
+    from photohair.style.volume import hull_offsets
+    project = load_project(SAMPLES / f"{name}.project.json").with_settings(guides=40,
+                                                                          strands=50)
+    hs = build_hairstyle(project)
+    W = interpolation_weights(np.array([ex.root_uv for ex in hs.examples]),
+                              hs.roots.positions_m[:, [2, 1]])
     y = hs.roots.positions_m[:, 1]
     layers = hull_offsets(y, hs.max_offset_m, (y.min(), y.max()))
-    np.testing.assert_allclose(hs.hull_offsets_m[far], layers[far], rtol=0.02)
-    near = np.linalg.norm(uv[:, None] - ex_uv[None], axis=2).min(axis=1) < 0.3 * EXAMPLE_REACH_M
-    assert np.all(hs.hull_offsets_m[near] < layers[near])
+    clear = W[:, clear_example] > 0.6
+    along = (np.delete(W, clear_example, axis=1).sum(axis=1) > 0.9) & (layers > 0.01)
+    assert clear.sum() >= 3 and along.sum() >= 5
+    assert np.all(hs.hull_offsets_m[clear] >= 0.99 * W[clear, clear_example] * layers[clear])
+    assert np.all(hs.hull_offsets_m[along] < 0.5 * layers[along])
+    if name != "curly":
+        return  # long_wavy's fringe hangs free of the head: its hull does not reach it
     bare = build_hairstyle(Project(project.head_mesh, settings=project.settings, strokes=tuple(
         st for st in project.strokes if st.kind != "volume"), face_sphere=project.face_sphere))
     dist = hs.head.distance_field
-    thick = far & (layers >= 0.01)  # the volume's layers, well above the 8 mm default maximum
-    assert thick.sum() >= 3
+    thick = clear & (hs.hull_offsets_m >= 0.012)  # well above the 8 mm default maximum
 
     def clearance(build):  # each guide's median distance from the head over its first half
         half = build.guides_m.shape[1] // 2
         return np.array([np.median(dist.sample(g[1:half])) for g in build.guides_m[thick]])
 
-    assert np.all(clearance(hs) >= 0.8 * layers[thick]), (clearance(hs), layers[thick])
+    assert thick.sum() >= 3
     assert clearance(hs).mean() > clearance(bare).mean() + 0.004, (clearance(hs),
                                                                    clearance(bare))

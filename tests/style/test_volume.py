@@ -5,8 +5,7 @@ import pytest
 
 from photohair.errors import StrokeError
 from photohair.head import distance_field
-from photohair.style.volume import (BASE_OFFSET_M, EXAMPLE_REACH_M,
-                                    cutting_segments_from_volume, drawn_clearance,
+from photohair.style.volume import (BASE_OFFSET_M, cutting_segments_from_volume, drawn_clearance,
                                     example_hull_ratio, first_crossing_lengths, hull_offsets,
                                     max_offset_from_volume)
 
@@ -60,14 +59,10 @@ def test_drawn_clearance_is_how_far_the_stroke_runs_from_the_head(sphere_field):
     assert drawn_clearance(sphere_field, hang, np.array([0.0, -0.15, 0.0]), 0.8) == np.inf
 
 
-def test_example_hull_ratio_fades_from_the_example_to_the_volume():
-    ex = np.array([[0.0, 0.1]])
-    guides = np.array([[0.0, 0.1], [EXAMPLE_REACH_M, 0.1], [3 * EXAMPLE_REACH_M, 0.1]])
-    r = example_hull_ratio([0.25], np.ones((3, 1)), ex, guides)
-    np.testing.assert_allclose(r, [0.25, 1.0 - 0.75 / np.e, 1.0 - 0.75 * np.exp(-9.0)])
-    # two examples blended by their weights: a guide halfway between two at the same spot
-    r2 = example_hull_ratio([0.2, 0.6], np.array([[0.5, 0.5]]), np.r_[ex, ex], ex)
-    assert r2 == pytest.approx([0.4])
+def test_example_hull_ratio_is_blended_with_the_weights():
+    # a guide at an example keeps its fraction, one halfway between two blends them
+    W = np.array([[1.0, 0.0], [0.5, 0.5], [0.25, 0.75]])
+    np.testing.assert_allclose(example_hull_ratio([0.2, 1.0], W), [0.2, 0.6, 0.8])
 
 
 def test_hull_offsets_grow_with_root_height():
