@@ -245,9 +245,12 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
 
     ex_offsets = hull_offsets(ex_roots[:, 1], max_offset, layer_range)
-    if shape:  # the drawing is where the user wants the hair (the paper's Figure 4): an
-        # example's hull is at most its stroke's clearance from the head, and the guides keep
-        # the examples' fractions of their layers' offsets, blended (photohair.style.volume)
+    if shape and project.photo is None:  # the drawing is where the user wants the hair (the
+        # paper's Figure 4): an example's hull is at most its stroke's clearance from the
+        # head, and the guides keep the examples' fractions of their layers' offsets, blended
+        # (photohair.style.volume).  Strokes traced over a photo follow the hair's flow
+        # anywhere inside its silhouette, and the traced volume is its measured outline: there
+        # the volume's layers stand
         cap = np.array([drawn_clearance(dist, st.points, r, hull_ramp, HULL_CLEARANCE_M)
                         for st, r in zip(strokes, ex_roots)])
         layers = ex_offsets

@@ -10,7 +10,9 @@
   has from the head (:func:`drawn_clearance`), and the guides take the examples' fractions of
   their layers' offsets blended with the interpolation weights, as their other parameters
   (:func:`example_hull_ratio`): a guide's hull is the one its blended shape was drawn on.  An
-  example drawn clear of the head (on the volume's outline) keeps the volume's layer.
+  example drawn clear of the head (on the volume's outline) keeps the volume's layer.  (Not for
+  strokes traced over a photo: they follow the flow inside the silhouette, whose outline the
+  traced volume measures.)
 * Cutting by the volume stroke (3.5.2): the stroke's segments, in drawing order, get normals that
   a vote turns to the interior side. A segment below the scalp whose interior normal points up
   (within 90 deg of +Y) trims every strand whose side-view projection crosses it.
