@@ -55,19 +55,22 @@ def _target(params, root, direction, q, curl):
 
 def long_wavy(model: str) -> dict:
     calls = []
-    real = shape_model.inverse_rest_curvature
+    real = shape_model.inverse_rest_curvatures
 
-    def spy(p, root, d, q, curl, **kw):  # the shape each guide is given
-        calls.append((p, np.array(root), np.array(d), np.array(q), np.array(curl)))
-        return real(p, root, d, q, curl, **kw)
+    def spy(params, roots, dirs, q, curls, **kw):  # the shapes the guides are given (the
+        # first batch; later ones are the cut guides')
+        if not calls:
+            calls.extend(zip(params, np.array(roots), np.array(dirs), np.array(q),
+                             np.array(curls)))
+        return real(params, roots, dirs, q, curls, **kw)
 
-    shape_model.inverse_rest_curvature = spy
+    shape_model.inverse_rest_curvatures = spy
     try:
         project = load_project(ROOT / "samples" / "long_wavy.project.json").with_settings(
             guides=60, strands=100, strand_model=model)
         hs = build_hairstyle(project)
     finally:
-        shape_model.inverse_rest_curvature = real
+        shape_model.inverse_rest_curvatures = real
     out = {"model": model, "examples": []}
     for st, ex in zip(project.strand_strokes, hs.examples):
         L = ex.report.drawn_length_m
