@@ -3,8 +3,10 @@
 Evaluation set: the four synthetic side views with exact hair masks (tests/data/synthetic_side_views:
 bob01, long01, short01, ponytail01; CC0) and the bundled photo sample photo_long_wavy (flickr_acani_08,
 CC BY 2.0; no exact mask: measured against the stroke-seeded mask, as the report does).  Each synthetic
-view is traced here by eye with a hairline and 3-4 strand strokes (at most 8 strokes; the volume stroke,
-the cuts and the face sphere come from ``propose``), registered with its rasteriser's exact camera.
+view is traced by eye with a hairline and 3-4 strand strokes (ponytail01: a hairline, one strand over
+the scalp, the tie where the hair gathers and three strokes along its tail, as a user would draw a
+ponytail; at most 8 strokes plus the tie; the volume stroke, the cuts and the face sphere come from
+``propose``), registered with its rasteriser's exact camera.
 
 For each project: the traced project is measured ("before"), then ``propose`` and ``fit`` (default
 budget 60 s) run, and the fitted file is measured ("after"), each at the project's own settings
@@ -63,16 +65,11 @@ TRACES = {
             [(250, 120), (275, 190), (295, 232)],
         ],
     },
-    "ponytail01": {
-        "hairline": [(128, 92), (160, 120), (190, 160), (215, 170), (250, 175), (270, 220), (290, 255),
-                     (320, 262)],
-        "strand": [
-            [(170, 40), (250, 30), (320, 70), (345, 100)],
-            [(230, 20), (300, 50), (340, 95), (360, 200), (370, 350), (380, 460)],
-            [(270, 150), (310, 120), (340, 100)],
-        ],
-    },
 }
+#: ponytail01 is traced as the bundled photo_ponytail_synthetic (the same view): a hairline, one
+#: strand combed back over the scalp, the tie (issue 16) where the hair gathers, and three strokes
+#: along its tail: 5 strokes and the tie.
+TIED = {"ponytail01": "photo_ponytail_synthetic.project.json"}
 #: The bundled photo projects: (project, exact hair mask or None: then scored against the
 #: stroke-seeded mask, as the report does).
 BUNDLED = {
@@ -87,7 +84,10 @@ def traced_project(name: str, folder: Path) -> tuple[Path, np.ndarray]:
     meta = json.loads((VIEWS / f"{name}_side_meta.json").read_text())
     reg = mpp.side_view_registration(meta["world_min"], meta["pixels_per_metre"], meta["res"])
     photo_path = VIEWS / f"{name}_side_rgb.png"
-    strokes = mpp.traced_strokes(TRACES[name], load_photo(photo_path), reg, default_head(), name)
+    if name in TIED:  # the bundled project's strokes, traced and snapped over the same view
+        strokes = tuple(s for s in load_project(ROOT / "samples" / TIED[name]).strokes if s.kind != "volume")
+    else:
+        strokes = mpp.traced_strokes(TRACES[name], load_photo(photo_path), reg, default_head(), name)
     project = Project(str(HEAD_MESH), strokes,
                       photo=PhotoBlock(str(photo_path), registration=reg.to_dict())).with_settings(**SETTINGS)
     path = folder / f"{name}.project.json"

@@ -418,7 +418,8 @@ def cmd_fit(args) -> int:
     paths = write_fit(res, args.project, out, source_path=args.project)
     b, a = res.before, res.after
     _say(args, f"fit ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s): IoU "
-               f"{b['silhouette_iou']:.3f} -> {a['silhouette_iou']:.3f}, orientation "
+               f"{b['silhouette_iou']:.3f} -> {a['silhouette_iou']:.3f}, boundary F (2 px) "
+               f"{b['boundary_f_score']:.2f} -> {a['boundary_f_score']:.2f}, orientation "
                f"{b['orientation_deg']:.1f} -> {a['orientation_deg']:.1f} deg")
     for p in paths.values():
         _say(args, f"  wrote {p}")

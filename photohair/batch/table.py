@@ -29,13 +29,14 @@ __all__ = ["COLUMNS", "INTEGER_COLUMNS", "write_tables", "write_index", "ordered
 COLUMNS = ("name", "kind", "status", "error", "error_type", "warning", "wall_s", "guides",
            "guides_converged", "guides_stable", "guides_cut", "strands", "build_s", "solve_s",
            "export_s", "report_s", *REPORT_METRICS, "silhouette_iou_before",
-           "orientation_deg_before", "fit_s", "fit_evaluations", "fit_stopped", "fitted_project", "previous_status", "project", "output",
+           "boundary_f_score_before", "orientation_deg_before", "fit_s", "fit_evaluations", "fit_stopped", "fitted_project", "previous_status", "project", "output",
            "main_file", "thumbnail", "worker")
 #: Columns of whole numbers (counts of guides and strands, fit evaluations).
 INTEGER_COLUMNS = ("guides", "guides_converged", "guides_stable", "guides_cut", "strands",
                    "fit_evaluations")
 #: Columns of real numbers besides the seconds (every ``*_s`` column): the image metrics.
-_FLOAT_COLUMNS = (*REPORT_METRICS, "silhouette_iou_before", "orientation_deg_before")
+_FLOAT_COLUMNS = (*REPORT_METRICS, "silhouette_iou_before", "boundary_f_score_before",
+                  "orientation_deg_before")
 #: Columns of the HTML index (label, key, number format).
 #: The error message stands next to the status, so that a failed row says why within the first
 #: screen width (the metrics columns run far to the right).

@@ -287,7 +287,7 @@ def _run_fit(task: BatchTask, project, out) -> dict:
     row = {"main_file": Path(paths["png"]).name, "fitted_project": Path(paths["project"]).name,
            "fit_s": float(res.elapsed_s), "fit_evaluations": int(res.evaluations),
            "fit_stopped": res.stopped}
-    for k in ("silhouette_iou", "orientation_deg"):
+    for k in ("silhouette_iou", "boundary_f_score", "orientation_deg"):
         row[f"{k}_before"] = float(res.before[k])
         row[k] = float(res.after[k])
     if task.thumbnail and res.overlay_rgb is not None:

@@ -9,7 +9,9 @@ mesh if given, through pyrender in two passes on this thread's cached offscreen 
    (optionally with MSAA), downsampled with ``cv2.resize(INTER_AREA)`` using premultiplied alpha,
    which gives anti-aliased edges and a transparent background (alpha 0);
 2. mask / depth: pyrender's SEG mode (no lighting, no multisampling) at the output size, hair
-   white and the head black, so hair hidden behind the head is not in the mask.  A pixel is hair
+   white and the head black, so hair hidden behind the head is not in the mask.  An optional
+   ``scalp_cap`` surface (the scalp under a real head's dense roots) is drawn in the hair's
+   colour and counts as hair.  A pixel is hair
    when hair covers its centre (the GL rasterisation rule); its depth is the nearest visible surface
    (hair or head) along the view axis in metres, computed from the raw depth buffer with the
    camera's own projection (pyrender's perspective-only linearisation is wrong for orthographic
@@ -125,6 +127,7 @@ def render_hair(
     min_width_px: float = 0.8,
     skin_srgb: Any = (0.80, 0.62, 0.52),
     with_mask: bool = True,
+    scalp_cap: Any = None,
 ) -> RenderResult:
     """Render strands (and a head) offscreen from a camera.
 
@@ -160,6 +163,11 @@ def render_hair(
     with_mask : bool
         Draw the mask / depth pass.  False (e.g. for a preview while orbiting) skips it; the
         result's ``hair_mask`` and ``depth_m`` are then None.
+    scalp_cap : trimesh.Trimesh, optional
+        A surface drawn with the hair's base colour, lit and shadowed as the head is, and
+        counted as hair in the mask: the scalp as a real head of hair covers it (its roots are
+        too dense to see skin between them), which a few thousand render strands leaving the
+        crown in all directions do not (:func:`photohair.validate.compare.scalp_cap_mesh`).
 
     Returns
     -------
@@ -242,6 +250,14 @@ def render_hair(
                                    indices=np.asarray(head.faces, dtype=np.uint32), color_0=hcol,
                                    mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
         seg_map[scene.add(pyrender.Mesh([hprim]))] = (0, 0, 0)
+    cap = _check_head(scalp_cap)
+    if cap is not None:
+        ccol = np.ones((len(cap.vertices), 4), dtype=np.float32)
+        ccol[:, :3] = shade_head(cap, light, skin_srgb=colour.base_srgb, hair_grid=grid, params=shading)
+        cprim = pyrender.Primitive(positions=np.asarray(cap.vertices, dtype=np.float32),
+                                   indices=np.asarray(cap.faces, dtype=np.uint32), color_0=ccol,
+                                   mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
+        seg_map[scene.add(pyrender.Mesh([cprim]))] = (255, 255, 255)
     scene.add(camera.to_pyrender(), pose=camera.pose)
     flags = pyrender.RenderFlags
     r = get_renderer(Wc, Hc)

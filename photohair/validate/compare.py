@@ -29,7 +29,8 @@ from photohair.validate.metrics import (BoundaryScore, _median_lab, boundary_f_s
                                         colour_difference_ciede2000, orientation_agreement_deg,
                                         silhouette_iou, ssim_in_bbox)
 
-__all__ = ["Comparison", "compare_to_photo", "render_for_photo", "coverage_widths_m", "REAL_HEAD_FIBRES",
+__all__ = ["Comparison", "compare_to_photo", "render_for_photo", "coverage_widths_m", "scalp_cap_mesh",
+           "REAL_HEAD_FIBRES",
            "composite_over", "project_strands_px"]
 
 #: Orientation estimator of the comparison, and its smoothing (px): on synthetic strands of known
@@ -210,8 +211,39 @@ def coverage_widths_m(fibre_width_m, n_strands: int, fibres: int = REAL_HEAD_FIB
     return np.clip(w * max(1.0, fibres / n_strands), w, MAX_COVERAGE_WIDTH_M)
 
 
+#: How far the scalp cap of a comparison render stands off the head (m): clear of its depth.
+CAP_OFFSET_M = 0.001
+
+
+def scalp_cap_mesh(head_mesh, scalp, offset_m: float = CAP_OFFSET_M):
+    """The scalp's inner triangles, ``offset_m`` off the head along the vertex normals.
+
+    A real head of hair hides its scalp: some 150 fibres per square centimetre leave their roots
+    in every direction and lie over each other, so no skin shows between them, seen from any
+    side.  A few thousand render strands, each drawn as wide as the fibres it stands for, still
+    leave gaps where they diverge (the crown's whorl, the parting).  A comparison render draws
+    this cap in the hair's colour under them (as real-time hair paints the scalp).  It holds
+    ``T_int``, the triangles inside the hairline (not those it crosses), so it never reaches
+    past the hairline.
+
+    Returns
+    -------
+    trimesh.Trimesh or None
+        None when the scalp has no inner triangle.
+    """
+    import trimesh
+
+    faces = np.asarray(head_mesh.faces)
+    inner = np.asarray(scalp.face_mask, bool).copy()
+    inner[np.asarray(scalp.boundary_face_ids, np.int64)] = False
+    if not inner.any():
+        return None
+    v = np.asarray(head_mesh.vertices, np.float64) + offset_m * np.asarray(head_mesh.vertex_normals, np.float64)
+    return trimesh.Trimesh(v, faces[inner], process=False)
+
+
 def render_for_photo(hairstyle, head, registration, width: int, height: int, *, colour=None,
-                     fibres: int | None = REAL_HEAD_FIBRES, **render_kwargs):
+                     fibres: int | None = REAL_HEAD_FIBRES, scalp_cap: bool = True, **render_kwargs):
     """Render a hairstyle from the registered photo camera at the photo's resolution.
 
     Parameters
@@ -232,6 +264,10 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
         strand is widened by :func:`coverage_widths_m`, so that the silhouette and the hair's
         opacity do not depend on how many render strands were built.  None draws the
         strands at their own width (see-through with a few thousand strands).
+    scalp_cap : bool
+        Draw the hairstyle's scalp under the hair, in its colour (:func:`scalp_cap_mesh`), as
+        the dense roots of a real head of hair hide it (with ``fibres``; needs
+        ``hairstyle.scalp`` and a head mesh).
     **render_kwargs
         Passed to :func:`photohair.render.render_hair`.
 
@@ -256,6 +292,11 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
     if fibres:
         kw["widths_m"] = coverage_widths_m(kw.get("widths_m", 8e-5), len(strands), fibres)
     mesh = getattr(head, "mesh", head)
+    scalp = getattr(hairstyle, "scalp", None)
+    scalp_mesh = getattr(getattr(hairstyle, "head", None), "mesh", None) or mesh
+    if (scalp_cap and fibres and scalp is not None and scalp_mesh is not None and "scalp_cap" not in kw
+            and len(np.asarray(scalp.face_mask)) == len(scalp_mesh.faces)):
+        kw["scalp_cap"] = scalp_cap_mesh(scalp_mesh, scalp)
     return render_hair(strands, cam, head=mesh, colour=colour, **kw)
 
 

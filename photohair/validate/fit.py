@@ -11,10 +11,14 @@ the head and where it ends.  :func:`fit_project` searches, with a derivative-fre
   end or continued along its last direction),
 * the cut lines (every cut stroke moved ``x`` metres away from the head, along its distance
   gradient),
+* the hairline, where it lies on the edge of the photo's hair or outside it (each such point
+  moved the fraction ``x`` of its way to ``HAIRLINE_INSET_PX`` inside the hair: a hairline
+  traced on the skin roots strands there),
 
-minimising ``(1 - IoU) + w_orient * orientation / 90 + w_prior * |x / scale|^2`` on the photo's
-hair mask: silhouette IoU and orientation agreement of coverage-true renders from the photo's
-camera, with the user's strokes (x = 0) as the prior.  Every evaluation builds the project
+minimising ``(1 - IoU) + w_boundary * (1 - F) + w_orient * orientation / 90 + w_prior *
+|x / scale|^2`` on the photo's hair mask: silhouette IoU, boundary F-score (2 px, closed
+silhouettes: the acceptance's outline measure) and orientation agreement of coverage-true
+renders from the photo's camera, with the user's strokes (x = 0) as the prior.  Every evaluation builds the project
 exactly as it will be saved (the strokes edited, at the fit's reduced settings; inferences are
 remembered by stroke, so an unchanged stroke is not inferred again), so the best evaluation is
 what the fitted file gives: the fit returns the best evaluated state, the start if nothing beat
@@ -45,9 +49,16 @@ DEFAULT_BUDGET_S = 60.0
 FIT_GUIDES = 50
 FIT_STRANDS = 1000
 #: Scale of each kind of parameter in the prior (one "unit" of change).
-PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.01, "sphere": 0.4}
+PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.004, "sphere": 0.4, "hairline": 1.0}
 #: Bounds of each kind (in its own units).
-BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.03, 0.03), "sphere": (-0.7, 0.5)}
+BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.02, 0.02), "sphere": (-0.7, 0.5),
+          "hairline": (0.0, 1.0)}
+#: Weight of the boundary term (1 - boundary F) in the objective.
+W_BOUNDARY = 0.5
+#: Tolerance (px) of the boundary F-score in the objective: the acceptance's 2 px.
+BOUNDARY_TOLERANCE_PX = 2.0
+#: The "hairline" lever moves hairline points this far inside the photo's hair at x = 1 (px).
+HAIRLINE_INSET_PX = 5.0
 #: First step of the search along each parameter, in prior-scale units.
 SEARCH_STEP = 0.5
 #: The search stops when the next evaluation (timed as this many times the last one) and the
@@ -64,10 +75,12 @@ class FitResult:
     project : Project
         The fitted project (a new one): the best evaluated state, the start if none beat it.
     before, after : dict
-        ``silhouette_iou``, ``orientation_deg`` and ``objective`` of the start and of the fitted
+        ``silhouette_iou``, ``boundary_f_score`` (2 px), ``orientation_deg`` and ``objective``
+        of the start and of the fitted
         project as saved (rebuilt from its own strokes), at the fit's settings.
     parameters : dict
-        The fitted values by name (``volume``, ``cut``, ``length:<stroke id>``, ``sphere``).
+        The fitted values by name (``volume``, ``cut``, ``length:<stroke id>``, ``sphere``,
+        ``hairline``).
     evaluations : int
     elapsed_s : float
     stopped : str
@@ -161,16 +174,17 @@ def _move_cut(points_uv, dist, by_m: float) -> np.ndarray:
 class _Problem:
     """The parameter vector <-> project edits, and the objective."""
 
-    def __init__(self, ctx, w_orient, w_prior, guides, strands, infer=None):
+    def __init__(self, ctx, w_orient, w_prior, guides, strands, infer=None, w_boundary=0.0):
         from photohair.validate.compare import ORIENTATION_SIGMA_PX, _bbox
         from photohair.photo.orientation import orientation_field
 
         self.ctx = ctx
         p = ctx.project
         self.settings = {"guides": min(guides, p.settings.guides), "strands": min(strands, p.settings.strands)}
-        self.w_orient, self.w_prior = w_orient, w_prior
+        self.w_orient, self.w_prior, self.w_boundary = w_orient, w_prior, w_boundary
         self.infer = infer or _InferCache()
         self.names, self.kinds = [], []
+        self.hairline_to = _hairline_targets(p, ctx.registration, ctx.mask)
         # the strongest levers first: the search's first steps go along them in this order
         if p.face_sphere is not None and p.face_sphere.enabled:
             self.names.append("sphere")
@@ -178,6 +192,9 @@ class _Problem:
         if p.volume is not None:
             self.names.append("volume")
             self.kinds.append("volume")
+        if self.hairline_to is not None:
+            self.names.append("hairline")
+            self.kinds.append("hairline")
         for s in p.strand_strokes:
             self.names.append(f"length:{s.id}")
             self.kinds.append("length")
@@ -218,6 +235,10 @@ class _Problem:
             elif kind == "sphere":
                 fs = p.face_sphere
                 p = p.with_face_sphere(FaceSphere(fs.center_m, float(fs.radius_m * np.exp(xi)), fs.enabled))
+            elif kind == "hairline":
+                h = p.hairline
+                pts = np.asarray(h.points, np.float64)
+                p = p.replace_stroke(h.id, dataclasses.replace(h, points=pts + xi * (self.hairline_to - pts)))
         return p
 
     def build_project(self, project):
@@ -225,44 +246,87 @@ class _Problem:
 
         return build_hairstyle(project.with_settings(**self.settings), head=self.ctx.head, infer=self.infer)
 
-    def measure(self, hs):
+    def measure(self, hs) -> dict:
+        """``silhouette_iou``, ``boundary_f_score`` (closed silhouettes, 2 px) and ``orientation_deg``
+        of a built hairstyle against the photo, and the ``render``."""
         from photohair.validate.compare import composite_over, render_for_photo
-        from photohair.validate.metrics import orientation_agreement_deg, silhouette_iou
+        from photohair.validate.metrics import boundary_f_score, orientation_agreement_deg, silhouette_iou
         from photohair.photo.orientation import orientation_field
 
         w, h = self.ctx.size
         r = render_for_photo(hs, self.ctx.head, self.ctx.registration, w, h, colour=self.ctx.colour)
         iou = silhouette_iou(self.ctx.mask, r.hair_mask)
+        bf = boundary_f_score(r.hair_mask, self.ctx.mask, tolerance_px=BOUNDARY_TOLERANCE_PX).f_score
         comp = composite_over(r.rgba, self.ctx.photo.rgb)
         f = orientation_field(comp, method="structure_tensor", sigma_px=self.sigma, roi=self.roi)
         x0, y0, x1, y1 = self.roi
         common = (self.ctx.mask & r.hair_mask)[y0:y1, x0:x1]
         orient = orientation_agreement_deg(self.photo_angle, f.angle_rad, common) if common.any() else 90.0
-        return float(iou), float(orient), r
+        return {"silhouette_iou": float(iou), "boundary_f_score": float(bf), "orientation_deg": float(orient),
+                "render": r}
 
-    def score(self, iou, orient, x=None) -> float:
+    def score(self, m: dict, x=None) -> float:
         prior = 0.0 if x is None else float(np.sum((np.asarray(x) / self.scale) ** 2))
-        return (1.0 - iou) + self.w_orient * orient / 90.0 + self.w_prior * prior
+        return ((1.0 - m["silhouette_iou"]) + self.w_boundary * (1.0 - m["boundary_f_score"])
+                + self.w_orient * m["orientation_deg"] / 90.0 + self.w_prior * prior)
 
     def objective(self, x):
         try:
-            iou, orient, _ = self.measure(self.build_project(self.project_for(x)))
+            m = self.measure(self.build_project(self.project_for(x)))
         except PhotohairError:
-            iou, orient = 0.0, 90.0
-        value = self.score(iou, orient, x)
+            m = {"silhouette_iou": 0.0, "boundary_f_score": 0.0, "orientation_deg": 90.0, "render": None}
+        value = self.score(m, x)
         self.evaluations += 1
         self.history.append(value)
-        return value, iou, orient
+        return value, m
+
+
+def _hairline_targets(project, registration, mask):
+    """Where the "hairline" lever moves the hairline's points at x = 1 (side-view metres), or
+    None when every point already lies well inside the photo's hair.
+
+    Roots are spread over the whole scalp, up to the hairline and over the triangles it
+    crosses (a few millimetres beyond it), so a hairline traced on the edge of the photo's
+    hair, or a few pixels outside it, roots strands on the skin the photo shows bare; they hang
+    over the forehead, the temple or the neck, outside every cut.  Each point less than
+    ``HAIRLINE_INSET_PX`` inside the hair mask (or outside it) goes to the nearest pixel that
+    far inside; points deeper in the hair (a hairline the hair covers) and the two ends (on the
+    head's outline, where the scalp's contour closes through the midline) stay.
+    """
+    import cv2
+
+    from photohair.photo.headmask import nearest_inside_px
+
+    if project.hairline is None or mask is None or not np.any(mask):
+        return None
+    m = np.asarray(mask, bool)
+    h, w = m.shape
+    r = int(np.ceil(HAIRLINE_INSET_PX))
+    deep = cv2.erode(m.astype(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)),
+                     borderType=cv2.BORDER_REPLICATE).astype(bool)
+    if not deep.any():
+        return None
+    uv = np.asarray(project.hairline.points, np.float64)
+    px = np.asarray(registration.to_pixels(uv), np.float64).reshape(-1, 2)
+    inside = (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
+    ij = np.clip(np.round(px).astype(int), 0, [w - 1, h - 1])
+    move = inside & ~deep[ij[:, 1], ij[:, 0]]
+    move[[0, -1]] = False  # its ends stay on the head's outline, where the scalp closes
+    if not move.any():
+        return None
+    target = np.where(move[:, None], nearest_inside_px(deep, px), px)
+    moved = np.asarray(registration.to_side_view(target), np.float64).reshape(-1, 2)
+    return np.where(move[:, None], moved, uv)
 
 
 def evaluate(project, *, context=None) -> dict:
-    """IoU and orientation of a project against its photo, at the fit's settings."""
+    """IoU, boundary F (2 px) and orientation of a project against its photo, at the fit's settings."""
     from photohair.validate.photo_project import load_photo_context
 
     ctx = context or load_photo_context(project)
     prob = _Problem(ctx, 0.5, 0.0, FIT_GUIDES, FIT_STRANDS)
-    iou, orient, _ = prob.measure(prob.build_project(ctx.project))
-    return {"silhouette_iou": iou, "orientation_deg": orient}
+    m = prob.measure(prob.build_project(ctx.project))
+    return {k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg")}
 
 
 def write_fit(result: FitResult, project_path, out_path, *, source_path=None) -> dict:
@@ -294,7 +358,7 @@ def write_fit(result: FitResult, project_path, out_path, *, source_path=None) ->
 
 
 def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_orient: float = 0.5,
-                w_prior: float = 0.02, guides: int = FIT_GUIDES, strands: int = FIT_STRANDS,
+                w_boundary: float = W_BOUNDARY, w_prior: float = 0.02, guides: int = FIT_GUIDES, strands: int = FIT_STRANDS,
                 max_evaluations: int | None = None,
                 progress: Callable[[float, str], None] | None = None,
                 cancel: Callable[[], bool] | None = None, context=None) -> FitResult:
@@ -310,8 +374,9 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         Wall-clock budget of the whole fit (s): the search stops when the next evaluation and
         the check of the fitted file would not end within it (each timed as the last
         evaluation); at least one evaluation runs.
-    w_orient, w_prior : float
-        Weights of the orientation term and of the prior (the user's strokes).
+    w_orient, w_boundary, w_prior : float
+        Weights of the orientation term, of the boundary term (1 - boundary F at 2 px on the
+        closed silhouettes) and of the prior (the user's strokes).
     guides, strands : int
         Build settings during the search (at most the project's).
     max_evaluations : int, optional
@@ -335,7 +400,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     t0 = time.perf_counter()
     progress = progress or (lambda f, m: None)
     ctx = context or load_photo_context(project, mask=mask)
-    prob = _Problem(ctx, w_orient, w_prior, guides, strands)
+    prob = _Problem(ctx, w_orient, w_prior, guides, strands, w_boundary=w_boundary)
     progress(0.0, "first build")
     try:
         hs0 = prob.build_project(ctx.project)
@@ -344,14 +409,14 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
             raise
         from photohair.validate.photo_project import photo_px_error
         raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
-    iou0, or0, r0 = prob.measure(hs0)
+    m0 = prob.measure(hs0)
     # the first build's one-off work (the examples inferred, the hulls shaped) is not what an
     # evaluation costs: the budget rule starts from the first evaluation's time
     last_eval_s = 0.0
-    f0 = prob.score(iou0, or0)
-    before = {"silhouette_iou": iou0, "orientation_deg": or0, "objective": f0}
+    f0 = prob.score(m0)
+    before = {**_numbers(m0), "objective": f0}
     n = len(prob.names)
-    best = {"x": np.zeros(n), "f": f0, "iou": iou0, "orient": or0}
+    best = {"x": np.zeros(n), "f": f0, "m": m0}
     stopped = "converged"
 
     def fun(z):
@@ -371,13 +436,14 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
             raise _Stop
         x = np.clip(np.asarray(z) * prob.scale, prob.lo, prob.hi)
         t = time.perf_counter()
-        val, iou, orient = prob.objective(x)
+        val, m = prob.objective(x)
         last_eval_s = time.perf_counter() - t
         if val < best["f"]:
-            best.update(x=x, f=val, iou=iou, orient=orient)
+            best.update(x=x, f=val, m=m)
         frac = min(1.0, (time.perf_counter() - t0) / budget_s)
-        progress(frac, f"evaluation {prob.evaluations}: IoU {iou:.3f}, orientation {orient:.1f} deg "
-                       f"(best IoU {best['iou']:.3f})")
+        progress(frac, f"evaluation {prob.evaluations}: IoU {m['silhouette_iou']:.3f}, boundary F "
+                       f"{m['boundary_f_score']:.2f}, orientation {m['orientation_deg']:.1f} deg "
+                       f"(best IoU {best['m']['silhouette_iou']:.3f})")
         return val
 
     if n:
@@ -394,18 +460,23 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     # the check gives the search's number (inferences are remembered, so it costs one build)
     fitted = project_from_dict(json.loads(json.dumps(project_to_dict(prob.project_for(best["x"])))))
     progress(1.0, "measuring the fitted project as saved")
-    iou1, or1, r1 = prob.measure(prob.build_project(fitted))
+    m1 = prob.measure(prob.build_project(fitted))
     kept_start = not np.any(best["x"])
-    if not kept_start and prob.score(iou1, or1) > f0:  # (a build that is not repeatable)
-        fitted, kept_start = ctx.project, True
-        iou1, or1, r1 = iou0, or0, r0
-    after = {"silhouette_iou": iou1, "orientation_deg": or1, "objective": float(prob.score(iou1, or1)),
-             "search_silhouette_iou": best["iou"], "search_orientation_deg": best["orient"],
-             "kept_start": bool(kept_start)}
+    if not kept_start and prob.score(m1) > f0:  # (a build that is not repeatable)
+        fitted, kept_start, m1 = ctx.project, True, m0
+    after = {**_numbers(m1), "objective": float(prob.score(m1)),
+             "search_silhouette_iou": best["m"]["silhouette_iou"],
+             "search_boundary_f_score": best["m"]["boundary_f_score"],
+             "search_orientation_deg": best["m"]["orientation_deg"], "kept_start": bool(kept_start)}
     params = {name: (0.0 if kept_start else float(v)) for name, v in zip(prob.names, best["x"])}
-    progress(1.0, f"done: IoU {iou0:.3f} -> {iou1:.3f} in {prob.evaluations} evaluations")
+    progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m1['silhouette_iou']:.3f} in "
+                  f"{prob.evaluations} evaluations")
     return FitResult(fitted, before, after, params, prob.evaluations, time.perf_counter() - t0, stopped,
-                     list(prob.history), _overlay(ctx, r0.hair_mask, r1.hair_mask))
+                     list(prob.history), _overlay(ctx, m0["render"].hair_mask, m1["render"].hair_mask))
+
+
+def _numbers(m: dict) -> dict:
+    return {k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg")}
 
 
 def _overlay(ctx, before_mask, after_mask) -> np.ndarray:

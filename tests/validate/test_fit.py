@@ -1,10 +1,12 @@
-"""Fit to the photo (issue 12, item 2): on the synthetic bob (exact mask), after ``propose``, the
-fit raises the silhouette IoU of the project *as saved*, returns the best state it evaluated
-(never one worse than its start), can be cancelled, and never touches the user's file.
+"""Fit to the photo (issue 12, item 2): on the synthetic bob (exact mask), after ``propose``, in the
+default (shape) strand model, the fit brings the outline of the project *as saved* closer to
+the photo (its objective: IoU and boundary F), returns the best state it evaluated (never one
+worse than its start), can be cancelled, and never touches the user's file.
 
 The searches here are bounded by a number of evaluations, not by the clock, so they do the same
 work on a loaded machine as on an idle one."""
 
+import dataclasses
 import hashlib
 import json
 
@@ -14,7 +16,8 @@ import pytest
 
 from photohair.cli import main
 from photohair.io import load_project, save_project
-from photohair.validate.fit import fit_project
+from photohair.photo import Registration
+from photohair.validate.fit import HAIRLINE_INSET_PX, _hairline_targets, fit_project
 from photohair.validate.photo_project import load_photo_context, propose_project
 
 from pathlib import Path
@@ -28,11 +31,8 @@ def proposed(tmp_path_factory):
     d = tmp_path_factory.mktemp("fit")
     for sub in ("heads", "photos"):
         (d / sub).symlink_to(SAMPLES / sub)
-    # the fit's numbers below were measured in the paper's strand model; in the shape model
-    # (the default since issue 11) the proposal starts higher (IoU 0.847) and 12 evaluations
-    # did not raise it (0.843): reported in issue 12's notes
-    project = load_project(SAMPLES / "photo_bob_synthetic.project.json").with_settings(
-        strand_model="paper")
+    project = load_project(SAMPLES / "photo_bob_synthetic.project.json")
+    assert project.settings.strand_model == "shape"  # the default: what a user fits
     truth = cv2.imread(str(MASK), 0) > 127
     new, _ = propose_project(project, mask=truth)
     path = d / "bob.proposed.project.json"
@@ -53,14 +53,19 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
     assert rep["evaluations"] == 12 and rep["stopped"] == "evaluations"
     # "after" is the fitted file rebuilt as saved: it is the best evaluation's own project
     assert rep["after"]["silhouette_iou"] == pytest.approx(rep["after"]["search_silhouette_iou"], abs=1e-9)
-    # the start is the proposal (IoU 0.82 at the fit's settings: the cuts along the outline did
-    # most of the work); 12 evaluations add 0.017-0.027 (24 add no more): less than the 0.05
-    # the issue asked of the fit alone (issue 12, open)
-    assert rep["after"]["silhouette_iou"] > rep["before"]["silhouette_iou"] + 0.01
-    assert rep["after"]["silhouette_iou"] > 0.83
+    # the start is the proposal (IoU 0.862, boundary F 0.21 at the fit's settings: the cuts
+    # along the outline did most of the work for the IoU, but they lie 2 px outside it and the
+    # hairline's roots on the skin hang strands over the forehead); in 12 evaluations the fit
+    # moves the hairline onto the hair and the cuts in: boundary F 0.42 (measured), for an IoU
+    # 0.008 lower (the objective weighs 1 - F half as much as 1 - IoU)
+    b, a = rep["before"], rep["after"]
+    assert a["objective"] < b["objective"] - 0.05
+    assert a["boundary_f_score"] > b["boundary_f_score"] + 0.1
+    assert a["silhouette_iou"] > b["silhouette_iou"] - 0.02 and a["silhouette_iou"] > 0.84
+    assert rep["parameters"]["hairline"] > 0.2
     fitted = load_project(out)
     assert fitted.volume is not None
-    assert not np.allclose(fitted.volume.points, load_project(path).volume.points)
+    assert not np.allclose(fitted.hairline.points, load_project(path).hairline.points)
     assert out.with_name("bob.fitted.fit.png").stat().st_size > 1000
 
 
@@ -110,3 +115,29 @@ def test_fit_can_be_cancelled(proposed):
     assert res.stopped == "cancelled"
     assert res.evaluations == 2
     assert res.project.volume is not None
+
+
+def test_hairline_lever_moves_points_on_the_edge_into_the_hair(proposed):
+    """The "hairline" lever's targets: the points on the edge of the photo's hair or outside it
+    go HAIRLINE_INSET_PX inside it, the ends (on the head's outline) and the points already that
+    deep stay (distances from an independent distance transform of the mask)."""
+    path, truth = proposed
+    project = load_project(path)
+    reg = Registration.from_dict(project.photo.registration)
+    # a hairline traced 6 px toward the face: on the skin
+    shifted = project.replace_stroke(project.hairline.id, dataclasses.replace(
+        project.hairline, points=reg.to_side_view(reg.to_pixels(project.hairline.points) - [6.0, 0.0])))
+    depth = cv2.distanceTransform(np.pad(truth, 1).astype(np.uint8), cv2.DIST_L2, 5)[1:-1, 1:-1]
+    for p in (project, shifted):
+        before = reg.to_pixels(p.hairline.points)
+        after = reg.to_pixels(_hairline_targets(p, reg, truth))
+        d0 = depth[np.round(before[:, 1]).astype(int), np.round(before[:, 0]).astype(int)]
+        d1 = depth[np.round(after[:, 1]).astype(int), np.round(after[:, 0]).astype(int)]
+        moved = np.linalg.norm(after - before, axis=1) > 1e-6
+        assert not moved[0] and not moved[-1]
+        assert moved.any()
+        assert np.all(d1[moved] >= HAIRLINE_INSET_PX - 1.0)
+        assert np.all(d0[moved] < HAIRLINE_INSET_PX + 1.0)  # only shallow points move
+        assert np.all(d0[1:-1][~moved[1:-1]] >= HAIRLINE_INSET_PX - 1.0)
+    assert np.count_nonzero(np.linalg.norm(reg.to_pixels(_hairline_targets(shifted, reg, truth))
+                                           - reg.to_pixels(shifted.hairline.points), axis=1) > 5) >= 2
