@@ -135,7 +135,7 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     t_prop = time.perf_counter() - t0
     ppath = folder / f"{name}.proposed.project.json"
     save_project(proposed, ppath)
-    res = fit_project(ppath, budget_s=budget_s)
+    res = fit_project(ppath, budget_s=budget_s - t_prop)  # propose + fit within the budget
     fpath = folder / f"{name}.fitted.project.json"
     write_fit(res, ppath, fpath, source_path=ppath)
     t_total = time.perf_counter() - t0

@@ -185,22 +185,24 @@ class _Problem:
         self.infer = infer or _InferCache()
         self.names, self.kinds = [], []
         self.hairline_to = _hairline_targets(p, ctx.registration, ctx.mask)
-        # the strongest levers first: the search's first steps go along them in this order
-        if p.face_sphere is not None and p.face_sphere.enabled:
-            self.names.append("sphere")
-            self.kinds.append("sphere")
-        if p.volume is not None:
-            self.names.append("volume")
-            self.kinds.append("volume")
+        # the strongest levers first: the search's first steps go along them in this order (on
+        # the benchmark's views: the hairline off the skin, the cuts onto the outline, then
+        # the volume, the face sphere and the lengths)
         if self.hairline_to is not None:
             self.names.append("hairline")
             self.kinds.append("hairline")
-        for s in p.strand_strokes:
-            self.names.append(f"length:{s.id}")
-            self.kinds.append("length")
         if p.cut_strokes:
             self.names.append("cut")
             self.kinds.append("cut")
+        if p.volume is not None:
+            self.names.append("volume")
+            self.kinds.append("volume")
+        if p.face_sphere is not None and p.face_sphere.enabled:
+            self.names.append("sphere")
+            self.kinds.append("sphere")
+        for s in p.strand_strokes:
+            self.names.append(f"length:{s.id}")
+            self.kinds.append("length")
         self.scale = np.array([PRIOR_SCALE[k] for k in self.kinds])
         self.lo = np.array([BOUNDS[k][0] for k in self.kinds])
         self.hi = np.array([BOUNDS[k][1] for k in self.kinds])

@@ -56,8 +56,8 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
     # the start is the proposal (IoU 0.862, boundary F 0.21 at the fit's settings: the cuts
     # along the outline did most of the work for the IoU, but they lie 2 px outside it and the
     # hairline's roots on the skin hang strands over the forehead); in 12 evaluations the fit
-    # moves the hairline onto the hair and the cuts in: boundary F 0.42 (measured), for an IoU
-    # 0.008 lower (the objective weighs 1 - F half as much as 1 - IoU)
+    # moves the hairline onto the hair and the cuts in: boundary F 0.43 (measured), for an IoU
+    # 0.007 lower (the objective weighs 1 - F half as much as 1 - IoU)
     b, a = rep["before"], rep["after"]
     assert a["objective"] < b["objective"] - 0.05
     assert a["boundary_f_score"] > b["boundary_f_score"] + 0.1
