@@ -28,7 +28,7 @@ import numpy as np
 
 from photohair.errors import StrokeError
 from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
-from photohair.style.tail import infer_rooted, resample_by_length
+from photohair.style.tail import fill_disc, infer_rooted, resample_by_length
 
 #: Lateral amplitude of the bundles, times the width.
 ACROSS_AMPLITUDE = 0.3
@@ -207,13 +207,13 @@ def solve_braid(stroke, head, scalp, ties: dict, *, model: str, elements: int, s
 def braid_shapes(braid: Braid, n: int, points: int, *, seed: int = 0,
                  arrival_m: np.ndarray | None = None) -> np.ndarray:
     """(n, points, 3) render strands of a braid: strand i in bundle i mod 3 (or, with
-    ``arrival_m`` (n, 3), the bundle of the third of the tie it arrives in), at a random place
+    ``arrival_m`` (n, 3), the bundle of the third of the tie's disc its arrival point takes
+    when the tie packs them all into it: a third of the hair each), at a random place
     inside the bundle's disc; below the band they spread into the loose end."""
     rng = np.random.default_rng(seed)
-    if arrival_m is not None:
-        rel = np.asarray(arrival_m) - braid.root_m
-        f0 = braid.frame[0]
-        ang = np.arctan2(rel @ f0[:, 1], rel @ f0[:, 0])
+    if arrival_m is not None:  # the tie packs the hair into its disc (tail.fill_disc)
+        spread = fill_disc((np.asarray(arrival_m) - braid.root_m) @ braid.frame[0][:, :2])
+        ang = np.arctan2(spread[:, 1], spread[:, 0])
         which = np.floor((ang + np.pi) / (2.0 * np.pi / 3.0)).astype(int) % 3
     else:
         which = np.arange(n) % 3

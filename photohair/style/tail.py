@@ -38,6 +38,9 @@ TAIL_SPLAY_RAD = np.deg2rad(12.0)
 ROOT_FADE = 0.25
 #: Samples of the examples' shapes blended by the shape model.
 SHAPE_SAMPLES = 64
+#: Render strands fill the tie's disc to this fraction of its radius (inside the tail guides'
+#: triangulation, whose rim is the outermost sunflower points).
+RENDER_DISC_FRACTION = 0.95
 #: The golden angle, for the sunflower spread of roots on the disc.
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
 
@@ -303,18 +306,43 @@ def resample_by_length(polylines: np.ndarray, points: int) -> np.ndarray:
     return P[rows, idx] * (1.0 - f) + P[rows, idx + 1] * f
 
 
+def fill_disc(points_uv: np.ndarray) -> np.ndarray:
+    """(n, 2) points -> (n, 2) points spread evenly over the unit disc, in the same order along
+    both axes: the i-th of the points by the first coordinate goes where the i-th of n evenly
+    spread points would (the disc's area to the left of ``a`` is
+    ``(a sqrt(1 - a^2) + arcsin a) / pi + 1/2``), and within strips of about sqrt(n) neighbours
+    in that order, the second coordinate's order spreads them along the chord.  What a tie does
+    to the hair it gathers: wherever in the tie each hair ends, the band packs them all into its
+    disc, keeping front in front and left on the left."""
+    p = np.asarray(points_uv, dtype=np.float64).reshape(-1, 2)
+    n = len(p)
+    out = np.zeros((n, 2))
+    if n == 0:
+        return out
+    order = np.argsort(p[:, 0], kind="stable")
+    table = np.linspace(-1.0, 1.0, 513)
+    area = (table * np.sqrt(1.0 - table ** 2) + np.arcsin(table)) / np.pi + 0.5
+    out[order, 0] = np.interp((np.arange(n) + 0.5) / n, area, table)
+    for strip in np.array_split(order, max(1, int(round(np.sqrt(n))))):
+        o = strip[np.argsort(p[strip, 1], kind="stable")]
+        v = (np.arange(len(o)) + 0.5) / len(o)
+        out[o, 1] = (2.0 * v - 1.0) * np.sqrt(np.maximum(1.0 - out[o, 0] ** 2, 0.0))
+    return out
+
+
 def tail_shapes(tail: Tail, arrival_m: np.ndarray, points: int, *, seed: int = 0,
                 variation: float = 0.05) -> np.ndarray:
-    """(n, points, 3): the tail of each render strand arriving at the tie at ``arrival_m``
-    (n, 3): rooted where that point falls on the disc (clipped inside it), shaped by the
+    """(n, points, 3): the tails of the render strands arriving at the tie at ``arrival_m``
+    (n, 3).  The tie packs the hair it gathers into its disc: the arrival points (all on the
+    side the hair comes from, within the held radius) are spread over the whole disc in their
+    order (:func:`fill_disc`), so the render strands fill the bundle the tail guides span, as
+    the tail strokes drew it; each is rooted at its place on the disc, shaped by the
     barycentric blend of the tail guides there, with a small lateral wander to the tip."""
     guides = resample_by_length(np.stack([cut_polyline(g, p.length_m) for g, p in
                                           zip(tail.guides, tail.params)]), points)
     rel_shapes = guides - tail.roots_m[:, None, :]
     c = tail.tie.center_m
-    rel = (np.asarray(arrival_m) - c) @ tail.frame[:, :2] / tail.tie.radius_m
-    r = np.linalg.norm(rel, axis=1, keepdims=True)
-    rel = np.where(r > 0.95, rel * 0.95 / np.maximum(r, 1e-12), rel)
+    rel = RENDER_DISC_FRACTION * fill_disc((np.asarray(arrival_m) - c) @ tail.frame[:, :2])
     tri = Delaunay(tail.disc_uv)
     verts, w = _barycentric(tri, rel)
     root = c + tail.tie.radius_m * (rel[:, :1] * tail.frame[:, 0] + rel[:, 1:] * tail.frame[:, 1])
@@ -344,4 +372,4 @@ def continue_strands(scalp_part: np.ndarray, tail_part: np.ndarray, points: int)
 
 
 __all__ = ["Tail", "build_tail", "tail_shapes", "continue_strands", "disc_frame", "sunflower",
-           "rank_weights", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]
+           "rank_weights", "fill_disc", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]

@@ -12,7 +12,8 @@ from photohair.io import load_project
 from photohair.strand import StrandParams
 from photohair.style.hairstyle import load_project_head, project_scalp
 from photohair.style.ponytail import TIE_HOLD_FRACTION, assign_roots, place_tie, solve_tied_guides, taut_paths
-from photohair.style.tail import build_tail, continue_strands, rank_weights, tail_shapes
+from photohair.style.tail import (build_tail, continue_strands, cut_polyline, fill_disc, rank_weights,
+                                  resample_by_length, tail_shapes)
 
 SAMPLES = Path(__file__).resolve().parents[2] / "photohair" / "samples"
 
@@ -137,3 +138,37 @@ def test_tail_hangs_from_the_tie_like_its_strokes(tied, model):
     assert gap.max() <= 2 * tie.radius_m
     steps = np.linalg.norm(np.diff(whole, axis=1), axis=2)
     assert steps.max() < 3 * np.median(steps)  # evenly resampled, no jump at the tie
+    # the held guides all arrive on the side of the tie they come from, yet the tie packs
+    # them into its whole disc: the render strands' tail spans the tail guides' bundle, front
+    # to back, in the side view (the tail strokes' width), not the part of it they arrive in
+    arrive = (scalp_part[:, -1] - c) @ tail.frame[:, 0] / tie.radius_m
+    assert np.ptp(arrive) < 1.5  # (they do arrive bunched: the check means something)
+    guides = resample_by_length(np.stack([cut_polyline(g, p.length_m) for g, p in
+                                          zip(tail.guides, tail.params)]), rest.shape[1])
+    for frac in (0.5, 1.0):
+        k = int(frac * (rest.shape[1] - 1))
+        g = guides[:, k, 2]
+        assert rest[:, k, 2].min() < g.min() + 0.15 * np.ptp(g)
+        assert rest[:, k, 2].max() > g.max() - 0.15 * np.ptp(g)
+
+
+def test_fill_disc_packs_any_cluster_evenly_into_the_disc_keeping_its_order():
+    rng = np.random.default_rng(3)
+    # a tie's arrivals: all on one side of the centre, in a small off-centre blob
+    pts = np.array([-0.4, 0.1]) + rng.normal(0.0, [0.08, 0.2], (4000, 2))
+    out = fill_disc(pts)
+    r = np.linalg.norm(out, axis=1)
+    assert r.max() <= 1.0 + 1e-9
+    # evenly over the disc: a quarter of the points in each quadrant and within radius 1/2
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            assert np.mean((np.sign(out[:, 0]) == sx) & (np.sign(out[:, 1]) == sy)) \
+                == pytest.approx(0.25, abs=0.02)
+    assert np.mean(r < 0.5) == pytest.approx(0.25, abs=0.02)
+    assert np.mean(r > 0.9) == pytest.approx(1.0 - 0.81, abs=0.02)
+    # front stays in front: the order along the first axis is kept exactly, along the second
+    # within a strip of neighbours
+    assert np.all(np.diff(out[np.argsort(pts[:, 0]), 0]) >= 0.0)
+    assert np.corrcoef(pts[:, 1], out[:, 1])[0, 1] > 0.9
+    assert fill_disc(np.zeros((0, 2))).shape == (0, 2)
+    np.testing.assert_allclose(fill_disc(np.array([[5.0, -2.0]])), [[0.0, 0.0]])
