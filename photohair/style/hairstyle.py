@@ -159,7 +159,8 @@ def root_seeds(seed: int, roots_m: np.ndarray) -> np.ndarray:
 
 def build_hairstyle(project, *, head: Head | None = None, progress: Progress | None = None,
                     scalp: Scalp | None = None, overrides: dict | None = None,
-                    infer: Callable | None = None) -> Hairstyle:
+                    infer: Callable | None = None,
+                    held: Callable | None = None) -> Hairstyle:
     """Build the full head of hair of a project (paper Section 3).
 
     Parameters
@@ -178,6 +179,11 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     infer : callable, optional
         Replaces :func:`photohair.sketch.infer_strand` (same signature), e.g. a memo of it
         when only settings change between builds (``photohair.validate.fit``).
+    held : callable(roots_m (G, 3)) -> (G,) bool, optional
+        The guides another stage solves (a tied build's: those its ties hold).  They get
+        their blended parameters (stiffness, density, curl) but are not shaped, solved or cut
+        here: their polylines are their clamp lines and their flags False until that stage
+        replaces them.
 
     Raises
     ------
@@ -210,6 +216,9 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         scalp = project_scalp(head, project.hairline.points)
     roots = spread_roots(head, scalp, settings.guides, seed=settings.seed)
     partings = parting_lines(head, scalp, project.partings)
+    free = (np.ones(len(roots.positions_m), dtype=bool) if held is None
+            else ~np.asarray(held(roots.positions_m), dtype=bool))
+    F = np.nonzero(free)[0]  # the guides solved here
     timings["scalp_roots_s"] = time.perf_counter() - t
 
     # --- volume, cut and push-back sphere (Section 3.5) --------------------------------
@@ -331,22 +340,31 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                              initial=initial, check_stability=check)
 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
-    if shape:
+    laid = np.zeros((0, n_el, 3))
+    if shape and len(F):
         def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
-            return solve(params, roots.positions_m, guide_dirs, curls, offsets, seeds[:G],
-                         gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target only
+            return solve(params, roots.positions_m[F], guide_dirs[F], curls, offsets[F],
+                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target
 
-        guide_params, guide_curls, laid = hold_blended_shapes(
-            guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
-            ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m,
-            roots.normals, guide_dirs, lay_on_head,
-            [SignedDistanceObstacle.from_field(dist, offset_m=offsets, ramp=hull_ramp),
+        held_params, held_curls, laid = hold_blended_shapes(
+            [guide_params[i] for i in F], weights[F], ex_params, ex_reports, ex_inferred,
+            ex_roots, ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m[F],
+            roots.normals[F], guide_dirs[F], lay_on_head,
+            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], ramp=hull_ramp),
              *obstacles_extra])
+        for j, i in enumerate(F):
+            guide_params[i] = held_params[j]
+        guide_curls[F] = held_curls
+    if shape and len(F) < G:  # held guides: the shape model's stiffness blend (geometric)
+        e = np.exp(weights[~free] @ np.log([p.young_modulus_pa for p in ex_params]))
+        for j, i in enumerate(np.nonzero(~free)[0]):
+            guide_params[i] = guide_params[i].replace(young_modulus_pa=float(e[j]))
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------
     t = time.perf_counter()
     progress("solve guides", 0.3)
+    solved = np.r_[F, G + np.arange(len(strokes))]  # free guides and examples, in one batch
     all_params = list(guide_params) + list(ex_params)
     all_roots = np.r_[roots.positions_m, ex_roots]
     all_dirs = np.r_[guide_dirs, ex_dirs]
@@ -360,11 +378,18 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
                                          else resample_profile(np.asarray(r.target_curvature),
                                                                n_el)
                                          for p, r in zip(ex_params, ex_reports)]])
-    res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds, initial=initial)
-    dense = helix_points(res, per_element=2)
+    res = solve([all_params[i] for i in solved], all_roots[solved], all_dirs[solved],
+                all_curls[solved], all_offsets[solved], seeds[solved], initial=initial)
     lengths = np.array([p.length_m for p in all_params])
-    converged = res.converged.copy()
-    stable = res.stable.copy()
+    # held guides: their clamp lines, unsolved (the stage that holds them replaces them)
+    s_arc = np.linspace(0.0, 1.0, 2 * n_el + 1)[None, :, None]
+    dense = all_roots[:, None] + s_arc * (lengths[:, None, None] * all_dirs[:, None])
+    dense[solved] = helix_points(res, per_element=2)
+    curvatures = np.zeros((len(all_params), n_el, 3))
+    curvatures[solved] = res.curvatures
+    converged = np.zeros(len(all_params), dtype=bool)
+    stable = np.zeros(len(all_params), dtype=bool)
+    converged[solved], stable[solved] = res.converged, res.stable
     timings["solve_s"] = time.perf_counter() - t
 
     # --- cutting: trim the guides crossing a cut, solve them again at the new length ----
@@ -373,13 +398,12 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     t = time.perf_counter()
     progress("cut", 0.7)
     cut = np.zeros(G, dtype=bool)
-    dense = np.array(dense)
     full_len = lengths[:G].copy()
     full_params = list(guide_params)  # a cut keeps the part of the rest profile that remains
 
     def resolve(idx, new_len):
         new_params, start = cut_params([full_params[i] for i in idx], new_len,
-                                       res.curvatures[idx], roots.positions_m[idx],
+                                       curvatures[idx], roots.positions_m[idx],
                                        guide_dirs[idx], guide_curls[idx], shape)
         r2 = solve(new_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
                    offsets[idx], seeds[idx], initial=start if shape else None)
@@ -390,7 +414,7 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
         converged[idx] = r2.converged
         stable[idx] = r2.stable
 
-    todo = np.arange(G)
+    todo = F
     for _round in range(CUT_ROUNDS if len(cut_segments) else 0):
         at = first_crossing_lengths(dense[todo], cut_segments)
         hit = np.isfinite(at) & (at < lengths[todo] - 1e-4)
@@ -417,7 +441,8 @@ def build_hairstyle(project, *, head: Head | None = None, progress: Progress | N
     guides_m = resample_polylines(polylines[:G], lengths[:G],
                                   SHAPE_POINTS_PER_STRAND if shape else POINTS_PER_STRAND)
     if len(cut_segments):
-        guides_m, trimmed = clip_at_crossings(guides_m, cut_segments)
+        trimmed = np.zeros(G, dtype=bool)
+        guides_m[F], trimmed[F] = clip_at_crossings(guides_m[F], cut_segments)
         cut |= trimmed
         trimmed_len = np.linalg.norm(np.diff(guides_m, axis=1), axis=2).sum(axis=1)
         for i in np.nonzero(trimmed)[0]:

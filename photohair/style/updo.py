@@ -5,9 +5,10 @@ or a braid stroke.  It builds the loose hair as usual (hairline, scalp examples,
 paper Section 3) and then:
 
 1. places each tie (:func:`photohair.style.ponytail.place_tie`) and gives it the guides of its
-   scalp region (:func:`~photohair.style.ponytail.assign_roots`); those guides are solved again
-   held by the tie, tight on the head (:func:`~photohair.style.ponytail.solve_tied_guides`),
-   with the hair kind (stiffness, density, curl) the scalp examples give them;
+   scalp region (:func:`~photohair.style.ponytail.assign_roots`); the loose build only blends
+   their hair kind (stiffness, density, curl) from the scalp examples (its ``held``), and they
+   are solved held by the tie, tight on the head
+   (:func:`~photohair.style.ponytail.solve_tied_guides`);
 2. solves each tie's tail from its tail strokes (:mod:`photohair.style.tail`) or the braid that
    starts at it, and each braid (:mod:`photohair.style.braid`);
 3. interpolates the render strands with the tied and loose guides kept apart, and continues each
@@ -161,8 +162,11 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     base_project = dataclasses.replace(project, strokes=base_strokes).with_settings(strands=1)
     if scalp is None and project.hairline is not None:
         scalp = project_scalp(head, project.hairline.points)
+    # the guides the ties hold are solved below, held: the loose build only blends their kind
     base = build_hairstyle(base_project, head=head, scalp=scalp, overrides=overrides,
-                           infer=infer, progress=lambda s, f: progress(s, 0.6 * f))
+                           infer=infer, progress=lambda s, f: progress(s, 0.6 * f),
+                           held=(lambda roots_m: assign_roots(roots_m, ties) >= 0) if ties
+                           else None)
     timings = dict(base.timings)
     extra = []
     if project.face_sphere is not None and project.face_sphere.enabled:

@@ -106,3 +106,51 @@ def test_braid_without_a_root(braided):
     loose = loose.without_stroke(project.ties[0].id)
     with pytest.raises(StrokeError, match="has no root"):
         build_hairstyle(loose)
+
+
+def _count_solves(monkeypatch, module):
+    """Record the strand count of each solve_statics call made from ``module``."""
+    calls = []
+    real = module.solve_statics
+
+    def counting(params, *args, **kwargs):
+        calls.append(len(params))
+        return real(params, *args, **kwargs)
+
+    monkeypatch.setattr(module, "solve_statics", counting)
+    return calls
+
+
+def test_a_tied_build_solves_held_guides_only_held(monkeypatch):
+    import photohair.style.hairstyle as loose_build
+    import photohair.style.ponytail as tied_solve
+
+    project = load_project(SAMPLES / "photo_ponytail_synthetic.project.json").with_settings(
+        guides=24, strands=200)
+    loose_calls = _count_solves(monkeypatch, loose_build)
+    tied_calls = _count_solves(monkeypatch, tied_solve)
+    hs = build_hairstyle(project)
+    # the tie gathers the whole scalp: the loose build solves only the scalp stroke's example
+    assert np.all(hs.updo.guide_tie == 0)
+    assert loose_calls == [1]
+    assert tied_calls == [24]
+    assert hs.guide_converged.mean() > 0.9  # the held solve's flags, not the loose build's
+    # a tie holding a region: the guides outside it are solved (loose, hanging), once
+    tie = project.ties[0]
+    back = [[-0.2, 0.2], [-0.06, 0.2], [-0.06, -0.2], [-0.2, -0.2]]  # z < -6 cm
+    part = project.replace_stroke(tie.id, Stroke("tie", tie.points, id=tie.id,
+                                                 params={**tie.params, "region": back}))
+    loose_calls.clear()
+    tied_calls.clear()
+    hs2 = build_hairstyle(part)
+    held = hs2.updo.guide_tie == 0
+    assert 0 < held.sum() < 24
+    n_free = int(24 - held.sum())  # (the shape model first lays them on the head, weightless)
+    assert loose_calls[-1] == max(loose_calls) == n_free + 1 and tied_calls == [held.sum()]
+    free = hs2.guides_m[~held]
+    assert hs2.guide_converged[~held].mean() > 0.9
+    # solved, not left as straight clamp lines: they bend over the head and stay out of it
+    chord = np.linalg.norm(free[:, -1] - free[:, 0], axis=1)
+    arc = np.linalg.norm(np.diff(free, axis=1), axis=2).sum(axis=1)
+    assert np.median(chord / arc) < 0.97
+    assert hs2.head.distance_field.sample(free[:, 1:].reshape(-1, 3)).min() > -0.0005
