@@ -279,6 +279,41 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     return P, lengths
 
 
+#: Render strands of tied hair lie within this of the skin (m) away from the tie: the guides'
+#: thickest layer and a little more (a strand blended between guides that go different ways
+#: follows its own group's shape from its own root, which may stand off a curved head).
+TIED_STRAND_MAX_OFFSET_M = TIED_MAX_OFFSET_M + 0.002
+#: Width (m) of the soft knee of that cap.
+LAY_TIGHT_KNEE_M = 0.002
+
+
+def lay_tight(points_m: np.ndarray, distance_field, center_m: np.ndarray,
+              max_offset_m: float = TIED_STRAND_MAX_OFFSET_M, iterations: int = 3) -> np.ndarray:
+    """Tied render strands (n, k, 3) with the points farther from the skin than they may be
+    moved in along the distance gradient: gathered hair lies tight on the head, as its guides
+    do.  A point's distance d to the skin is capped softly at ``a`` (beyond ``a - k``, with
+    k = LAY_TIGHT_KNEE_M, it becomes ``a - k + k tanh((d - a + k) / k)``: no crease where the
+    cap begins), with ``a = max_offset_m`` away from the tie, and near the tie,
+    where the hair rises to it, that much plus how much nearer than 1.5 TIE_FREE_ZONE_M to
+    the tie's centre the point is (a 45-degree rise)."""
+    p = np.array(points_m, dtype=np.float64)
+    flat = p.reshape(-1, 3)
+    rise = np.maximum(1.5 * TIE_FREE_ZONE_M - np.linalg.norm(flat - np.asarray(center_m), axis=1),
+                      0.0)
+    allowed = max_offset_m + rise
+    knee = allowed - LAY_TIGHT_KNEE_M
+    d = distance_field.sample(flat)
+    target = np.where(d <= knee, d, knee + LAY_TIGHT_KNEE_M * np.tanh((d - knee) / LAY_TIGHT_KNEE_M))
+    for _ in range(iterations):
+        move = np.isfinite(d) & (d > target + 1e-4)
+        if not np.any(move):
+            break
+        g = _unit(distance_field.gradient(flat[move]))
+        flat[move] -= (d[move] - target[move])[:, None] * g
+        d = distance_field.sample(flat)
+    return flat.reshape(p.shape)
+
+
 #: A tied guide whose middle is within this of the tie's sagittal slice goes "over the middle".
 ROUTE_MIDDLE_M = 0.015
 
@@ -361,5 +396,5 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
 
 
 __all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
-           "solve_tied_guides", "view_uv", "route_sides", "scalp_side_mask",
+           "solve_tied_guides", "view_uv", "route_sides", "scalp_side_mask", "lay_tight",
            "tie_holding"]

@@ -97,7 +97,10 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     groups : (G,) int array, optional
         Guides that must not be blended across (e.g. those a ponytail's tie holds and the
         others): a strand takes the group of its triangle's vertex of largest weight and blends
-        only that group's guides.  Given, the result is ``(strands, strand_groups (N,))``.
+        only that group's guides.  It keeps its root where it was drawn on the triangle (so
+        the triangles between groups are covered, not left bare), and the offset of that root
+        from its group's blended root fades out along it, so it ends where its group's guides
+        lead (at their tie).  Given, the result is ``(strands, strand_groups (N,))``.
     partings : photohair.style.partings.Partings, optional
         Lines the blend does not cross: a strand drops the guides on the other side of a
         parting, and no strand is rooted in a parting's bare strip (more roots are drawn so
@@ -128,13 +131,13 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         w = np.stack([1.0 - s, s * (1.0 - r2), s * r2], axis=1)  # uniform on the triangle
         verts = tri[pick]
     strand_groups = None
+    root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])  # where it was drawn
     if groups is not None:
         groups = np.asarray(groups)
         strand_groups = groups[verts[np.arange(n_strands), np.argmax(w, axis=1)]]
         w = np.where(groups[verts] == strand_groups[:, None], w, 0.0)
         w /= w.sum(axis=1, keepdims=True)
     shapes = guides_m - guide_roots_m[:, None, :]  # (G, m, 3) relative shapes
-    root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])
     if distance_field is not None:
         root = snap_to_skin(root, distance_field)
     if partings is not None:
@@ -147,6 +150,9 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     rel = np.einsum("nk,nkmd->nmd", w, shapes[verts])
     strands = root[:, None, :] + rel
     u = np.linspace(0.0, 1.0, m)[None, :, None]
+    if groups is not None:  # from its own root to where its group's guides end
+        group_root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])
+        strands += u * (group_root - root)[:, None, :]
     if clumping > 0:
         nearest = verts[np.arange(n_strands), np.argmax(w, axis=1)]
         target = guides_m[nearest] - guide_roots_m[nearest][:, None, :] + root[:, None, :]

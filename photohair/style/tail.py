@@ -41,6 +41,12 @@ SHAPE_SAMPLES = 64
 #: Render strands fill the tie's disc to this fraction of its radius (inside the tail guides'
 #: triangulation, whose rim is the outermost sunflower points).
 RENDER_DISC_FRACTION = 0.95
+#: The tie's band (the elastic, wrapped in hair): its width (m), the turns of each of its
+#: strands, its radius over the tie's (the gathered hair fills the tie's disc), its strands.
+BAND_WIDTH_M = 0.01
+BAND_TURNS = 2.0
+BAND_RADIUS_FACTOR = 1.12
+BAND_STRANDS = 80
 #: The golden angle, for the sunflower spread of roots on the disc.
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
 
@@ -357,6 +363,26 @@ def tail_shapes(tail: Tail, arrival_m: np.ndarray, points: int, *, seed: int = 0
     return shape
 
 
+def band_shapes(center_m: np.ndarray, axis: np.ndarray, radius_m: float, n: int, points: int,
+                *, width_m: float = BAND_WIDTH_M, turns: float = BAND_TURNS,
+                seed: int = 0) -> np.ndarray:
+    """(n, points, 3): the band of a tie, as a hairdresser hides the elastic: a lock wrapped
+    round the gathered hair.  Each strand winds ``turns`` times round ``axis`` (the tail's
+    direction) through ``center_m`` at ``radius_m`` (a little more per layer), over a band
+    ``width_m`` wide centred on the tie, each at its own start angle and height."""
+    rng = np.random.default_rng(seed)
+    a = _unit(axis)
+    u = np.cross(a, [1.0, 0.0, 0.0])
+    u = _unit(u if np.linalg.norm(u) > 1e-6 else np.cross(a, [0.0, 1.0, 0.0]))
+    v = np.cross(a, u)
+    t = np.linspace(0.0, 1.0, points)[None, :]
+    angle = rng.uniform(0.0, 2.0 * np.pi, (n, 1)) + 2.0 * np.pi * turns * t
+    height = width_m * (rng.uniform(-0.4, 0.4, (n, 1)) + 0.15 * (t - 0.5))
+    r = radius_m * (1.0 + 0.08 * rng.random((n, 1)))
+    ring = (r * np.cos(angle))[..., None] * u + (r * np.sin(angle))[..., None] * v
+    return np.asarray(center_m)[None, None, :] + ring + height[..., None] * a
+
+
 def cut_polyline(polyline: np.ndarray, length_m: float) -> np.ndarray:
     """The first ``length_m`` of a polyline (n, 3), resampled to n points."""
     seg = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
@@ -372,4 +398,4 @@ def continue_strands(scalp_part: np.ndarray, tail_part: np.ndarray, points: int)
 
 
 __all__ = ["Tail", "build_tail", "tail_shapes", "continue_strands", "disc_frame", "sunflower",
-           "rank_weights", "fill_disc", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]
+           "rank_weights", "fill_disc", "band_shapes", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]

@@ -12,8 +12,9 @@ paper Section 3) and then:
 2. solves each tie's tail from its tail strokes (:mod:`photohair.style.tail`) or the braid that
    starts at it, and each braid (:mod:`photohair.style.braid`);
 3. interpolates the render strands with the tied and loose guides kept apart, and continues each
-   tied render strand into its tie's tail or braid, so each hair is one curve; a braid started
-   on the scalp gets render strands of its own.
+   tied render strand into its tie's tail or braid, so each hair is one curve; each tie gets its
+   band (the elastic, wrapped in hair: :func:`~photohair.style.tail.band_shapes`); a braid
+   started on the scalp gets render strands of its own.
 """
 
 from __future__ import annotations
@@ -27,10 +28,11 @@ import numpy as np
 from photohair.errors import StrokeError
 from photohair.strand import SphereObstacle
 from photohair.style.braid import braid_shapes, solve_braid
-from photohair.style.ponytail import assign_roots, place_tie, solve_tied_guides
+from photohair.style.ponytail import assign_roots, lay_tight, place_tie, solve_tied_guides
 from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, push_out_of_head, resample_polylines
-from photohair.style.tail import build_tail, continue_strands, resample_by_length, tail_shapes
+from photohair.style.tail import (BAND_RADIUS_FACTOR, BAND_STRANDS, band_shapes, build_tail,
+                                  continue_strands, resample_by_length, tail_shapes)
 from photohair.style.volume import clip_at_crossings, cutting_segments_from_volume, stroke_segments
 
 #: Tail guides per tie: this fraction of its tied guides, within the bounds.
@@ -61,6 +63,9 @@ class Updo:
     braids : tuple of Braid
     strand_tie : (N,) int ndarray
         The tie each render strand runs through (-1: none).
+    strand_band : (N,) bool ndarray
+        Which render strands are a tie's band (the elastic wrapped in hair,
+        :func:`photohair.style.tail.band_shapes`), not hair from the scalp.
     """
 
     ties: tuple
@@ -69,6 +74,7 @@ class Updo:
     tails: dict
     braids: tuple
     strand_tie: np.ndarray
+    strand_band: np.ndarray
 
     def summary(self) -> dict:
         out = {"ties": [], "braids": []}
@@ -82,6 +88,7 @@ class Updo:
                 if held.any() else None,
                 "all_guides_within_radius": bool(np.all(self.tip_distance_m[held]
                                                         <= tie.radius_m)),
+                "band_strands": int(np.sum(self.strand_band & (self.strand_tie == t))),
                 "tail_guides": 0 if tail is None else len(tail.guides),
                 "tail_converged": None if tail is None else int(tail.converged.sum())})
         for b in self.braids:
@@ -252,7 +259,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
         sel = np.nonzero(strand_tie == k)[0]
         if len(sel) == 0:
             continue
-        scalp_part = strands[sel]
+        scalp_part = lay_tight(strands[sel], dist, tie.center_m)
         arrival = scalp_part[:, -1]
         if tie.stroke_id in tails:
             rest = tail_shapes(tails[tie.stroke_id], arrival, M, seed=settings.seed + k,
@@ -263,17 +270,32 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
         out[sel] = continue_strands(scalp_part, rest, M)
     pieces = [out]
     tie_of = [strand_tie]
+    for k, tie in enumerate(ties):  # each tie's band round the hair it gathers
+        if not np.any(strand_tie == k):
+            continue
+        if tie.stroke_id in tails:
+            axis, radius = tails[tie.stroke_id].frame[:, 2], tie.radius_m
+        else:
+            b = braid_of_tie[tie.stroke_id]
+            axis, radius = b.frame[0][:, 2], max(tie.radius_m, 0.5 * b.width_m)
+        pieces.append(band_shapes(tie.center_m, axis, BAND_RADIUS_FACTOR * radius, BAND_STRANDS,
+                                  M, seed=settings.seed + 500 + k))
+        tie_of.append(np.full(BAND_STRANDS, k))
+    band = np.concatenate([np.zeros(len(out), dtype=bool)]
+                          + [np.ones(len(q), dtype=bool) for q in pieces[1:]])
     for j, b in enumerate(scalp_braids):
         pieces.append(braid_shapes(b, n_scalp_braid, M, seed=settings.seed + 1000 + j))
         tie_of.append(np.full(n_scalp_braid, -1))
+    band = np.r_[band, np.zeros(n_scalp_braid * len(scalp_braids), dtype=bool)]
     strands_m = np.concatenate(pieces, axis=0)
     strands_m[:, 1:] = push_out_of_head(strands_m[:, 1:], dist)
+    tie_of = np.concatenate(tie_of)
     timings["updo_strands_s"] = time.perf_counter() - t
 
     examples = _examples_in_stroke_order(project, base.examples, tails)
     timings["total_s"] = time.perf_counter() - t_all
     progress("done", 1.0)
-    updo = Updo(tuple(ties), group, tip, tails, braids, np.concatenate(tie_of))
+    updo = Updo(tuple(ties), group, tip, tails, braids, tie_of, band)
     return dataclasses.replace(
         base, guide_params=tuple(params), guides_m=guides_m, guide_converged=converged,
         guide_stable=stable, strands_m=strands_m,

@@ -11,7 +11,8 @@ from photohair.head import spread_roots
 from photohair.io import load_project
 from photohair.strand import StrandParams
 from photohair.style.hairstyle import load_project_head, project_scalp
-from photohair.style.ponytail import TIE_HOLD_FRACTION, assign_roots, place_tie, solve_tied_guides, taut_paths
+from photohair.style.ponytail import (TIE_FREE_ZONE_M, TIE_HOLD_FRACTION, TIED_STRAND_MAX_OFFSET_M, assign_roots,
+                                      lay_tight, place_tie, solve_tied_guides, taut_paths)
 from photohair.style.tail import (build_tail, continue_strands, cut_polyline, fill_disc, rank_weights,
                                   resample_by_length, tail_shapes)
 
@@ -172,3 +173,25 @@ def test_fill_disc_packs_any_cluster_evenly_into_the_disc_keeping_its_order():
     assert np.corrcoef(pts[:, 1], out[:, 1])[0, 1] > 0.9
     assert fill_disc(np.zeros((0, 2))).shape == (0, 2)
     np.testing.assert_allclose(fill_disc(np.array([[5.0, -2.0]])), [[0.0, 0.0]])
+
+
+def test_lay_tight_caps_the_standoff_softly_and_leaves_the_rise_to_the_tie(tied):
+    head, scalp, roots, tie, tg = tied
+    dist = head.distance_field
+    g = np.asarray(tg.polylines[0])
+    normal = dist.gradient(g)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    d0 = dist.sample(g)
+    lifted = g + (0.03 - d0)[:, None] * normal  # the guide's path, 3 cm off the skin
+    out = lay_tight(lifted[None], dist, tie.center_m)[0]
+    d = dist.sample(out)
+    far = np.linalg.norm(g - tie.center_m, axis=1) > 1.5 * TIE_FREE_ZONE_M
+    assert far.sum() > 5
+    assert np.all(d[far] <= TIED_STRAND_MAX_OFFSET_M + 2e-4)
+    assert np.all(d[far] > 0.8 * TIED_STRAND_MAX_OFFSET_M)  # a cap, not a flattening
+    assert np.all(np.diff(d[far]) < 1e-3)  # smooth along the strand, no step
+    on = lay_tight(g[None], dist, tie.center_m)[0]  # the guide itself lies tight already
+    assert np.linalg.norm(on - g, axis=1).max() < 1e-3
+    # near the tie the hair may rise to it: the tie's centre itself is not pulled down
+    at_tie = lay_tight(tie.center_m[None, None], dist, tie.center_m)[0, 0]
+    np.testing.assert_allclose(at_tie, tie.center_m, atol=1e-4)

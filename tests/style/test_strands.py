@@ -62,3 +62,28 @@ def test_resample_respects_cut_length():
     pl = [np.c_[np.zeros(11), -np.linspace(0, 0.3, 11), np.zeros(11)]]
     out = resample_polylines(pl, np.array([0.12]), 7)
     np.testing.assert_allclose(out[0, :, 1], -np.linspace(0, 0.12, 7))
+
+
+def test_groups_are_not_blended_yet_cover_the_triangles_between_them():
+    # two groups (the left and right guides go to two different ends, as hair going round
+    # either side of the head to a tie): every triangle mixes them
+    roots, guides, tri = _guides()
+    ends = np.array([[-0.05, -0.2, 0.0], [0.06, -0.2, 0.0], [-0.05, -0.2, 0.01],
+                     [0.06, -0.2, 0.01]])
+    s = np.linspace(0, 1, 16)[None, :, None]
+    guides = roots[:, None, :] * (1 - s) + ends[:, None, :] * s
+    groups = np.array([0, 1, 0, 1])
+    out, g = interpolate_strands(guides, roots, tri, 2000, seed=2, variation=0.0,
+                                 groups=groups)
+    r = out[:, 0]
+    # the roots stay spread over the whole square (not drawn onto the guide roots)...
+    near = np.linalg.norm(r[:, None, :] - roots[None], axis=2).min(axis=1)
+    assert np.mean(near < 0.001) < 0.05
+    q = (r[:, 0] > 0.005).astype(int) * 2 + (r[:, 2] > 0.005)
+    assert np.bincount(q, minlength=4).min() > 300
+    # ...and each strand ends where its own group's guides end, never between the groups
+    tip_x = out[:, -1, 0]
+    assert np.allclose(tip_x[g == 0], -0.05) and np.allclose(tip_x[g == 1], 0.06)
+    # from its root it moves smoothly (evenly) toward that end
+    steps = np.linalg.norm(np.diff(out, axis=1), axis=2)
+    assert steps.max() < 1.01 * steps.min(axis=1).max()

@@ -33,11 +33,27 @@ def test_ponytail_guides_pass_through_the_tie_and_no_strand_enters_the_head(pony
     assert dist.sample(hs.strands_m[:, 1:].reshape(-1, 3)).min() > -0.0005
     tail = hs.updo.tails[tie.stroke_id]
     assert dist.sample(np.concatenate([g[1:] for g in tail.guides])).min() > -0.0005
-    # every render strand is one hair from the scalp through the tie into the tail
+    # every render strand is one hair from the scalp through the tie into the tail...
     assert np.all(hs.updo.strand_tie == 0)
     near = np.linalg.norm(hs.strands_m - tie.center_m, axis=2).min(axis=1)
     assert near.max() <= 1.5 * tie.radius_m
-    assert np.all(hs.strands_m[:, -1, 1] < tie.center_m[1] - 0.1)  # ...down the tail
+    band = hs.updo.strand_band
+    hair = hs.strands_m[~band]
+    assert np.abs(hs.head.distance_field.sample(hair[:, 0])).max() < 0.002  # on the scalp
+    assert np.all(hair[:, -1, 1] < tie.center_m[1] - 0.1)  # ...down the tail
+    # ...but the band's: the elastic wrapped in hair, winding round the tail's root
+    wrap = hs.strands_m[band]
+    assert 0 < len(wrap) < 0.2 * len(hair)
+    axis = hs.updo.tails[tie.stroke_id].frame[:, 2]
+    rel = wrap - tie.center_m
+    along = rel @ axis
+    radial = np.linalg.norm(rel - along[..., None] * axis, axis=2)
+    assert np.abs(along).max() <= 0.01  # a band 1 cm wide at the tie
+    assert np.all(radial > tie.radius_m) and np.all(radial < 1.3 * tie.radius_m)
+    frame = hs.updo.tails[tie.stroke_id].frame
+    turn = np.unwrap(np.arctan2(rel @ frame[:, 1], rel @ frame[:, 0]), axis=1)
+    assert np.all(np.abs(turn[:, -1] - turn[:, 0]) > 2 * np.pi)  # each winds round it
+    assert hs.summary()["ties"][0]["band_strands"] == len(wrap)
     # the examples in stroke order: the scalp stroke, then the three tail strokes at the tie
     assert [e.stroke_id for e in hs.examples] == [s.id for s in project.strand_strokes]
     for e in hs.examples[1:]:
