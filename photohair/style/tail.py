@@ -42,11 +42,12 @@ SHAPE_SAMPLES = 64
 #: triangulation, whose rim is the outermost sunflower points).
 RENDER_DISC_FRACTION = 0.95
 #: The tie's band (the elastic, wrapped in hair): its width (m), the turns of each of its
-#: strands, its radius over the tie's (the gathered hair fills the tie's disc), its strands.
+#: strands, its radius over the tie's (the gathered hair fills the tie's disc), and its share of
+#: the project's render strands (within the bounds).
 BAND_WIDTH_M = 0.01
 BAND_TURNS = 2.0
 BAND_RADIUS_FACTOR = 1.12
-BAND_STRANDS = 80
+BAND_FRACTION, BAND_STRANDS_MIN, BAND_STRANDS_MAX = 0.03, 16, 200
 #: The golden angle, for the sunflower spread of roots on the disc.
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
 

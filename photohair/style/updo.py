@@ -33,7 +33,8 @@ from photohair.style.ponytail import assign_roots, lay_tight, place_tie, solve_t
 from photohair.style.partings import parting_lines
 from photohair.style.project_head import load_project_head, project_scalp
 from photohair.style.strands import interpolate_strands, push_out_of_head, resample_polylines
-from photohair.style.tail import (BAND_RADIUS_FACTOR, BAND_STRANDS, band_shapes, build_tail,
+from photohair.style.tail import (BAND_FRACTION, BAND_RADIUS_FACTOR, BAND_STRANDS_MAX,
+                                  BAND_STRANDS_MIN, band_shapes, build_tail,
                                   continue_strands, resample_by_length, tail_shapes)
 from photohair.style.volume import clip_at_crossings, cutting_segments_from_volume, stroke_segments
 
@@ -239,7 +240,11 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     scalp_braids = [b for b in braids if b.tie_id is None]
     n_scalp_braid = int(np.clip(SCALP_BRAID_FRACTION * settings.strands, SCALP_BRAID_MIN,
                                 SCALP_BRAID_MAX)) if scalp_braids else 0
-    n_loose = max(settings.strands - n_scalp_braid * len(scalp_braids), 1)
+    # each tie's band (the elastic wrapped in hair) takes its share of the render strands
+    banded = [k for k in range(len(ties)) if np.any(group == k)]
+    n_band = int(np.clip(round(BAND_FRACTION * settings.strands), BAND_STRANDS_MIN,
+                         BAND_STRANDS_MAX)) if banded else 0
+    n_loose = max(settings.strands - n_scalp_braid * len(scalp_braids) - n_band * len(banded), 1)
     strands, strand_blend = interpolate_strands(
         guides_m, roots.positions_m, roots.triangles, n_loose, distance_field=dist,
         seed=settings.seed, variation=settings.variation, clumping=settings.clumping,
@@ -269,16 +274,16 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     pieces = [out]
     tie_of = [strand_tie]
     for k, tie in enumerate(ties):  # each tie's band round the hair it gathers
-        if not np.any(strand_tie == k):
+        if k not in banded:
             continue
         if tie.stroke_id in tails:
             axis, radius = tails[tie.stroke_id].frame[:, 2], tie.radius_m
         else:
             b = braid_of_tie[tie.stroke_id]
             axis, radius = b.frame[0][:, 2], max(tie.radius_m, 0.5 * b.width_m)
-        pieces.append(band_shapes(tie.center_m, axis, BAND_RADIUS_FACTOR * radius, BAND_STRANDS,
+        pieces.append(band_shapes(tie.center_m, axis, BAND_RADIUS_FACTOR * radius, n_band,
                                   M, seed=settings.seed + 500 + k))
-        tie_of.append(np.full(BAND_STRANDS, k))
+        tie_of.append(np.full(n_band, k))
     band = np.concatenate([np.zeros(len(out), dtype=bool)]
                           + [np.ones(len(q), dtype=bool) for q in pieces[1:]])
     for j, b in enumerate(scalp_braids):
