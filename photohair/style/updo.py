@@ -276,12 +276,9 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     for k, tie in enumerate(ties):  # each tie's band round the hair it gathers
         if k not in banded:
             continue
-        if tie.stroke_id in tails:
-            axis, radius = tails[tie.stroke_id].frame[:, 2], tie.radius_m
-        else:
-            b = braid_of_tie[tie.stroke_id]
-            axis, radius = b.frame[0][:, 2], max(tie.radius_m, 0.5 * b.width_m)
-        pieces.append(band_shapes(tie.center_m, axis, BAND_RADIUS_FACTOR * radius, n_band,
+        axis = (tails[tie.stroke_id].frame[:, 2] if tie.stroke_id in tails
+                else braid_of_tie[tie.stroke_id].frame[0][:, 2])
+        pieces.append(band_shapes(tie.center_m, axis, BAND_RADIUS_FACTOR * tie.radius_m, n_band,
                                   M, seed=settings.seed + 500 + k))
         tie_of.append(np.full(n_band, k))
     band = np.concatenate([np.zeros(len(out), dtype=bool)]
