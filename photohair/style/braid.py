@@ -12,7 +12,8 @@ length, P the period and w(s) the width (tapering to 70 % at the end), bundle k 
 
     across(s) = a w(s) sin(phi),   depth(s) = a w(s) / 2 sin(2 phi),   phi = 2 pi s / P + 2 pi k / 3
 
-in the frame (across, depth, tangent) of the centre line, depth pointing away from the head.
+in the frame (across, depth, tangent) of the centre line, depth pointing away from the head; as a
+hand-made plait, its local period and spread wander a little along it (:func:`plait_wander`).
 Each pair of bundles crosses (equal ``across``) once every half period, always the same one
 over the other (the left strand goes over the middle, then the right one does, as a hairdresser
 plaits).  The plait stops at the last crossing a loose end's length above the end; there the
@@ -42,6 +43,10 @@ LOOSE_PERIODS, LOOSE_MAX_FRACTION = 1.0, 0.3
 BAND_M = 0.01
 #: Points per period along the centre line (at least CENTRE_POINTS_MIN in all).
 POINTS_PER_PERIOD, CENTRE_POINTS_MIN = 16, 96
+#: A hand-made plait is not regular: its local period wanders by up to this fraction (the phase
+#: warped smoothly over the plait, its crossings' count and the last crossing kept) and the
+#: bundles' spread by up to this fraction, over WANDER_MODES slow modes (seeded).
+PERIOD_WANDER, WIDTH_WANDER, WANDER_MODES = 0.12, 0.08, 5
 #: Clamp tilt (rad from the normal) of a braid rooted on the scalp toward its drawn direction.
 SCALP_BRAID_TILT_RAD = np.deg2rad(60.0)
 
@@ -139,6 +144,26 @@ def plait_offsets(s: np.ndarray, period_m: float, width: np.ndarray) -> np.ndarr
     return np.stack([a * np.sin(phi), 0.5 * a * np.sin(2.0 * phi)], axis=-1)
 
 
+def plait_wander(s: np.ndarray, end_m: float, period_m: float, rng, *,
+                 period_wander: float = PERIOD_WANDER, width_wander: float = WIDTH_WANDER,
+                 modes: int = WANDER_MODES) -> tuple[np.ndarray, np.ndarray]:
+    """(warped arc lengths (n,), width factors (n,)) of a hand-made plait at arc lengths s in
+    [0, end_m]: ``s + sum_k a_k sin(pi k s / end)`` (0 at the root and at the last crossing,
+    slope within 1 +- ``period_wander``: the local period wanders, the crossings stay as many)
+    and ``1 + width_wander * (smooth modes over a few periods, within +-1)``."""
+    s = np.asarray(s, dtype=np.float64)
+    k = np.arange(1, modes + 1)
+    warp = np.zeros_like(s)
+    if end_m > 0:
+        a = rng.uniform(-1.0, 1.0, modes) * period_wander * end_m / (np.pi * k * modes)
+        warp = np.sin(np.pi * np.clip(s, 0.0, end_m)[:, None] * k[None] / end_m) @ a
+    wave = rng.uniform(1.0, 3.0, modes) * period_m
+    phase = rng.uniform(0.0, 2.0 * np.pi, modes)
+    b = rng.uniform(-1.0, 1.0, modes) / modes
+    width = 1.0 + width_wander * (np.sin(2.0 * np.pi * s[:, None] / wave[None] + phase[None]) @ b)
+    return s + warp, width
+
+
 def last_crossing(length_m: float, period_m: float) -> float:
     """Arc length of the last crossing (every P / 6, the first at P / 12) a loose end's length
     above the end; 0 when the braid is too short to cross at all."""
@@ -195,8 +220,9 @@ def solve_braid(stroke, head, scalp, ties: dict, *, model: str, elements: int, s
     length = float(arc[-1])
     w = width * (1.0 - (1.0 - END_TAPER) * arc / length)
     end = last_crossing(length, period)
-    s_plait = np.minimum(arc, end)
-    off = plait_offsets(s_plait, period, w)  # frozen at the last crossing below it
+    s_plait, spread = plait_wander(np.minimum(arc, end), end, period,
+                                   np.random.default_rng(seed))
+    off = plait_offsets(s_plait, period, w * spread)  # frozen at the last crossing below it
     close = np.clip((arc - end) / BAND_M, 0.0, 1.0)  # the band closes the bundles
     off = off * (1.0 - 0.8 * close)[None, :, None]
     bundles = centre[None] + off[..., :1] * frame[None, :, :, 0] + off[..., 1:] * frame[None, :, :, 1]
@@ -246,5 +272,5 @@ def _shorten(polylines: np.ndarray, keep: np.ndarray) -> np.ndarray:
     return P[rows, i0] * (1.0 - f) + P[rows, i0 + 1] * f
 
 
-__all__ = ["Braid", "solve_braid", "braid_shapes", "braid_root", "plait_offsets",
+__all__ = ["Braid", "solve_braid", "braid_shapes", "braid_root", "plait_offsets", "plait_wander",
            "last_crossing"]

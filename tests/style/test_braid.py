@@ -8,8 +8,9 @@ import pytest
 
 from photohair.errors import StrokeError
 from photohair.io import load_project
-from photohair.style.braid import (BUNDLE_RADIUS_FRACTION, braid_shapes, last_crossing,
-                                   plait_offsets, solve_braid)
+from photohair.style.braid import (BUNDLE_RADIUS_FRACTION, PERIOD_WANDER, WIDTH_WANDER,
+                                   braid_shapes, last_crossing, plait_offsets, plait_wander,
+                                   solve_braid)
 from photohair.style.hairstyle import load_project_head, project_scalp
 from photohair.style.ponytail import place_tie
 
@@ -115,3 +116,23 @@ def test_braid_from_the_scalp_and_without_a_root(head_scalp):
                     elements=40)
     with pytest.raises(StrokeError, match="not in the project"):
         solve_braid(_braid_stroke(pts, "nope"), head, scalp, {}, model="paper", elements=40)
+
+
+def test_a_hand_made_plait_wanders_but_keeps_its_crossings():
+    P, end = 0.035, 0.3
+    s = np.linspace(0.0, end, 6001)
+    warped, spread = plait_wander(s, end, P, np.random.default_rng(4))
+    assert warped[0] == pytest.approx(0.0, abs=1e-12) and warped[-1] == pytest.approx(end)
+    slope = np.diff(warped) / np.diff(s)
+    assert slope.min() >= 1 - PERIOD_WANDER - 1e-9 and slope.max() <= 1 + PERIOD_WANDER + 1e-9
+    assert np.all(np.abs(spread - 1.0) <= WIDTH_WANDER + 1e-12)
+    off = plait_offsets(warped, P, 0.03 * spread)
+    regular = plait_offsets(s, P, np.full(s.shape, 0.03))
+    for i, j in ((0, 1), (1, 2), (0, 2)):
+        at = s[_crossings(off[i, :, 0], off[j, :, 0])]
+        assert len(at) == len(_crossings(regular[i, :, 0], regular[j, :, 0]))  # as many
+        gaps = np.diff(at)
+        assert gaps.std() > 0.02 * P / 2  # not regular any more...
+        assert np.all(np.abs(gaps - P / 2) < 0.2 * P / 2)  # ...but a plait of that period
+    # seeded: the same seed gives the same plait
+    np.testing.assert_array_equal(plait_wander(s, end, P, np.random.default_rng(4))[0], warped)
