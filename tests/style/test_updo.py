@@ -161,8 +161,10 @@ def test_a_tied_build_solves_held_guides_only_held(monkeypatch):
     hs2 = build_hairstyle(part)
     held = hs2.updo.guide_tie == 0
     assert 0 < held.sum() < 24
-    n_free = int(24 - held.sum())  # (the shape model first lays them on the head, weightless)
-    assert loose_calls[-1] == max(loose_calls) == n_free + 1 and tied_calls == [held.sum()]
+    n_free = int(24 - held.sum())  # (the shape model first lays them on the head, weightless,
+    # and solves again, stiffer, the free guides that slid off their shapes: fewer)
+    assert max(loose_calls) == n_free + 1 and loose_calls.count(n_free + 1) == 1
+    assert tied_calls == [held.sum()]
     free = hs2.guides_m[~held]
     assert hs2.guide_converged[~held].mean() > 0.9
     # solved, not left as straight clamp lines: they bend over the head and stay out of it
