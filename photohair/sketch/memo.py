@@ -14,6 +14,7 @@ model's readings (:func:`photohair.sketch.plan_strand`) are remembered the same 
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 from collections import OrderedDict
 from typing import Callable
@@ -36,12 +37,14 @@ def _grid_fingerprint(values: np.ndarray) -> str:
 
 def obstacle_key(o, grid_digest: Callable = _grid_fingerprint) -> tuple:
     """What makes an obstacle, for :class:`InferenceMemo` (exact numbers, no rounding):
-    its type, hull offsets, ramp, penalty stiffness, sphere, grid placement and
+    its type, every field (hull offsets, ramp, penalty stiffness, sphere, grid placement) and
     ``grid_digest(values)`` of a distance grid."""
     key: tuple = (type(o).__name__,)
-    for a in ("offset_m", "ramp", "stiffness_n_m", "center_m", "radius_m", "origin",
-              "spacing_m"):
-        if hasattr(o, a):
+    names = ([f.name for f in dataclasses.fields(o)] if dataclasses.is_dataclass(o) else
+             ["offset_m", "ramp", "stiffness_n_m", "center_m", "radius_m", "origin",
+              "spacing_m"])
+    for a in names:
+        if a != "values" and hasattr(o, a):
             v = getattr(o, a)
             key += (a, None if v is None else _bytes(v))
     values = getattr(o, "values", None)

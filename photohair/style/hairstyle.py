@@ -32,14 +32,16 @@ from photohair.style.directions import clamp_directions
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
 from photohair.style.project_head import hair_colour, load_project_head, project_scalp
 from photohair.style.shape_model import (SHAPE_MIN_TILT_DEG, cut_params, example_points,
-                                         hold_blended_shapes, shape_feedback)
+                                         hold_blended_shapes, shape_feedback, shape_nodes,
+                                         stiffen_until_held)
 from photohair.style.interpolate import blend_params, interpolation_weights
 from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, resample_polylines
-from photohair.style.volume import (DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
+from photohair.sketch.lift import HULL_CLEARANCE_M
+from photohair.style.volume import (BASE_OFFSET_M, DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
                                     clip_at_crossings, cutting_segments_from_volume,
-                                    distance_to_segments,
-                                    first_crossing_lengths,
+                                    distance_to_segments, drawn_clearance,
+                                    example_hull_ratio, first_crossing_lengths,
                                     hull_offsets, max_offset_from_volume, stroke_segments)
 
 #: Points per guide and render strand in the output polylines.
@@ -161,12 +163,18 @@ def root_seeds(seed: int, roots_m: np.ndarray) -> np.ndarray:
 
 def build_loose(project, *, head: Head | None = None, progress: Progress | None = None,
                 scalp: Scalp | None = None, overrides: dict | None = None,
-                infer: Callable | None = None) -> Hairstyle:
+                infer: Callable | None = None, held: Callable | None = None) -> Hairstyle:
     """Build the full head of hair of a project without ties or braids (paper Section 3).
 
     :func:`photohair.style.build_hairstyle` calls it for such a project, and
     :func:`photohair.style.updo.build_updo` for the loose hair of a tied or braided one; the
-    parameters and errors are :func:`~photohair.style.build_hairstyle`'s.
+    parameters and errors are :func:`~photohair.style.build_hairstyle`'s, and
+
+    held : callable(roots_m (G, 3)) -> (G,) bool, optional
+        The guides another stage solves (a tied build's: those its ties hold).  They get
+        their blended parameters (stiffness, density, curl) but are not shaped, solved or cut
+        here: their polylines are their clamp lines and their flags False until that stage
+        replaces them.
     """
     progress = progress or _noop
     timings: dict[str, float] = {}
@@ -188,6 +196,9 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         scalp = project_scalp(head, project.hairline.points)
     roots = spread_roots(head, scalp, settings.guides, seed=settings.seed)
     partings = parting_lines(head, scalp, project.partings)
+    free = (np.ones(len(roots.positions_m), dtype=bool) if held is None
+            else ~np.asarray(held(roots.positions_m), dtype=bool))
+    F = np.nonzero(free)[0]  # the guides solved here
     timings["scalp_roots_s"] = time.perf_counter() - t
 
     # --- volume, cut and push-back sphere (Section 3.5) --------------------------------
@@ -243,13 +254,25 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         -1.0, 1.0)))
     hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
 
-    ex_params, ex_reports, ex_offsets = [], [], []
+    ex_offsets = hull_offsets(ex_roots[:, 1], max_offset, layer_range)
+    if shape and project.photo is None:  # the drawing is where the user wants the hair (the
+        # paper's Figure 4): an example's hull is at most its stroke's clearance from the
+        # head, and the guides keep the examples' fractions of their layers' offsets, blended
+        # (photohair.style.volume).  Strokes traced over a photo follow the hair's flow
+        # anywhere inside its silhouette, and the traced volume is its measured outline: there
+        # the volume's layers stand
+        cap = np.array([drawn_clearance(dist, st.points, r, hull_ramp, HULL_CLEARANCE_M)
+                        for st, r in zip(strokes, ex_roots)])
+        layers = ex_offsets
+        ex_offsets = np.minimum(layers, np.maximum(cap, BASE_OFFSET_M))
+        ratio = example_hull_ratio(ex_offsets / layers, weights)
+        offsets = np.maximum(offsets * ratio, np.minimum(offsets, BASE_OFFSET_M))
+    ex_params, ex_reports = [], []
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
-        offset = float(hull_offsets(np.array([ex_roots[i][1]]), max_offset, layer_range)[0])
+        offset = float(ex_offsets[i])
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         ex_obstacles.append(obstacles + obstacles_extra)
-        ex_offsets.append(offset)
     plans, elements = [{}] * len(strokes), settings.elements
     if shape:  # one resolution for every profile: the finest any example's drawing asks
         plans = []
@@ -279,7 +302,6 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         ex_curls.append(inference.report.curl_normal)
         ex_reports.append(inference.report)
         ex_dense.append(inference.dense_points_m)
-    ex_offsets = np.array(ex_offsets)
     timings["examples_s"] = time.perf_counter() - t
 
     # --- guide parameters (Section 3.4) ------------------------------------------------
@@ -305,22 +327,31 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                              initial=initial, check_stability=check)
 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
-    if shape:
+    laid = np.zeros((0, n_el, 3))
+    if shape and len(F):
         def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
-            return solve(params, roots.positions_m, guide_dirs, curls, offsets, seeds[:G],
-                         gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target only
+            return solve(params, roots.positions_m[F], guide_dirs[F], curls, offsets[F],
+                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target
 
-        guide_params, guide_curls, laid = hold_blended_shapes(
-            guide_params, weights, ex_params, ex_reports, ex_inferred, ex_roots,
-            ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m,
-            roots.normals, guide_dirs, lay_on_head,
-            [SignedDistanceObstacle.from_field(dist, offset_m=offsets, ramp=hull_ramp),
+        held_params, held_curls, laid = hold_blended_shapes(
+            [guide_params[i] for i in F], weights[F], ex_params, ex_reports, ex_inferred,
+            ex_roots, ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m[F],
+            roots.normals[F], guide_dirs[F], lay_on_head,
+            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], ramp=hull_ramp),
              *obstacles_extra])
+        for j, i in enumerate(F):
+            guide_params[i] = held_params[j]
+        guide_curls[F] = held_curls
+    if shape and len(F) < G:  # held guides: the shape model's stiffness blend (geometric)
+        e = np.exp(weights[~free] @ np.log([p.young_modulus_pa for p in ex_params]))
+        for j, i in enumerate(np.nonzero(~free)[0]):
+            guide_params[i] = guide_params[i].replace(young_modulus_pa=float(e[j]))
     timings["parameters_s"] = time.perf_counter() - t
 
     # --- physics: guides and examples in one batch ---------------------------------------
     t = time.perf_counter()
     progress("solve guides", 0.3)
+    solved = np.r_[F, G + np.arange(len(strokes))]  # free guides and examples, in one batch
     all_params = list(guide_params) + list(ex_params)
     all_roots = np.r_[roots.positions_m, ex_roots]
     all_dirs = np.r_[guide_dirs, ex_dirs]
@@ -334,11 +365,36 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                                          else resample_profile(np.asarray(r.target_curvature),
                                                                n_el)
                                          for p, r in zip(ex_params, ex_reports)]])
-    res = solve(all_params, all_roots, all_dirs, all_curls, all_offsets, seeds, initial=initial)
-    dense = helix_points(res, per_element=2)
+    res = solve([all_params[i] for i in solved], all_roots[solved], all_dirs[solved],
+                all_curls[solved], all_offsets[solved], seeds[solved], initial=initial)
+    if shape and len(F):  # guides that slid off the shapes they hold: stiffer, as an example
+        # would be (not those the stiffness slider softened: they are meant to sag)
+        softened = [bool(overrides and "young_modulus_pa" in overrides.get(st.id, {}))
+                    for st in strokes]
+
+        def resolve_guides(idx, params):  # idx: rows of F
+            k = F[idx]
+            return solve(params, roots.positions_m[k], guide_dirs[k], guide_curls[k],
+                         offsets[k], seeds[k], initial=laid[idx])
+
+        held_params, res = stiffen_until_held(
+            [guide_params[i] for i in F], laid, res,
+            shape_nodes([guide_params[i] for i in F], roots.positions_m[F], guide_dirs[F],
+                        guide_curls[F], laid),
+            resolve_guides, free=weights[F][:, softened].sum(axis=1) < 1e-9)
+        for j, i in enumerate(F):
+            guide_params[i] = held_params[j]
+        all_params = list(guide_params) + list(ex_params)
     lengths = np.array([p.length_m for p in all_params])
-    converged = res.converged.copy()
-    stable = res.stable.copy()
+    # held guides: their clamp lines, unsolved (the stage that holds them replaces them)
+    s_arc = np.linspace(0.0, 1.0, 2 * n_el + 1)[None, :, None]
+    dense = all_roots[:, None] + s_arc * (lengths[:, None, None] * all_dirs[:, None])
+    dense[solved] = helix_points(res, per_element=2)
+    curvatures = np.zeros((len(all_params), n_el, 3))
+    curvatures[solved] = res.curvatures
+    converged = np.zeros(len(all_params), dtype=bool)
+    stable = np.zeros(len(all_params), dtype=bool)
+    converged[solved], stable[solved] = res.converged, res.stable
     timings["solve_s"] = time.perf_counter() - t
 
     # --- cutting: trim the guides crossing a cut, solve them again at the new length ----
@@ -347,13 +403,12 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     t = time.perf_counter()
     progress("cut", 0.7)
     cut = np.zeros(G, dtype=bool)
-    dense = np.array(dense)
     full_len = lengths[:G].copy()
     full_params = list(guide_params)  # a cut keeps the part of the rest profile that remains
 
     def resolve(idx, new_len):
         new_params, start = cut_params([full_params[i] for i in idx], new_len,
-                                       res.curvatures[idx], roots.positions_m[idx],
+                                       curvatures[idx], roots.positions_m[idx],
                                        guide_dirs[idx], guide_curls[idx], shape)
         r2 = solve(new_params, roots.positions_m[idx], guide_dirs[idx], guide_curls[idx],
                    offsets[idx], seeds[idx], initial=start if shape else None)
@@ -364,7 +419,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         converged[idx] = r2.converged
         stable[idx] = r2.stable
 
-    todo = np.arange(G)
+    todo = F
     for _round in range(CUT_ROUNDS if len(cut_segments) else 0):
         at = first_crossing_lengths(dense[todo], cut_segments)
         hit = np.isfinite(at) & (at < lengths[todo] - 1e-4)
@@ -391,7 +446,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     guides_m = resample_polylines(polylines[:G], lengths[:G],
                                   SHAPE_POINTS_PER_STRAND if shape else POINTS_PER_STRAND)
     if len(cut_segments):
-        guides_m, trimmed = clip_at_crossings(guides_m, cut_segments)
+        trimmed = np.zeros(G, dtype=bool)
+        guides_m[F], trimmed[F] = clip_at_crossings(guides_m[F], cut_segments)
         cut |= trimmed
         trimmed_len = np.linalg.norm(np.diff(guides_m, axis=1), axis=2).sum(axis=1)
         for i in np.nonzero(trimmed)[0]:

@@ -8,11 +8,14 @@ the build summary carries the inverse step's numbers.  See docs/sketch.md, "The 
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvatures
 from photohair.strand.params import clip_profile, resample_profile
+from photohair.strand.shape import chain
 from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
 
@@ -20,6 +23,14 @@ from photohair.style.examples import scale_curl
 #: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
 #: asks the first centimetre for a hairpin the forward solve does not follow.
 SHAPE_MIN_TILT_DEG = 70.0
+#: A guide whose solved shape is farther than this from the shape it holds (mean node distance
+#: over its length) is stiffened REACH_STIFFENING times and solved again, at most REACH_ROUNDS
+#: times, as an example is (photohair.sketch.inverse): grown to full gravity, a guide softer
+#: than its blended shape needs slides off it to another equilibrium (long wavy guides of 2-5x
+#: natural stiffness ended 15 % of their length away).
+GUIDE_REACH_TOLERANCE = 0.01
+REACH_STIFFENING = 4.0
+REACH_ROUNDS = 2
 
 
 def shape_feedback(report) -> dict:
@@ -114,6 +125,70 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     out = [p.replace(rest_curvature=clip_profile(q0[g]), young_modulus_pa=float(e_slider[g]))
            for g, p in enumerate(guide_params)]
     return out, curls, np.asarray(blended)
+
+
+def shape_nodes(params, roots, directions, curls, curvatures) -> np.ndarray:
+    """Nodes (G, N+1, 3) of the super-helix chains with curvatures (G, N, 3), clamped at
+    ``roots`` along ``directions`` with d1 toward ``curls`` (solve_statics' conventions)."""
+    q = np.asarray(curvatures, dtype=np.float64)
+    out = np.zeros((len(q), q.shape[1] + 1, 3))
+    for g, (p, r, d, c) in enumerate(zip(params, roots, directions, curls)):
+        d3 = d / np.linalg.norm(d)
+        d1 = c - (c @ d3) * d3
+        d1 /= np.linalg.norm(d1)
+        out[g] = chain(np.ascontiguousarray(q[g]), p.length_m / len(q[g]),
+                       np.stack([d1, np.cross(d3, d1), d3], axis=1), np.asarray(r, float))[0]
+    return out
+
+
+def stiffen_until_held(params, held, result, targets, resolve, free=None):
+    """Guides that slid off the shapes they hold, stiffened until they hold them.
+
+    ``params``: G StrandParams whose rest curvature holds the curvatures ``held`` (G, N, 3);
+    ``result``: a StaticsResult whose first G strands are theirs; ``targets`` (G, N+1, 3):
+    the held shapes' nodes; ``resolve(indices, params)`` solves those guides again (from
+    their held shapes).  A guide farther than GUIDE_REACH_TOLERANCE from its shape gets
+    REACH_STIFFENING x the stiffness and the rest curvature that holds the same shape at it (q0 - q* scales as 1 / stiffness:
+    the pushes of the head do not change); its better solve is kept.  Only the guides of
+    ``free`` (G,) bool are stiffened (default all): a guide the user's stiffness slider
+    softened is meant to sag off its shape.  Returns (params, result)."""
+    params = list(params)
+    lengths = np.array([p.length_m for p in params])
+
+    def deviation(points, idx):
+        return np.linalg.norm(points - targets[idx], axis=2).mean(axis=1) / lengths[idx]
+
+    off = deviation(result.points[:len(params)], np.arange(len(params)))
+    for _ in range(REACH_ROUNDS):
+        idx = np.nonzero((off > GUIDE_REACH_TOLERANCE)
+                         & (True if free is None else np.asarray(free)))[0]
+        if not len(idx):
+            break
+        stiffer = []
+        for g in idx:
+            q = resample_profile(np.asarray(held[g]), len(params[g].rest_curvature))
+            q0 = np.asarray(params[g].rest_curvature)
+            stiffer.append(params[g].replace(
+                young_modulus_pa=REACH_STIFFENING * params[g].young_modulus_pa,
+                rest_curvature=clip_profile(q + (q0 - q) / REACH_STIFFENING)))
+        sub = resolve(idx, stiffer)
+        new = deviation(sub.points, idx)
+        better = new < off[idx]
+        result = _replaced(result, idx[better], sub, np.nonzero(better)[0])
+        for j in np.nonzero(better)[0]:
+            params[idx[j]] = stiffer[j]
+        off[idx[better]] = new[better]
+    return params, result
+
+
+def _replaced(result, idx, sub, rows):
+    """``result`` with its strands ``idx`` replaced by the strands ``rows`` of ``sub``."""
+    changes = {}
+    for f in dataclasses.fields(result):
+        a = np.array(getattr(result, f.name))
+        a[idx] = getattr(sub, f.name)[rows]
+        changes[f.name] = a
+    return dataclasses.replace(result, **changes)
 
 
 def example_points(batch, inferred, shape: bool, overridden: bool):

@@ -78,7 +78,10 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     groups : (G,) int array, optional
         Guides that must not be blended across (e.g. those a ponytail's tie holds and the
         others): a strand takes the group of its triangle's vertex of largest weight and blends
-        only that group's guides.  Given, the result is ``(strands, strand_groups (N,))``.
+        only that group's guides.  It keeps its root where it was drawn on the triangle (so
+        the triangles between groups are covered, not left bare), and the offset of that root
+        from its group's blended root fades out along it, so it ends where its group's guides
+        lead (at their tie).  Given, the result is ``(strands, strand_groups (N,))``.
     partings : photohair.style.partings.Partings, optional
         Lines the blend does not cross: a strand drops the guides on the other side of a
         parting, and no strand is rooted in a parting's bare strip (more roots are drawn so
@@ -109,13 +112,13 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         w = np.stack([1.0 - s, s * (1.0 - r2), s * r2], axis=1)  # uniform on the triangle
         verts = tri[pick]
     strand_groups = None
+    root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])  # where it was drawn
     if groups is not None:
         groups = np.asarray(groups)
         strand_groups = groups[verts[np.arange(n_strands), np.argmax(w, axis=1)]]
         w = np.where(groups[verts] == strand_groups[:, None], w, 0.0)
         w /= w.sum(axis=1, keepdims=True)
     shapes = guides_m - guide_roots_m[:, None, :]  # (G, m, 3) relative shapes
-    root = np.einsum("nk,nkd->nd", w, guide_roots_m[verts])
     if distance_field is not None:
         root = snap_to_skin(root, distance_field)
     if partings is not None:
@@ -126,6 +129,9 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
             strand_groups = strand_groups[idx]
         n_strands = len(idx)
     nearest = verts[np.arange(n_strands), np.argmax(w, axis=1)]
+    drift = np.zeros((n_strands, 3))
+    if groups is not None:  # from its own root to where its group's guides end
+        drift = np.einsum("nk,nkd->nd", w, guide_roots_m[verts]) - root
     amp, keep = np.zeros(n_strands), np.ones(n_strands)
     phase = freq = np.zeros((n_strands, 3))
     if variation > 0:
@@ -138,7 +144,7 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         keep = 1.0 - variation * rng.random(n_strands)
     strands = np.empty((n_strands, m, 3))
     _blend_strands(np.ascontiguousarray(shapes), np.ascontiguousarray(verts),
-                   np.ascontiguousarray(w), np.ascontiguousarray(root),
+                   np.ascontiguousarray(w), np.ascontiguousarray(root), drift,
                    np.ascontiguousarray(nearest), float(clumping), variation > 0,
                    amp, np.ascontiguousarray(phase), np.ascontiguousarray(freq), keep, strands)
     if distance_field is not None:
@@ -147,10 +153,11 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
 
 
 @njit(cache=True, parallel=True)
-def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, freq, keep,
-                   out):
+def _blend_strands(shapes, verts, w, root, drift, nearest, clumping, vary, amp, phase, freq,
+                   keep, out):
     """The render strands (N, m, 3) into ``out``: per strand, the blend of its three guides'
-    relative shapes (G, m, 3) with weights w (N, 3) at its root (N, 3); pulled toward its
+    relative shapes (G, m, 3) with weights w (N, 3) at its root (N, 3), plus u ``drift``
+    (N, 3) (u = 0 at the root, 1 at the tip: to the blended root of its group); pulled toward its
     nearest guide's shape by ``clumping`` u^0.7; with ``vary``, the lateral wander
     amp u sin(2 pi freq u + phase) and the shortening to ``keep`` of its length (the points
     resampled linearly along it)."""
@@ -163,6 +170,7 @@ def _blend_strands(shapes, verts, w, root, nearest, clumping, vary, amp, phase, 
                 x = root[n, d] + (w[n, 0] * shapes[verts[n, 0], j, d]
                                   + w[n, 1] * shapes[verts[n, 1], j, d]
                                   + w[n, 2] * shapes[verts[n, 2], j, d])
+                x += u * drift[n, d]
                 if clumping > 0:
                     x += clumping * u ** 0.7 * (shapes[nearest[n], j, d] + root[n, d] - x)
                 if vary:

@@ -38,6 +38,16 @@ TAIL_SPLAY_RAD = np.deg2rad(12.0)
 ROOT_FADE = 0.25
 #: Samples of the examples' shapes blended by the shape model.
 SHAPE_SAMPLES = 64
+#: Render strands fill the tie's disc to this fraction of its radius (inside the tail guides'
+#: triangulation, whose rim is the outermost sunflower points).
+RENDER_DISC_FRACTION = 0.95
+#: The tie's band (the elastic, wrapped in hair): its width (m), the turns of each of its
+#: strands, its radius over the tie's (the gathered hair fills the tie's disc), and its share of
+#: the project's render strands (within the bounds).
+BAND_WIDTH_M = 0.01
+BAND_TURNS = 2.0
+BAND_RADIUS_FACTOR = 1.12
+BAND_FRACTION, BAND_STRANDS_MIN, BAND_STRANDS_MAX = 0.03, 16, 200
 #: The golden angle, for the sunflower spread of roots on the disc.
 GOLDEN_ANGLE = np.pi * (3.0 - np.sqrt(5.0))
 
@@ -303,18 +313,43 @@ def resample_by_length(polylines: np.ndarray, points: int) -> np.ndarray:
     return P[rows, idx] * (1.0 - f) + P[rows, idx + 1] * f
 
 
+def fill_disc(points_uv: np.ndarray) -> np.ndarray:
+    """(n, 2) points -> (n, 2) points spread evenly over the unit disc, in the same order along
+    both axes: the i-th of the points by the first coordinate goes where the i-th of n evenly
+    spread points would (the disc's area to the left of ``a`` is
+    ``(a sqrt(1 - a^2) + arcsin a) / pi + 1/2``), and within strips of about sqrt(n) neighbours
+    in that order, the second coordinate's order spreads them along the chord.  What a tie does
+    to the hair it gathers: wherever in the tie each hair ends, the band packs them all into its
+    disc, keeping front in front and left on the left."""
+    p = np.asarray(points_uv, dtype=np.float64).reshape(-1, 2)
+    n = len(p)
+    out = np.zeros((n, 2))
+    if n == 0:
+        return out
+    order = np.argsort(p[:, 0], kind="stable")
+    table = np.linspace(-1.0, 1.0, 513)
+    area = (table * np.sqrt(1.0 - table ** 2) + np.arcsin(table)) / np.pi + 0.5
+    out[order, 0] = np.interp((np.arange(n) + 0.5) / n, area, table)
+    for strip in np.array_split(order, max(1, int(round(np.sqrt(n))))):
+        o = strip[np.argsort(p[strip, 1], kind="stable")]
+        v = (np.arange(len(o)) + 0.5) / len(o)
+        out[o, 1] = (2.0 * v - 1.0) * np.sqrt(np.maximum(1.0 - out[o, 0] ** 2, 0.0))
+    return out
+
+
 def tail_shapes(tail: Tail, arrival_m: np.ndarray, points: int, *, seed: int = 0,
                 variation: float = 0.05) -> np.ndarray:
-    """(n, points, 3): the tail of each render strand arriving at the tie at ``arrival_m``
-    (n, 3): rooted where that point falls on the disc (clipped inside it), shaped by the
+    """(n, points, 3): the tails of the render strands arriving at the tie at ``arrival_m``
+    (n, 3).  The tie packs the hair it gathers into its disc: the arrival points (all on the
+    side the hair comes from, within the held radius) are spread over the whole disc in their
+    order (:func:`fill_disc`), so the render strands fill the bundle the tail guides span, as
+    the tail strokes drew it; each is rooted at its place on the disc, shaped by the
     barycentric blend of the tail guides there, with a small lateral wander to the tip."""
     guides = resample_by_length(np.stack([cut_polyline(g, p.length_m) for g, p in
                                           zip(tail.guides, tail.params)]), points)
     rel_shapes = guides - tail.roots_m[:, None, :]
     c = tail.tie.center_m
-    rel = (np.asarray(arrival_m) - c) @ tail.frame[:, :2] / tail.tie.radius_m
-    r = np.linalg.norm(rel, axis=1, keepdims=True)
-    rel = np.where(r > 0.95, rel * 0.95 / np.maximum(r, 1e-12), rel)
+    rel = RENDER_DISC_FRACTION * fill_disc((np.asarray(arrival_m) - c) @ tail.frame[:, :2])
     tri = Delaunay(tail.disc_uv)
     verts, w = _barycentric(tri, rel)
     root = c + tail.tie.radius_m * (rel[:, :1] * tail.frame[:, 0] + rel[:, 1:] * tail.frame[:, 1])
@@ -327,6 +362,26 @@ def tail_shapes(tail: Tail, arrival_m: np.ndarray, points: int, *, seed: int = 0
         freq = rng.uniform(0.25, 0.75, (len(shape), 1, 3))
         shape = shape + amp * u * np.sin(2 * np.pi * freq * u + phase)
     return shape
+
+
+def band_shapes(center_m: np.ndarray, axis: np.ndarray, radius_m: float, n: int, points: int,
+                *, width_m: float = BAND_WIDTH_M, turns: float = BAND_TURNS,
+                seed: int = 0) -> np.ndarray:
+    """(n, points, 3): the band of a tie, as a hairdresser hides the elastic: a lock wrapped
+    round the gathered hair.  Each strand winds ``turns`` times round ``axis`` (the tail's
+    direction) through ``center_m`` at ``radius_m`` (a little more per layer), over a band
+    ``width_m`` wide centred on the tie, each at its own start angle and height."""
+    rng = np.random.default_rng(seed)
+    a = _unit(axis)
+    u = np.cross(a, [1.0, 0.0, 0.0])
+    u = _unit(u if np.linalg.norm(u) > 1e-6 else np.cross(a, [0.0, 1.0, 0.0]))
+    v = np.cross(a, u)
+    t = np.linspace(0.0, 1.0, points)[None, :]
+    angle = rng.uniform(0.0, 2.0 * np.pi, (n, 1)) + 2.0 * np.pi * turns * t
+    height = width_m * (rng.uniform(-0.4, 0.4, (n, 1)) + 0.15 * (t - 0.5))
+    r = radius_m * (1.0 + 0.08 * rng.random((n, 1)))
+    ring = (r * np.cos(angle))[..., None] * u + (r * np.sin(angle))[..., None] * v
+    return np.asarray(center_m)[None, None, :] + ring + height[..., None] * a
 
 
 def cut_polyline(polyline: np.ndarray, length_m: float) -> np.ndarray:
@@ -344,4 +399,4 @@ def continue_strands(scalp_part: np.ndarray, tail_part: np.ndarray, points: int)
 
 
 __all__ = ["Tail", "build_tail", "tail_shapes", "continue_strands", "disc_frame", "sunflower",
-           "rank_weights", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]
+           "rank_weights", "fill_disc", "band_shapes", "tail_root", "resample_by_length", "cut_polyline", "infer_rooted"]
