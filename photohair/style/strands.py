@@ -2,8 +2,10 @@
 
 Each render strand is rooted at a random point of a triangle of the guide-root triangulation
 (chosen with probability proportional to its area). Its root is pushed onto the skin with the
-distance field. Its shape is the barycentric blend of the three guides' shapes relative to their
-roots. Strands then get a small random variation (length and a lateral offset growing toward the
+distance field. Its shape is the barycentric blend of the three guides' smooth paths relative to
+their roots, plus the curl of one of them (picked with probability its weight, turned with the
+path): blending the curls too cancels them where neighbouring guides curl out of phase, and
+curly hair became a frizzy mass instead of ringlets (:func:`split_curl`). Strands then get a small random variation (length and a lateral offset growing toward the
 tip) and optional clumping toward the nearest guide. Finally, points that the blend put inside the
 head are pushed back out along the distance field's gradient. Reproducible with a seed.
 The random draws are vectorised over strands; the per-point work is one compiled pass per
@@ -17,9 +19,50 @@ import math
 
 import numpy as np
 from numba import njit, prange
+from scipy.signal import savgol_filter
 
 #: Clearance (m) that interpolated strands keep from the skin.
 SKIN_CLEARANCE_M = 0.0015
+#: Window (arc length, m) of the local quadratic fit that is a guide's smooth path; what is
+#: left (waves and curls shorter than about this) is its curl, which a render strand takes
+#: from one guide instead of blending it.  The samples' waves and curls are 1.5-5 cm long.
+CURL_WINDOW_M = 0.06
+#: Ringlets: strands that take a guide's curl gather toward that guide (a ringlet is a lock
+#: of hairs curling together), by RINGLET_GATHER of their distance from it, reached over the
+#: first RINGLET_RAMP of their length; a guide whose curl (RMS offset from its smooth path)
+#: is RINGLET_CURL_M or more gathers fully, one under RINGLET_MIN_CURL_M (straight, bent or
+#: gently waved hair) not at all.
+RINGLET_GATHER = 0.7
+RINGLET_RAMP = 0.2
+RINGLET_CURL_M = 0.004
+RINGLET_MIN_CURL_M = 0.001
+
+
+def split_curl(shapes: np.ndarray, window_m: float = CURL_WINDOW_M):
+    """A guide's smooth path and its curl: shapes (G, m, 3) (relative to their roots) ->
+    (smooth (G, m, 3), curl (G, m, 3), unit tangents of the smooth paths (G, m, 3)), with
+    smooth + curl = shapes.  The smooth path is a Savitzky-Golay fit applied twice (quadratic,
+    ``window_m`` along the smooth path, the ends fitted too: twice, a ringlet's turns leave
+    under a tenth of their radius in it), so straight and gently bent guides have no curl and
+    their strands are blended exactly as before."""
+    shapes = np.asarray(shapes, dtype=np.float64)
+    G, m, _ = shapes.shape
+    smooth = shapes
+    for _ in range(2):  # the window along the smooth path (a ringlet's arc is 2-3x its path)
+        seg = np.linalg.norm(np.diff(smooth, axis=1), axis=2).sum(axis=1) / max(m - 1, 1)
+        win = 2 * np.floor(0.5 * window_m / np.maximum(seg, 1e-12)).astype(np.int64) + 1
+        win = np.minimum(win, m if m % 2 else m - 1)
+        smooth = shapes.copy()
+        for w in np.unique(win):
+            if w >= 5:  # fewer points per window: no curl resolved
+                idx = np.nonzero(win == w)[0]
+                once = savgol_filter(shapes[idx], int(w), 2, axis=1, mode="interp")
+                smooth[idx] = savgol_filter(once, int(w), 2, axis=1, mode="interp")
+    smooth[:, 0] = shapes[:, 0]
+    tangent = np.gradient(smooth, axis=1)
+    norm = np.linalg.norm(tangent, axis=2, keepdims=True)
+    tangent = np.divide(tangent, norm, out=np.zeros_like(tangent), where=norm > 1e-15)
+    return smooth, shapes - smooth, tangent
 
 
 def resample_polylines(polylines, lengths_m: np.ndarray, points: int) -> np.ndarray:
@@ -129,6 +172,14 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
             strand_groups = strand_groups[idx]
         n_strands = len(idx)
     nearest = verts[np.arange(n_strands), np.argmax(w, axis=1)]
+    # the guide whose curl each strand takes, with probability its weight
+    cum = np.cumsum(w, axis=1)
+    k = np.minimum((rng.random(n_strands)[:, None] * cum[:, -1:] > cum).sum(axis=1), 2)
+    curl_of = verts[np.arange(n_strands), k]
+    smooth, curl, tangent = split_curl(shapes)
+    curliness = np.sqrt(np.mean(np.sum(curl ** 2, axis=2), axis=1))  # (G,) RMS, metres
+    gather = RINGLET_GATHER * np.clip(
+        (curliness - RINGLET_MIN_CURL_M) / (RINGLET_CURL_M - RINGLET_MIN_CURL_M), 0.0, 1.0)[curl_of]
     drift = np.zeros((n_strands, 3))
     if groups is not None:  # from its own root to where its group's guides end
         drift = np.einsum("nk,nkd->nd", w, guide_roots_m[verts]) - root
@@ -143,7 +194,10 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         freq = rng.uniform(0.25, 0.75, (n_strands, 1, 3))[:, 0]
         keep = 1.0 - variation * rng.random(n_strands)
     strands = np.empty((n_strands, m, 3))
-    _blend_strands(np.ascontiguousarray(shapes), np.ascontiguousarray(verts),
+    _blend_strands(np.ascontiguousarray(shapes), smooth, curl, tangent,
+                   np.ascontiguousarray(curl_of), gather, np.ascontiguousarray(guide_roots_m,
+                                                                        dtype=np.float64),
+                   np.ascontiguousarray(verts),
                    np.ascontiguousarray(w), np.ascontiguousarray(root), drift,
                    np.ascontiguousarray(nearest), float(clumping), variation > 0,
                    amp, np.ascontiguousarray(phase), np.ascontiguousarray(freq), keep, strands)
@@ -153,24 +207,49 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
 
 
 @njit(cache=True, parallel=True)
-def _blend_strands(shapes, verts, w, root, drift, nearest, clumping, vary, amp, phase, freq,
-                   keep, out):
+def _blend_strands(shapes, smooth, curl, tangent, curl_of, gather, guide_roots, verts, w, root,
+                   drift, nearest, clumping, vary, amp, phase, freq, keep, out):
     """The render strands (N, m, 3) into ``out``: per strand, the blend of its three guides'
-    relative shapes (G, m, 3) with weights w (N, 3) at its root (N, 3), plus u ``drift``
-    (N, 3) (u = 0 at the root, 1 at the tip: to the blended root of its group); pulled toward its
-    nearest guide's shape by ``clumping`` u^0.7; with ``vary``, the lateral wander
-    amp u sin(2 pi freq u + phase) and the shortening to ``keep`` of its length (the points
-    resampled linearly along it)."""
+    smooth relative paths (G, m, 3) with weights w (N, 3) at its root (N, 3), plus u ``drift``
+    (N, 3) (u = 0 at the root, 1 at the tip: to the blended root of its group), gathered toward
+    guide ``curl_of`` (N,)'s smooth path (roots ``guide_roots``) by ``gather`` (N,) (reached at
+    u = RINGLET_RAMP), plus the curl (G, m, 3) of that guide turned at each point by the least rotation from that
+    guide's smooth tangent (G, m, 3) to the strand's; pulled toward its nearest guide's shape by
+    ``clumping`` u^0.7; with ``vary``, the lateral wander amp u sin(2 pi freq u + phase) and the
+    shortening to ``keep`` of its length (the points resampled linearly along it)."""
     n_str, m = out.shape[0], out.shape[1]
     for n in prange(n_str):
+        path = np.empty((m, 3))
         buf = np.empty((m, 3))
+        c = curl_of[n]
         for j in range(m):
             u = j / (m - 1)
             for d in range(3):
-                x = root[n, d] + (w[n, 0] * shapes[verts[n, 0], j, d]
-                                  + w[n, 1] * shapes[verts[n, 1], j, d]
-                                  + w[n, 2] * shapes[verts[n, 2], j, d])
-                x += u * drift[n, d]
+                x = root[n, d] + u * drift[n, d] + (
+                    w[n, 0] * smooth[verts[n, 0], j, d] + w[n, 1] * smooth[verts[n, 1], j, d]
+                    + w[n, 2] * smooth[verts[n, 2], j, d])
+                g = gather[n] * min(u / RINGLET_RAMP, 1.0)
+                path[j, d] = x + g * (guide_roots[c, d] + smooth[c, j, d] - x)
+        for j in range(m):
+            u = j / (m - 1)
+            a, b = max(j - 1, 0), min(j + 1, m - 1)
+            t0 = path[b, 0] - path[a, 0]
+            t1 = path[b, 1] - path[a, 1]
+            t2 = path[b, 2] - path[a, 2]
+            tn = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            v0, v1, v2 = curl[c, j, 0], curl[c, j, 1], curl[c, j, 2]
+            g0, g1, g2 = tangent[c, j, 0], tangent[c, j, 1], tangent[c, j, 2]
+            if tn > 1e-15 and g0 * g0 + g1 * g1 + g2 * g2 > 0.5:
+                t0, t1, t2 = t0 / tn, t1 / tn, t2 / tn
+                cs = g0 * t0 + g1 * t1 + g2 * t2
+                if cs > -0.99:  # least rotation g -> t: v cs + k x v + k (k.v) / (1 + cs)
+                    k0, k1, k2 = g1 * t2 - g2 * t1, g2 * t0 - g0 * t2, g0 * t1 - g1 * t0
+                    kv = (k0 * v0 + k1 * v1 + k2 * v2) / (1.0 + cs)
+                    v0, v1, v2 = (v0 * cs + (k1 * v2 - k2 * v1) + k0 * kv,
+                                  v1 * cs + (k2 * v0 - k0 * v2) + k1 * kv,
+                                  v2 * cs + (k0 * v1 - k1 * v0) + k2 * kv)
+            for d in range(3):
+                x = path[j, d] + (v0 if d == 0 else (v1 if d == 1 else v2))
                 if clumping > 0:
                     x += clumping * u ** 0.7 * (shapes[nearest[n], j, d] + root[n, d] - x)
                 if vary:

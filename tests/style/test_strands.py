@@ -104,3 +104,62 @@ def test_groups_are_not_blended_yet_cover_the_triangles_between_them():
     # from its root it moves smoothly (evenly) toward that end
     steps = np.linalg.norm(np.diff(out, axis=1), axis=2)
     assert steps.max() < 1.01 * steps.min(axis=1).max()
+
+
+def _helix_guides(phases):
+    """Guides hanging straight down from the corners of a 1 cm square, each a helix of radius
+    8 mm and 2.5 cm pitch (a ringlet) starting at its own phase."""
+    roots = np.array([[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.0, 0.01], [0.01, 0.0, 0.01]])
+    s = np.linspace(0.0, 0.25, 81)  # 8 points a turn
+    out = []
+    for p in phases:
+        t = 2 * np.pi * s / 0.025 + p
+        ramp = np.minimum(s / 0.02, 1.0)  # from the root, whose point is the root
+        out.append(np.c_[0.008 * ramp * (np.cos(t) - np.cos(p)), -s,
+                         0.008 * ramp * (np.sin(t) - np.sin(p))])
+    guides = roots[:, None, :] + np.array(out)
+    return roots, guides, np.array([[0, 1, 2], [1, 3, 2]])
+
+
+def _curl_radius(strands):
+    """Median distance of the points past the first 2.5 cm from each strand's own axis (its
+    mean position over the turn around it): a ringlet's radius, 0 for a straight strand."""
+    p = strands[:, 8:]
+    turn = np.r_[0.5, np.ones(7), 0.5] / 8
+    centre = np.stack([np.convolve(p[n, :, a], turn, mode="same")
+                       for n in range(len(p)) for a in (0, 2)]).reshape(len(p), 2, -1)
+    off = np.hypot(p[:, :, 0] - centre[:, 0], p[:, :, 2] - centre[:, 1])[:, 4:-4]
+    return float(np.median(off))
+
+
+def test_strands_between_guides_curling_out_of_phase_keep_their_curls():
+    """Blending the positions of guides that curl out of phase cancels the curls (at equal
+    weights of opposite phases the strand is straight): each strand takes its smooth path
+    from the blend and its curl from one guide, so the strands between curly guides are as
+    curly as the guides (ringlets, not a frizzy mass)."""
+    roots, guides, tri = _helix_guides([0.0, np.pi, np.pi, 0.0])
+    out = interpolate_strands(guides, roots, tri, 400, seed=3, variation=0.0)
+    guide_r = _curl_radius(guides)
+    assert 0.006 < guide_r < 0.009
+    assert _curl_radius(out) > 0.85 * guide_r
+    # the old blend of positions loses most of it
+    w = np.full(3, 1 / 3)
+    plain = np.einsum("k,kmd->md", w, guides[[0, 1, 2]] - roots[[0, 1, 2], None])
+    assert _curl_radius(plain[None]) < 0.5 * guide_r
+    # each strand keeps its own root and the guides' length; its axis lies between the
+    # guides' axes (x within [-8, 18] mm: the square shifted by the curls' phases)
+    assert np.all(np.abs(out[:, 0, 1]) < 1e-12)
+    lengths = np.linalg.norm(np.diff(out, axis=1), axis=2).sum(axis=1)
+    guide_len = np.linalg.norm(np.diff(guides[0], axis=0), axis=1).sum()
+    assert np.all(np.abs(lengths / guide_len - 1) < 0.1)
+    axis = out[:, 20:].mean(axis=1)
+    assert np.all((axis[:, 0] > -0.0095) & (axis[:, 0] < 0.0195))
+
+
+def test_a_strand_rooted_at_a_guide_is_that_guide():
+    roots, guides, tri = _helix_guides([0.0, 1.0, 2.0, 3.0])
+    out = interpolate_strands(guides, roots, tri, 4000, seed=1, variation=0.0)
+    near = np.linalg.norm(out[:, 0, None] - roots[None], axis=2)
+    n, g = np.unravel_index(np.argmin(near), near.shape)
+    assert near[n, g] < 5e-4
+    np.testing.assert_allclose(out[n] - out[n, 0], guides[g] - roots[g], atol=1.5e-3)
