@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy.signal import savgol_filter
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvatures
@@ -31,6 +32,12 @@ SHAPE_MIN_TILT_DEG = 70.0
 GUIDE_REACH_TOLERANCE = 0.01
 REACH_STIFFENING = 4.0
 REACH_ROUNDS = 2
+#: Waves and curls of the examples' shapes: what is left of a head-frame curvature profile
+#: after a quadratic Savitzky-Golay fit (applied twice) over this much arc length: curls of
+#: 1.5-5 cm and long_wavy's waves of 10-15 cm (a 6 cm window left most of those in the
+#: smooth part, where they cancelled: its uncut guides' curliness per quarter 0.08 0.03 0.05
+#: 0.05 against 0.08 0.04 0.08 0.08 at 12 cm, their examples' blended 0.10 0.08 0.10 0.09).
+WAVE_WINDOW_M = 0.12
 
 
 def shape_feedback(report) -> dict:
@@ -106,13 +113,11 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
             q = scale_curl(q, inferred.curvature_per_m, p.curvature_per_m)
         targets.append(in_head_frame(q, ex_dirs[k], ex_curls[k], ex_h[k]))
     targets = np.stack(targets)
-    mirror = np.stack([mirrored(q) for q in targets])
     side_ex = np.where(np.asarray(ex_roots)[:, 0] > 0.0, 1.0, -1.0)
     side_g = np.where(np.asarray(roots_m)[:, 0] > 0.0, 1.0, -1.0)
     same = side_g[:, None] == side_ex[None, :]  # (G, E)
     W = np.asarray(weights)
-    blended = (np.einsum("ge,emc->gmc", W * same, targets)
-               + np.einsum("ge,emc->gmc", W * ~same, mirror))
+    blended = blend_keeping_waves(W, same, targets, [p.length_m for p in ex_params])
     curls = head_frames(normals, dirs)
     e_inferred = np.exp(W @ np.log([p.young_modulus_pa for p in ex_inferred]))
     e_slider = np.exp(W @ np.log([p.young_modulus_pa for p in ex_params]))
@@ -125,6 +130,55 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
     out = [p.replace(rest_curvature=clip_profile(q0[g]), young_modulus_pa=float(e_slider[g]))
            for g, p in enumerate(guide_params)]
     return out, curls, np.asarray(blended)
+
+
+def split_waves(q, length_m: float, window_m: float = WAVE_WINDOW_M):
+    """A curvature profile (M, 3) over ``length_m`` as (smooth part, waves): the smooth part a
+    quadratic Savitzky-Golay fit over ``window_m`` of arc length, applied twice (what a
+    ringlet's turns leave in it is under a tenth of them), the waves the rest."""
+    q = np.asarray(q, dtype=np.float64)
+    n = len(q)
+    w = 2 * int(0.5 * window_m * n / max(length_m, 1e-9)) + 1
+    w = min(w, n if n % 2 else n - 1)
+    if w < 5:
+        return q.copy(), np.zeros_like(q)
+    smooth = savgol_filter(savgol_filter(q, w, 2, axis=0, mode="interp"), w, 2, axis=0,
+                           mode="interp")
+    return smooth, q - smooth
+
+
+def blend_keeping_waves(weights, same_side, targets, lengths_m) -> np.ndarray:
+    """Head-frame profiles (G, M, 3) of the guides from the examples' (E, M, 3) (their
+    :func:`mirrored` images where ``same_side`` (G, E) is False): the smooth parts
+    (:func:`split_waves`) blended with the ``weights`` (G, E); the waves (in k1, k2; the twist
+    is blended) those of one example, the one of largest weight x wave energy (mean square),
+    scaled to the weighted mean of the examples' wave energies: a guide between a wavy and a
+    straight example has waves of the wavy one, of half the energy at equal weights (its
+    curliness 1 - chord / arc, quadratic in them, half way).  Waves blended sample by sample
+    cancel where the examples' phases differ (two examples half a wavelength apart: none
+    left).  Over normalised arc length, as the smooth parts (at the same metres instead, with
+    the example's waves mirrored back past its end, long_wavy's uncut guides, mostly between
+    the 8 cm fringe and the 31-48 cm examples, kept less: curliness per quarter 0.04 0.04 0.06
+    0.03 against 0.08 0.04 0.08 0.08); a guide rooted at an example's root (weight 1) holds
+    exactly that example's profile.  ``lengths_m``: the examples' (the waves' window)."""
+    W = np.asarray(weights, dtype=np.float64)
+    parts = [split_waves(q, L) for q, L in zip(targets, lengths_m)]
+    smooth = np.stack([a for a, _ in parts])
+    waves = np.stack([b for _, b in parts])
+    waves[..., 2] = 0.0
+    smooth[..., 2] = targets[..., 2]
+    sm_m = np.stack([mirrored(q) for q in smooth])
+    wv_m = np.stack([mirrored(q) for q in waves])
+    same = np.asarray(same_side, dtype=bool)
+    out = np.einsum("ge,emc->gmc", W * same, smooth) + np.einsum("ge,emc->gmc", W * ~same,
+                                                                  sm_m)
+    energy = np.mean(np.sum(waves[..., :2] ** 2, axis=2), axis=1)  # (E,) mean square
+    dom = np.argmax(W * energy, axis=1)
+    rows = np.arange(len(W))
+    wave = np.where(same[rows, dom][:, None, None], waves[dom], wv_m[dom])
+    scale = np.sqrt(np.divide(W @ energy, energy[dom], out=np.zeros(len(W)),
+                              where=energy[dom] > 0.0))
+    return out + wave * scale[:, None, None]
 
 
 def shape_nodes(params, roots, directions, curls, curvatures) -> np.ndarray:
