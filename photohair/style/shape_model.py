@@ -38,6 +38,12 @@ REACH_ROUNDS = 2
 #: smooth part, where they cancelled: its uncut guides' curliness per quarter 0.08 0.03 0.05
 #: 0.05 against 0.08 0.04 0.08 0.08 at 12 cm, their examples' blended 0.10 0.08 0.10 0.09).
 WAVE_WINDOW_M = 0.12
+#: The most the blended waves are amplified to the examples' mean energy (waves in near
+#: opposition, which cancel even with the square-root weights, are not blown up).
+MAX_WAVE_GAIN = 3.0
+#: How much the waves of the example of largest weight x wave energy prevail over the
+#: others' (:func:`blend_keeping_waves`).
+WAVE_SHARPNESS = 8.0
 
 
 def shape_feedback(report) -> dict:
@@ -151,14 +157,20 @@ def blend_keeping_waves(weights, same_side, targets, lengths_m) -> np.ndarray:
     """Head-frame profiles (G, M, 3) of the guides from the examples' (E, M, 3) (their
     :func:`mirrored` images where ``same_side`` (G, E) is False): the smooth parts
     (:func:`split_waves`) blended with the ``weights`` (G, E); the waves (in k1, k2; the twist
-    is blended) those of one example, the one of largest weight x wave energy (mean square),
-    scaled to the weighted mean of the examples' wave energies: a guide between a wavy and a
-    straight example has waves of the wavy one, of half the energy at equal weights (its
-    curliness 1 - chord / arc, quadratic in them, half way).  Waves blended sample by sample
-    cancel where the examples' phases differ (two examples half a wavelength apart: none
-    left).  Over normalised arc length, as the smooth parts (at the same metres instead, with
-    the example's waves mirrored back past its end, long_wavy's uncut guides, mostly between
-    the 8 cm fringe and the 31-48 cm examples, kept less: curliness per quarter 0.04 0.04 0.06
+    is blended) mostly those of one example, the one of largest weight x wave energy (mean
+    square): shares (w E)^WAVE_SHARPNESS, normalised, so that they change smoothly from one
+    example's to another's across the head, each example's waves turned half a wavelength on
+    where they oppose that one's (opposite waves at equal shares would cancel); then scaled to the weighted mean of the examples'
+    wave energies (at most MAX_WAVE_GAIN x): a guide between a wavy and a straight example has
+    the wavy one's waves at half their energy at equal weights (its curliness 1 - chord / arc,
+    quadratic in them, half way).  Waves blended sample by sample with the weights cancel
+    where the examples' phases differ (two examples half a wavelength apart: none left), and
+    the 12 cm window puts the examples' large bends here too: blended, the bends of curly's
+    crown and back examples stood guides up to 13 cm off its back crown, a wedge of hair (at
+    sharpness 3, or with all waves summed with square-root weights, part of it came back).
+    Over normalised arc length, as the smooth parts (at the same metres instead, with the
+    example's waves mirrored back past its end, long_wavy's uncut guides, mostly between the
+    8 cm fringe and the 31-48 cm examples, kept less: curliness per quarter 0.04 0.04 0.06
     0.03 against 0.08 0.04 0.08 0.08); a guide rooted at an example's root (weight 1) holds
     exactly that example's profile.  ``lengths_m``: the examples' (the waves' window)."""
     W = np.asarray(weights, dtype=np.float64)
@@ -173,12 +185,18 @@ def blend_keeping_waves(weights, same_side, targets, lengths_m) -> np.ndarray:
     out = np.einsum("ge,emc->gmc", W * same, smooth) + np.einsum("ge,emc->gmc", W * ~same,
                                                                   sm_m)
     energy = np.mean(np.sum(waves[..., :2] ** 2, axis=2), axis=1)  # (E,) mean square
-    dom = np.argmax(W * energy, axis=1)
-    rows = np.arange(len(W))
-    wave = np.where(same[rows, dom][:, None, None], waves[dom], wv_m[dom])
-    scale = np.sqrt(np.divide(W @ energy, energy[dom], out=np.zeros(len(W)),
-                              where=energy[dom] > 0.0))
-    return out + wave * scale[:, None, None]
+    share = W * energy  # mostly one example's waves, changing smoothly
+    share = np.divide(share, share.max(axis=1, keepdims=True), out=np.zeros_like(share),
+                      where=share.max(axis=1, keepdims=True) > 0.0) ** WAVE_SHARPNESS
+    share = np.divide(share, share.sum(axis=1, keepdims=True), out=np.zeros_like(share),
+                      where=share.sum(axis=1, keepdims=True) > 0.0)
+    each = np.where(same[:, :, None, None], waves[None], wv_m[None])  # (G, E, M, 3)
+    dom = each[np.arange(len(W)), np.argmax(share, axis=1)]
+    sign = np.where(np.einsum("gemc,gmc->ge", each, dom) < 0.0, -1.0, 1.0)  # half a
+    wave = np.einsum("ge,gemc->gmc", share * sign, each)  # wavelength on: no cancelling
+    got = np.mean(np.sum(wave[..., :2] ** 2, axis=2), axis=1)
+    scale = np.sqrt(np.divide(W @ energy, got, out=np.zeros(len(W)), where=got > 0.0))
+    return out + wave * np.minimum(scale, MAX_WAVE_GAIN)[:, None, None]
 
 
 def shape_nodes(params, roots, directions, curls, curvatures) -> np.ndarray:

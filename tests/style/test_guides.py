@@ -141,9 +141,11 @@ def test_sliders_act_on_the_guides(model):
 
     # curl: twice the curl reads curlier on the guides' side views
     assert curliness(curlier) > 1.3 * curliness(base), (curliness(curlier), curliness(base))
-    each = [curliness_by_quarter(g1[:, [2, 1]]).mean() > curliness_by_quarter(g0[:, [2, 1]]).mean()
+    # on (almost) every guide, in 3-D: a guide on the side of the head or over the forehead
+    # waves toward and away from the head (the head frame), which the side view sees edge-on
+    each = [curliness_by_quarter(g1).mean() > curliness_by_quarter(g0).mean()
             for g0, g1 in zip(base.guides_m, curlier.guides_m)]
-    assert np.mean(each) > 0.8, np.mean(each)  # on (almost) every guide
+    assert np.mean(each) > 0.9, np.mean(each)
     # stiffness: softer hair sags, its guides' mean height drops
     assert softer.guides_m[..., 1].mean() < base.guides_m[..., 1].mean() - 0.003
     # length: 20 % longer examples, 20 % longer uncut guides
