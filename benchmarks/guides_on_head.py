@@ -9,7 +9,11 @@ On the long_wavy sample (60 guides), both strand models:
 * total turning per metre of the guides against that of their targets (frizz shows as more);
 * curliness (1 - chord / arc, side view) per quarter of the length: drawn strokes, guides;
 and on the photo_bob_synthetic sample cut by a slanted line (80 guides): how far short of the
-cut line the cut guides end (median, mm).
+cut line the cut guides end (median, mm); and on long_wavy and curly at their own 200 guides
+(shape model), the waves and the protruding guides (issue 11, quality): 3-D curliness per
+quarter of the uncut guides against the examples on the head blended with the guides'
+weights, and how many guides' smoothed paths (above the hairline's lowest point) stand more
+than N mm farther off the head than any example does, or more than N mm off their hulls.
 
 Run: ``PYTHONPATH=. python benchmarks/guides_on_head.py``; prints a table and writes
 benchmarks/results/guides_on_head.json.
@@ -119,10 +123,41 @@ def bob_cut(model: str) -> dict:
             "median_short_of_line_mm": float(-1e3 * np.median(past))}
 
 
+def waves_and_protrusion(name: str) -> dict:
+    from scipy.ndimage import gaussian_filter1d
+
+    from photohair.style.interpolate import interpolation_weights
+    from photohair.style.strands import resample_polylines
+
+    project = load_project(ROOT / "samples" / f"{name}.project.json").with_settings(
+        strands=200)
+    hs = build_hairstyle(project)
+    ex = resample_polylines([e.points_m for e in hs.examples],
+                            np.full(len(hs.examples), 1e9), 64)
+    W = interpolation_weights(np.array([e.root_m for e in hs.examples])[:, [2, 1]],
+                              hs.roots.positions_m[:, [2, 1]])
+    uncut = ~hs.cut
+    want = np.median(W[uncut] @ np.array([curliness_by_quarter(e) for e in ex]), axis=0)
+    got = np.median([curliness_by_quarter(g) for g in hs.guides_m[uncut]], axis=0)
+    field = hs.head.distance_field
+    path = gaussian_filter1d(hs.guides_m, sigma=3, axis=1, mode="nearest")
+    d = field.sample(path.reshape(-1, 3)).reshape(path.shape[:2])
+    d = np.where(path[..., 1] > hs.scalp.contour_m[:, 1].min(), d, -1.0)
+    highest = max(float(field.sample(e.points_m).max()) for e in hs.examples)
+    off_hull = (d - hs.hull_offsets_m[:, None]).max(axis=1)
+    return {"sample": name, "guides": int(len(hs.guides_m)), "uncut": int(uncut.sum()),
+            "curliness_3d_examples": want.tolist(), "curliness_3d_guides": got.tolist(),
+            "highest_example_mm": 1e3 * highest,
+            "beyond_examples": {f"{n}mm": int((d.max(axis=1) > highest + n / 1e3).sum())
+                                for n in (0, 10, 20)},
+            "off_hull": {f"{n}mm": int((off_hull > n / 1e3).sum()) for n in (20, 30, 50)}}
+
+
 def main() -> None:
     load = os.getloadavg()[0]
     rows = [long_wavy(m) for m in ("shape", "paper")]
     cuts = [bob_cut(m) for m in ("shape", "paper")]
+    waves = [waves_and_protrusion(n) for n in ("long_wavy", "curly")]
     print(f"load average {load:.1f}")
     for r in rows:
         ex = ", ".join(f"{e['vs_stroke']:.4f}" for e in r["examples"])
@@ -144,9 +179,16 @@ def main() -> None:
     for c in cuts:
         print(f"{c['model']:6s} bob cut: {c['cut_guides']} guides cut, median "
               f"{c['median_short_of_line_mm']:.1f} mm short of the line")
+    for w in waves:
+        print(f"{w['sample']:9s} ({w['guides']} guides, {w['uncut']} uncut) 3-D curliness per "
+              f"quarter: examples blended {np.round(w['curliness_3d_examples'], 3).tolist()} "
+              f"guides {np.round(w['curliness_3d_guides'], 3).tolist()}; guides farther off "
+              f"the head than any example ({w['highest_example_mm']:.0f} mm) by 0/10/20 mm: "
+              f"{'/'.join(str(v) for v in w['beyond_examples'].values())}; off their hulls by "
+              f"20/30/50 mm: {'/'.join(str(v) for v in w['off_hull'].values())}")
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps({"machine": platform.platform(), "load_average": load,
-                               "long_wavy": rows, "bob_cut": cuts}, indent=1))
+                               "long_wavy": rows, "bob_cut": cuts, "waves": waves}, indent=1))
     print(OUT)
 
 
