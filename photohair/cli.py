@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 from photohair import __version__
-from photohair.cli_options import (DEFAULT_FORMATS, EXPORT_FORMATS, add_overrides,
-                                   add_verbosity, overrides_of)
+from photohair.cli_options import (add_formats, add_overrides, add_verbosity, check_formats,
+                                   overrides_of)
 from photohair.errors import PhotohairError
 from photohair.samples import SAMPLES_DIR
 
@@ -130,28 +130,15 @@ def _add_mask(p) -> None:
 
 
 def parse_formats(text: str) -> list[str]:
-    """``--formats`` -> a list of export formats, checked before any work.
+    """``--formats`` (comma-separated) -> a list of export formats, checked before any work
+    (:func:`photohair.cli_options.check_formats`).
 
     Raises
     ------
     OutputError
-        An unknown format or an empty list.
+        An unknown format, an empty list, or abc without its extra.
     """
-    from photohair.errors import OutputError
-
-    formats = []
-    for f in str(text).split(","):
-        f = f.strip().lower().lstrip(".")
-        if not f:
-            continue
-        if f not in EXPORT_FORMATS:
-            raise OutputError(f"--formats: unknown export format {f!r}; choose from "
-                              f"{', '.join(EXPORT_FORMATS)}")
-        if f not in formats:
-            formats.append(f)
-    if not formats:
-        raise OutputError(f"--formats is empty; give one or more of {', '.join(EXPORT_FORMATS)}")
-    return formats
+    return list(check_formats(str(text).split(",")))
 
 
 def cmd_build(args) -> int:
@@ -161,11 +148,6 @@ def cmd_build(args) -> int:
     from photohair.io.build import write_build
 
     formats = parse_formats(args.formats)
-    if "abc" in formats:
-        from photohair.io.alembic import MISSING_EXTRA, alembic_available
-        if not alembic_available():
-            from photohair.errors import OutputError
-            raise OutputError(f"--formats abc: {MISSING_EXTRA}")
     check_output_dir(args.output)
     project = _with_overrides(load_project(args.project), args)
     params = {"formats": formats, "overrides": overrides_of(args), "frame": args.frame,
@@ -336,9 +318,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "physically, render strands; writes USD, Alembic, cyHair .hair, PLY and OBJ "
                     "exports in the head mesh file's frame, and summary.json (which records it).",
         output_help="output folder")
-    p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
-                   help=f"comma-separated export formats ({', '.join(EXPORT_FORMATS)}; abc needs "
-                        f"pip install 'photohair[alembic]')")
+    add_formats(p)
     p.add_argument("--frame", choices=("head", "centred"), default="head",
                    help="coordinates of the exports: the head mesh file's own frame (default; "
                         "the hair sits on your mesh) or photohair's centred frame")

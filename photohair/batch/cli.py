@@ -13,7 +13,7 @@ import signal
 import sys
 from pathlib import Path
 
-from photohair.cli_options import DEFAULT_FORMATS, add_overrides, add_verbosity, overrides_of
+from photohair.cli_options import add_formats, add_overrides, add_verbosity, overrides_of
 
 __all__ = ["add_parser", "cmd_batch"]
 
@@ -47,8 +47,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help="run on this Dask cluster instead (needs photohair[distributed]; inputs "
                         "and -o must be on a file system every worker shares)")
     p.add_argument("--force", action="store_true", help="redo projects that are up to date")
-    p.add_argument("--formats", default=",".join(DEFAULT_FORMATS),
-                   help="export formats of build (comma-separated)")
+    add_formats(p, of=" of build")
     p.add_argument("--budget", type=float, default=60.0,
                    help="time budget of each project's fit, seconds (default 60)")
     p.add_argument("--max-evaluations", type=_positive_int, default=None, metavar="N",
@@ -76,7 +75,7 @@ def cmd_batch(args) -> int:
     try:
         rows = run(args.inputs, args.output, kind=args.kind, workers=args.workers,
                    scheduler=args.scheduler, force=args.force,
-                   formats=[f for f in args.formats.split(",") if f.strip()],
+                   formats=args.formats.split(","),
                    settings=settings, thumbnails=not args.no_thumbnails, budget_s=args.budget,
                    max_evaluations=args.max_evaluations,
                    min_converged=args.min_converged,

@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping
 from photohair.batch.inputs import expand_inputs, project_names
 from photohair.batch.progress import BatchProgress
 from photohair.batch.tasks import KINDS, BatchTask, skipped_record, up_to_date
-from photohair.cli_options import DEFAULT_FORMATS, OVERRIDES
+from photohair.cli_options import DEFAULT_FORMATS, OVERRIDES, check_formats
 from photohair.errors import BatchError
 
 __all__ = ["run", "fit_available", "exit_code"]
@@ -102,7 +102,8 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
     force : bool
         Redo projects whose outputs are complete and up to date (skipped otherwise).
     formats : sequence of str, optional
-        Export formats of a build (default: usdc, hair, ply, obj).
+        Export formats of a build (default: usdc, hair, ply, obj), checked as ``photohair
+        build`` checks them (:func:`photohair.cli_options.check_formats`).
     settings : mapping, optional
         Overrides of ``guides``, ``strands``, ``seed`` applied to every project.
     thumbnails : bool
@@ -154,14 +155,7 @@ def run(inputs, out, kind: str = "build", workers: int | None = None,
         if not isinstance(v, int) or isinstance(v, bool) or (k != "seed" and v < 1) or v < 0:
             raise BatchError(f"--{k} must be a {'non-negative' if k == 'seed' else 'positive'} "
                              f"integer, got {v!r}")
-    from photohair.io.exports import EXPORT_EXTENSIONS
-
-    _known = tuple(e.lstrip(".") for e in EXPORT_EXTENSIONS)
-    fmts = tuple(f.strip().lower() for f in (formats or DEFAULT_FORMATS) if f.strip())
-    unknown = [f for f in fmts if f not in _known]
-    if unknown or not fmts:
-        raise BatchError(f"unknown export format {', '.join(map(repr, unknown)) or '(none)'}; "
-                         f"choose from {', '.join(_known)}")
+    fmts = check_formats(DEFAULT_FORMATS if formats is None else formats, BatchError)
     if kind == "fit" and not (isinstance(budget_s, (int, float)) and budget_s > 0):
         raise BatchError(f"--budget must be a positive number of seconds, got {budget_s!r}")
     if max_evaluations is not None and (not isinstance(max_evaluations, int)

@@ -272,6 +272,7 @@ def _read_stroke(points, root_direction, root_m, model: str):
     denoised = None
     if model == "shape":
         denoised, jitter = denoise_straight(pts)
+        clean = float(np.sum(np.linalg.norm(np.diff(denoised, axis=0), axis=1)))  # length (m)
         if not m.straight.straight and jitter <= JITTER_RMS_M:
             # within hand jitter of a smooth low-degree curve: straight hair (Section 2.3's
             # tests miss a slow millimetre wobble)
@@ -279,11 +280,9 @@ def _read_stroke(points, root_direction, root_m, model: str):
                                      reasons=(*m.straight.reasons, "jitter"))
             m = dataclasses.replace(m, straight=st, curvature_per_m=0.0,
                                     median_inflection_fraction=None, ellipticity=0.0,
-                                    length_m=float(np.sum(np.linalg.norm(
-                                        np.diff(denoised, axis=0), axis=1))))
+                                    length_m=clean)
             base = base.replace(length_m=m.length_m, curvature_per_m=0.0, ellipticity=0.0)
         if m.straight.straight:  # jitter on a straight stroke: its low-degree shape
-            clean = float(np.sum(np.linalg.norm(np.diff(denoised, axis=0), axis=1)))
             if clean < MIN_STROKE_LENGTH_M:  # a jittered click: ink, but no hair
                 raise StrokeError(
                     f"stroke is too short: {clean * 1e3:.2f} mm of hair once its "

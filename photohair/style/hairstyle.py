@@ -39,10 +39,9 @@ from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.sketch.lift import HULL_CLEARANCE_M
 from photohair.style.volume import (BASE_OFFSET_M, DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
-                                    clip_at_crossings, cutting_segments_from_volume,
-                                    distance_to_segments, drawn_clearance,
-                                    example_hull_ratio, first_crossing_lengths,
-                                    hull_offsets, max_offset_from_volume, stroke_segments)
+                                    all_cut_segments, clip_at_crossings, distance_to_segments,
+                                    drawn_clearance, example_hull_ratio, first_crossing_lengths,
+                                    hull_offsets, max_offset_from_volume)
 
 #: Points per guide and render strand in the output polylines.
 POINTS_PER_STRAND = 32
@@ -205,15 +204,10 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     t = time.perf_counter()
     scalp_low_v = float(scalp.contour_m[:, 1].min())
     volume = project.volume
-    if volume is not None:
-        max_offset = max_offset_from_volume(dist, volume.points, scalp_low_v)
-        cut_segments = [cutting_segments_from_volume(volume.points, scalp_low_v)]
-    else:
-        max_offset = DEFAULT_MAX_OFFSET_M
-        cut_segments = []
-    cut_segments += [stroke_segments(c.points) for c in project.cut_strokes]
-    cut_segments = (np.concatenate(cut_segments, axis=0) if cut_segments
-                    else np.zeros((0, 2, 2)))
+    max_offset = (DEFAULT_MAX_OFFSET_M if volume is None else
+                  max_offset_from_volume(dist, volume.points, scalp_low_v))
+    cut_segments = all_cut_segments(None if volume is None else volume.points,
+                                    [c.points for c in project.cut_strokes], scalp_low_v)
     layer_range = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     offsets = hull_offsets(roots.positions_m[:, 1], max_offset, layer_range)
     obstacles_extra = []

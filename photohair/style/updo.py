@@ -36,7 +36,7 @@ from photohair.style.strands import interpolate_strands, push_out_of_head, resam
 from photohair.style.tail import (BAND_FRACTION, BAND_RADIUS_FACTOR, BAND_STRANDS_MAX,
                                   BAND_STRANDS_MIN, band_shapes, build_tail,
                                   continue_strands, resample_by_length, tail_shapes)
-from photohair.style.volume import clip_at_crossings, cutting_segments_from_volume, stroke_segments
+from photohair.style.volume import all_cut_segments, clip_at_crossings
 
 #: Tail guides per tie: this fraction of its tied guides, within the bounds.
 TAIL_GUIDE_FRACTION = 0.5
@@ -252,7 +252,9 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     strand_tie = np.where(strand_blend < 0, -1, strand_blend // 3)
     out = np.zeros((len(strands), M, 3))
     loose = strand_tie < 0
-    cut_segments = _cut_segments(project, base.scalp)
+    cut_segments = all_cut_segments(  # the base build's cuts, for the loose hair
+        None if project.volume is None else project.volume.points,
+        [c.points for c in project.cut_strokes], float(base.scalp.contour_m[:, 1].min()))
     if np.any(loose):
         part = strands[loose]
         if len(cut_segments):
@@ -301,17 +303,6 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
         guide_stable=stable, strands_m=strands_m,
         strand_widths_m=np.full(len(strands_m), settings.strand_width_m), examples=examples,
         timings=timings, updo=updo)
-
-
-def _cut_segments(project, scalp) -> np.ndarray:
-    """The volume stroke's cutting segments and the cut strokes' (Section 3.5), as the base
-    build uses them for its loose hair."""
-    segs = []
-    if project.volume is not None:
-        segs.append(cutting_segments_from_volume(project.volume.points,
-                                                 float(scalp.contour_m[:, 1].min())))
-    segs += [stroke_segments(c.points) for c in project.cut_strokes]
-    return np.concatenate(segs, axis=0) if segs else np.zeros((0, 2, 2))
 
 
 def _examples_in_stroke_order(project, scalp_examples, tails) -> tuple:

@@ -184,6 +184,15 @@ def stroke_segments(uv) -> np.ndarray:
     return np.stack([uv[:-1], uv[1:]], axis=1) if len(uv) >= 2 else np.zeros((0, 2, 2))
 
 
+def all_cut_segments(volume_uv, cut_strokes_uv, scalp_low_v: float) -> np.ndarray:
+    """Every segment (k, 2, 2) that cuts hair (Section 3.5.2): the volume stroke's cutting
+    segments (:func:`cutting_segments_from_volume`; ``volume_uv`` None without a volume
+    stroke) and those of each cut stroke in ``cut_strokes_uv`` (a sequence of (n, 2) arrays)."""
+    segs = [] if volume_uv is None else [cutting_segments_from_volume(volume_uv, scalp_low_v)]
+    segs += [stroke_segments(c) for c in cut_strokes_uv]
+    return np.concatenate(segs, axis=0) if segs else np.zeros((0, 2, 2))
+
+
 def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
     """Arc length (m) at which each strand's side-view projection first crosses any of the
     segments; +inf for strands that cross none.

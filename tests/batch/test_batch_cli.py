@@ -7,6 +7,7 @@ from __future__ import annotations
 import pytest
 
 import photohair.batch.progress
+import photohair.style
 import photohair.batch.runner
 from photohair.batch.progress import BatchProgress
 from photohair.cli import build_parser, main
@@ -60,3 +61,44 @@ def test_bad_override_refused_by_both_commands(command, capsys):
         build_parser().parse_args([*command, "--guides", "many"])
     assert exc.value.code == 2
     assert "--guides: invalid int value: 'many'" in capsys.readouterr().err
+
+
+def _formats_refusal(argv, capsys) -> str:
+    """The error ``photohair ARGV`` stops with (exit status 2, before any work)."""
+    assert main([*argv, "--quiet"]) == 2
+    return capsys.readouterr().err
+
+
+def test_build_and_batch_take_the_same_formats(tmp_path, capsys, monkeypatch):
+    from photohair.batch.runner import run
+    from photohair.cli import parse_formats
+    from photohair.cli_options import EXPORT_FORMATS
+    from photohair.errors import BatchError
+    from photohair.io.alembic import alembic_available
+    from photohair.io.exports import EXPORT_EXTENSIONS
+
+    # one list: every format the exporter writes, and only those
+    assert sorted(EXPORT_FORMATS) == sorted(e.lstrip(".") for e in EXPORT_EXTENSIONS)
+    monkeypatch.setattr(photohair.style, "build_hairstyle", _no_build)
+    for fmt in EXPORT_FORMATS:
+        if fmt == "abc" and not alembic_available():
+            continue
+        assert parse_formats(f" {fmt.upper()} ") == [fmt]
+        # batch gets past its formats check to the next option's (no work started)
+        with pytest.raises(BatchError, match="--workers"):
+            run([tmp_path], tmp_path / "o", kind="build", formats=[fmt], workers=0)
+    # refused alike, with the same message, before any work
+    sample = "samples/short_straight.project.json"
+    for given, msg in [("usdc,fbx", "unknown export format 'fbx'"), ("", "--formats is empty"),
+                       (" , ", "--formats is empty")]:
+        build = _formats_refusal(["build", sample, "-o", str(tmp_path / "b"), "--formats", given],
+                                 capsys)
+        batch = _formats_refusal(["batch", "build", str(tmp_path), "-o", str(tmp_path / "c"),
+                                  "--formats", given], capsys)
+        assert msg in build and msg in batch, (given, build, batch)
+        assert build.split(msg, 1)[1] == batch.split(msg, 1)[1]  # the same list of choices
+    assert not (tmp_path / "b").exists() and not (tmp_path / "c" / "batch.json").exists()
+
+
+def _no_build(*a, **k):
+    raise AssertionError("the build started although its formats were bad")

@@ -5,7 +5,8 @@ import pytest
 
 from photohair.errors import StrokeError
 from photohair.head import distance_field
-from photohair.style.volume import (BASE_OFFSET_M, cutting_segments_from_volume, drawn_clearance,
+from photohair.style.volume import (BASE_OFFSET_M, all_cut_segments,
+                                    cutting_segments_from_volume, drawn_clearance,
                                     example_hull_ratio, first_crossing_lengths, hull_offsets,
                                     max_offset_from_volume)
 
@@ -82,6 +83,20 @@ def test_voting_finds_the_bottom_edge_whatever_the_drawing_direction(reverse):
     assert len(segs) == 1
     np.testing.assert_allclose(np.sort(segs[0][:, 0]), [-0.1, 0.05])
     np.testing.assert_allclose(segs[0][:, 1], [-0.2, -0.2])
+
+
+def test_all_cut_segments_are_the_volumes_bottom_edge_and_each_cut_strokes_segments():
+    volume = np.array([[0.1, 0.0], [0.1, 0.15], [-0.1, 0.15], [-0.1, -0.2], [0.05, -0.2],
+                       [0.05, -0.1]])
+    cuts = [np.array([[0.0, -0.1], [0.02, -0.12], [0.04, -0.13]]), np.array([[0.1, 0.0]]),
+            np.array([[-0.05, -0.05], [-0.06, -0.07]])]
+    segs = all_cut_segments(volume, cuts, scalp_low_v=0.0)
+    assert segs.shape == (1 + 2 + 0 + 1, 2, 2)  # a one-point cut stroke has no segment
+    np.testing.assert_allclose(segs[0, :, 1], [-0.2, -0.2])  # the volume's bottom edge
+    np.testing.assert_allclose(segs[1:3].reshape(-1, 2)[[0, 1, 3]], cuts[0])
+    np.testing.assert_allclose(segs[3], cuts[2])
+    np.testing.assert_allclose(all_cut_segments(None, cuts, 0.0), segs[1:])
+    assert all_cut_segments(None, [], 0.0).shape == (0, 2, 2)
 
 
 def test_first_crossing_length_is_exact_for_straight_strands():
