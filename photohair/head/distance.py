@@ -97,6 +97,8 @@ class DistanceField:
             raise ParameterError(
                 f"DistanceField.values must be a 3D grid of at least 2 nodes per axis, got {values.shape}"
             )
+        if values.base is not None:  # a view (np.load's): own the memory, so that no array
+            values = values.copy()     # can write into it and its digest holds (sketch.memo)
         origin.flags.writeable = False
         values.flags.writeable = False
         object.__setattr__(self, "origin", origin)

@@ -6,7 +6,7 @@ strokes have not changed; an :class:`InferenceMemo` stands in for ``infer_strand
 signature, the ``infer=`` argument of :func:`photohair.style.build_hairstyle`) and returns the
 earlier inference when the stroke's points *and* every other input are the same: the root, the
 clamp direction, the strand model, the element count and each obstacle (type, hull offsets,
-ramp, penalty stiffness, sphere, and a fingerprint of the distance grid).  So a slider, a cut
+ramp, penalty stiffness, sphere, and a digest of every value of the distance grid).  So a slider, a cut
 or a guide count reuses the examples, while a changed stroke, a moved hull layer (a volume
 stroke that changes the example's offset) or another root tilt infers again.  The shape
 model's readings (:func:`photohair.sketch.plan_strand`) are remembered the same way.
@@ -29,10 +29,25 @@ def _bytes(a) -> bytes:
 
 
 def _grid_fingerprint(values: np.ndarray) -> str:
-    """A digest of a distance grid: its shape and every 5th node along each axis (48 k values
-    of the bundled head's 6 M: two heads, or two shaped hulls, differ there)."""
-    sample = np.ascontiguousarray(values[::5, ::5, ::5], dtype=np.float64)
-    return hashlib.sha1(repr(values.shape).encode() + sample.tobytes()).hexdigest()
+    """A digest of a distance grid: its shape and every value (SHA-1 over the bytes, about
+    20 ms for the bundled head's 6 M nodes, once per grid: see :func:`_frozen`).  A sample of
+    the nodes would miss a grid changed between them (one obstacle moved, one hull reshaped)
+    and hand back an inference made against the old one."""
+    a = np.ascontiguousarray(values, dtype=np.float64)
+    h = hashlib.sha1(repr(a.shape).encode())
+    h.update(a.data)
+    return h.hexdigest()
+
+
+def _frozen(a: np.ndarray) -> bool:
+    """Whether no array can write into ``a``'s memory: it and every array it views are
+    read-only, down to memory of its own or immutable bytes (a head's distance grid).  Only
+    such a grid's digest is remembered by its identity; any other is digested at each call."""
+    while isinstance(a, np.ndarray):
+        if a.flags.writeable:
+            return False
+        a = a.base
+    return a is None or isinstance(a, bytes)
 
 
 def obstacle_key(o, grid_digest: Callable = _grid_fingerprint) -> tuple:
@@ -76,12 +91,14 @@ class InferenceMemo:
         self._infer = infer
         self.maxsize = int(maxsize)
         self._memo: OrderedDict = OrderedDict()
-        self._grids: dict = {}  # id(grid) -> (grid, fingerprint): a grid is digested once
+        self._grids: dict = {}  # id(grid) -> (grid, digest): a frozen grid is digested once
         self.hits = 0
         self.misses = 0
 
     def _digest(self, values: np.ndarray) -> str:
-        """:func:`_grid_fingerprint`, computed once per grid object (the head's)."""
+        """:func:`_grid_fingerprint`, computed once per frozen grid object (the head's)."""
+        if not _frozen(values):
+            return _grid_fingerprint(values)
         held = self._grids.get(id(values))
         if held is None or held[0] is not values:
             if len(self._grids) >= 2:

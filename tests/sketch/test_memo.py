@@ -90,3 +90,34 @@ def test_a_failed_inference_is_not_remembered():
         with pytest.raises(ValueError):
             memo(STROKE, **BASE)
     assert len(calls) == 2
+
+
+def test_any_changed_grid_value_infers_again_and_a_frozen_grid_is_digested_once(monkeypatch):
+    import photohair.sketch.memo as memo_module
+    from photohair.head.distance import DistanceField
+
+    digests = []
+    real = memo_module._grid_fingerprint
+    monkeypatch.setattr(memo_module, "_grid_fingerprint",
+                        lambda v: digests.append(1) or real(v))
+    f = Counting()
+    memo = InferenceMemo(f)
+    # a head's grid (DistanceField owns its read-only memory, even from a view of np.load's)
+    big = np.zeros((21, 20, 20))
+    big[:20] = _grid()
+    head = DistanceField(np.full(3, -0.1), 0.2 / 19, big[:20])
+    assert head.values.base is None and not head.values.flags.writeable
+    for _ in range(3):
+        memo(STROKE, obstacles=_obstacles(grid=head.values), **BASE)
+    assert f.calls == 1 and len(digests) == 1  # digested once, not at each call
+    # one node off every sampling lattice (an obstacle moved there): not the same grid
+    moved = _grid()
+    moved[1, 2, 3] += 1e-6
+    assert memo(STROKE, obstacles=_obstacles(grid=moved), **BASE) == ("inference", 2)
+    # a grid written in place under the same obstacle object: not the remembered grid
+    grid = _grid(bump=0.5)
+    obstacles = _obstacles(grid=grid)
+    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 3)
+    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 3)
+    grid[7, 8, 9] -= 1e-3
+    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 4)
