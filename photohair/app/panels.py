@@ -1,10 +1,13 @@
 """The app's panels: mode, progress, status, errors, prompts shown, and the parameter panel.
 
-:class:`Panels` is a part of :class:`~photohair.app.ui.AppUI`: once a frame it puts the state
-into the window's items (the title, the mode, the progress bar, the status line, the errors, which
-prompt shows) and, when the selection changes, fills the parameter panel: what was inferred from
-the selected example strand (with its override sliders), or the parameters of the selected
-parting or direction stroke (issue 16) with their sliders.
+:func:`add_selected_panel` makes the parameter panel (the window's right-hand column, inside
+:func:`~photohair.app.ui.build_ui`): the sliders of an example strand and of each stroke kind's
+parameters, each slider as wide as the column leaves once the longest label fits beside it, and
+the hair colour.  :class:`Panels` is a part of :class:`~photohair.app.ui.AppUI`: once a frame
+it puts the state into the window's items (the title, the mode, the progress bar, the status
+line, the errors, which prompt shows) and, when the selection changes, fills the parameter
+panel: what was inferred from the selected example strand (with its override sliders), or the
+parameters of the selected parting or direction stroke (issue 16) with their sliders.
 """
 
 from __future__ import annotations
@@ -13,9 +16,9 @@ import json
 
 import numpy as np
 
-from photohair.app.state import STROKE_PARAM_SLIDERS, MODE_KEYS, Mode
+from photohair.app.state import MODE_KEYS, OVERRIDABLE_PARAMS, STROKE_PARAM_SLIDERS, Mode
 
-__all__ = ["Panels"]
+__all__ = ["Panels", "add_selected_panel"]
 
 
 def _mode_label(mode: Mode) -> str:
@@ -41,6 +44,70 @@ def _from_slider(name: str, value: float) -> float:
     if name == "young_modulus_pa":
         return value * 1e9
     return value
+
+
+#: The example strand's sliders: name -> (label, factor to the slider's unit, format).
+_PARAM_SLIDERS = {"length_m": ("length (cm)", 100, "%.1f"),
+                  "curvature_per_m": ("curvature (1/m)", 1, "%.1f"),
+                  "ellipticity": ("ellipticity", 1, "%.3f"),
+                  "young_modulus_pa": ("stiffness (GPa)", 1e-9, "%.2f")}
+#: Width (px) of one character of Dear PyGui's default font (ProggyClean 13, monospaced), and
+#: the gap between a slider and its label.
+GLYPH_PX = 7
+LABEL_GAP_PX = 12
+
+
+def slider_labels() -> list[str]:
+    """Every label of the parameter panel's sliders."""
+    return ([label for label, _, _ in _PARAM_SLIDERS.values()]
+            + [label for sliders in STROKE_PARAM_SLIDERS.values()
+               for label, _, _ in sliders.values()])
+
+
+def add_selected_panel(c, ids: dict) -> None:
+    """The parameter panel's items, in the current container (the right-hand column); their
+    ids go into ``ids``.  A slider's ``width`` is negative: the column's width less its longest
+    label, so that no label is clipped at the column's edge, whatever the window's width."""
+    import dearpygui.dearpygui as dpg
+
+    width = -(GLYPH_PX * max(len(t) for t in slider_labels()) + LABEL_GAP_PX)
+    dpg.add_text("Selected", color=(120, 220, 255))
+    ids["params_text"] = dpg.add_text("", wrap=0)  # wrapped at the column's edge
+    with dpg.group() as ids["params_group"]:
+        ids["sliders"] = {}
+        for name, (lo, hi) in OVERRIDABLE_PARAMS.items():
+            label, k, fmt = _PARAM_SLIDERS[name]
+            ids["sliders"][name] = dpg.add_slider_float(
+                label=label, min_value=lo * k, max_value=hi * k, format=fmt, width=width,
+                user_data=name, callback=lambda s, a, u: c.set_override(u, _from_slider(u, a)))
+        dpg.add_button(label="Back to inferred values", callback=lambda *_: c.clear_overrides())
+        dpg.add_button(label="Delete this example (Del)",
+                       callback=lambda *_: c.delete_example(c.state.selected_id))
+    with dpg.group(show=False) as ids["stroke_params_group"]:
+        ids["stroke_sliders"] = {}
+        for kind, sliders in STROKE_PARAM_SLIDERS.items():
+            for name, (label, lo, hi) in sliders.items():
+                k = _STROKE_SLIDER_SCALE.get(name, 1.0)
+                ids["stroke_sliders"][(kind, name)] = dpg.add_slider_float(
+                    label=label, min_value=lo * k, max_value=hi * k, width=width,
+                    format="%.1f", user_data=name, show=False,
+                    callback=lambda s, a, u: c.set_stroke_param(
+                        u, a / _STROKE_SLIDER_SCALE.get(u, 1.0)))
+        dpg.add_button(label="Delete this stroke (Del)",
+                       callback=lambda *_: c.delete_example(c.state.selected_id))
+    dpg.add_separator()
+    dpg.add_text("Hair colour", color=(120, 220, 255))
+    ids["colour"] = dpg.add_color_edit(
+        default_value=[int(255 * x) for x in c.hair_colour()] + [255], no_alpha=True,
+        width=180, callback=lambda s, a: c.set_colour(_colour01(a)))
+    dpg.add_button(label="From the photo", callback=lambda *_: c.colour_from_photo())
+
+
+def _colour01(value) -> tuple:
+    v = np.asarray(value, dtype=float).reshape(-1)[:3]
+    if v.max() > 1.0:
+        v = v / 255.0
+    return tuple(float(x) for x in np.clip(v, 0, 1))
 
 
 class Panels:

@@ -10,7 +10,8 @@ opacity slider, the strokes of that view drawn with a drawlist), the result view
 :class:`~photohair.render.RenderWorker` on its own thread and GL context from an
 :class:`~photohair.render.OrbitCamera`; drag orbits, wheel zooms, right/middle drag pans),
 mode buttons and keys, the parameter panel of the selected example (or of the selected parting
-or direction stroke), colour, progress, menus, a help overlay, and the error area.  Callbacks are thin: each calls one
+or direction stroke) and the colour (:func:`~photohair.app.panels.add_selected_panel`),
+progress, menus, a help overlay, and the error area.  Callbacks are thin: each calls one
 :class:`~photohair.app.controller.Controller` method.  :func:`run` is the frame loop: it never
 waits for a worker, so the window keeps drawing while a full update runs.
 
@@ -30,9 +31,9 @@ import numpy as np
 from photohair.app.canvas import CANVAS_PX, SketchCanvas, rgba_float, silhouette_image
 from photohair.app.controller import Controller
 from photohair.app.dialogs import SHORTCUTS, add_file_dialogs, add_prompts
-from photohair.app.panels import _STROKE_SLIDER_SCALE, Panels, _from_slider, _mode_label
+from photohair.app.panels import Panels, _mode_label, add_selected_panel
 from photohair.app.result_view import RESULT_PX, ResultView
-from photohair.app.state import OVERRIDABLE_PARAMS, STROKE_PARAM_SLIDERS, Mode
+from photohair.app.state import Mode
 
 __all__ = ["AppUI", "build_ui", "run", "SHORTCUTS", "silhouette_image"]
 
@@ -249,6 +250,13 @@ class AppUI(Panels):
             "stroke_kinds": [[s.kind, s.view] for s in st.project.strokes],
             "result_rect": [*dpg.get_item_rect_min(self.ids["result"]),
                             *dpg.get_item_rect_size(self.ids["result"])],
+            "panel_rect": [*dpg.get_item_pos(self.ids["panel"]),  # (the main window's at 0, 0)
+                           *dpg.get_item_rect_size(self.ids["panel"])],
+            "slider_rects": {dpg.get_item_label(i): [*dpg.get_item_rect_min(i),
+                                                     *dpg.get_item_rect_size(i)]
+                             for i in [*self.ids["sliders"].values(),
+                                       *self.ids["stroke_sliders"].values()]
+                             if dpg.is_item_visible(i)},
             "centre_uv_m": list(self.transform.centre_uv_m), "px_per_m": self.transform.px_per_m,
             "strokes": len(st.project.strokes), "examples": len(st.examples),
             "selected": st.selected_id, "mode": st.mode.value, "status": st.status,
@@ -402,44 +410,8 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
             with dpg.child_window(width=RESULT_PX + 16, height=CANVAS_PX + 64, no_scrollbar=True):
                 dpg.add_text("Result: drag to orbit, wheel to zoom, right-drag to pan")
                 ui.result.add_image()
-            with dpg.child_window(width=-1, height=CANVAS_PX + 64):
-                dpg.add_text("Selected", color=(120, 220, 255))
-                ids["params_text"] = dpg.add_text("", wrap=300)
-                with dpg.group() as ids["params_group"]:
-                    ids["sliders"] = {}
-                    labels = {"length_m": ("length (cm)", 100, "%.1f"),
-                              "curvature_per_m": ("curvature (1/m)", 1, "%.1f"),
-                              "ellipticity": ("ellipticity", 1, "%.3f"),
-                              "young_modulus_pa": ("stiffness (GPa)", 1e-9, "%.2f")}
-                    for name, (lo, hi) in OVERRIDABLE_PARAMS.items():
-                        label, k, fmt = labels[name]
-                        ids["sliders"][name] = dpg.add_slider_float(
-                            label=label, min_value=lo * k, max_value=hi * k, format=fmt,
-                            width=150, user_data=name,
-                            callback=lambda s, a, u: c.set_override(u, _from_slider(u, a)))
-                    dpg.add_button(label="Back to inferred values",
-                                   callback=lambda *_: c.clear_overrides())
-                    dpg.add_button(label="Delete this example (Del)",
-                                   callback=lambda *_: c.delete_example(c.state.selected_id))
-                with dpg.group(show=False) as ids["stroke_params_group"]:
-                    ids["stroke_sliders"] = {}
-                    for kind, sliders in STROKE_PARAM_SLIDERS.items():
-                        for name, (label, lo, hi) in sliders.items():
-                            k = _STROKE_SLIDER_SCALE.get(name, 1.0)
-                            ids["stroke_sliders"][(kind, name)] = dpg.add_slider_float(
-                                label=label, min_value=lo * k, max_value=hi * k, width=150,
-                                format="%.1f", user_data=name, show=False,
-                                callback=lambda s, a, u: c.set_stroke_param(
-                                    u, a / _STROKE_SLIDER_SCALE.get(u, 1.0)))
-                    dpg.add_button(label="Delete this stroke (Del)",
-                                   callback=lambda *_: c.delete_example(c.state.selected_id))
-                dpg.add_separator()
-                dpg.add_text("Hair colour", color=(120, 220, 255))
-                ids["colour"] = dpg.add_color_edit(
-                    default_value=[int(255 * x) for x in c.hair_colour()] + [255],
-                    no_alpha=True, width=180,
-                    callback=lambda s, a: c.set_colour(_colour01(a)))
-                dpg.add_button(label="From the photo", callback=lambda *_: c.colour_from_photo())
+            with dpg.child_window(width=-1, height=CANVAS_PX + 64) as ids["panel"]:
+                add_selected_panel(c, ids)
         with dpg.group(horizontal=True):
             ids["status"] = dpg.add_text("")
         with dpg.group(horizontal=True) as ids["errors_group"]:
@@ -464,13 +436,6 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
     for canvas in ui.canvases.values():
         canvas.head_texture()
     return ui
-
-
-def _colour01(value) -> tuple:
-    v = np.asarray(value, dtype=float).reshape(-1)[:3]
-    if v.max() > 1.0:
-        v = v / 255.0
-    return tuple(float(x) for x in np.clip(v, 0, 1))
 
 
 def run(ui: AppUI, *, max_frames: int | None = None, on_frame=None) -> int:

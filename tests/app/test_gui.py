@@ -113,12 +113,24 @@ def test_draw_a_parting_on_the_top_view(tmp_path):
             probe = app.wait_for(lambda p: ["parting", "top"] in p["stroke_kinds"], 60,
                                  "the parting stroke")
             time.sleep(1.0)
+            probe = app.wait_for(lambda p: len(p["slider_rects"]) == 3, 30,
+                                 "the parting's sliders")
             shot = display.screenshot(tmp_path / "top.png")
         finally:
             app.close()
     assert not probe["errors"], probe["errors"]
     drawn = _drawn_fraction(shot, screen)
     assert drawn >= 0.7, f"parting drawn at only {100 * drawn:.0f} % of its points"
+    # the selected parting's sliders, each with its whole label inside the panel (not clipped)
+    from photohair.app.state import STROKE_PARAM_SLIDERS
+
+    rects = probe["slider_rects"]
+    parting = STROKE_PARAM_SLIDERS["parting"].values()
+    assert sorted(rects) == sorted(label for label, _, _ in parting)
+    px, py, pw, ph = probe["panel_rect"]
+    for label, (x, y, w, h) in rects.items():
+        assert px <= x and x + w <= px + pw - 8, (label, (x, w), (px, pw))  # 8 px: its padding
+        assert py <= y and y + h <= py + ph, label
 
 
 @pytest.mark.skipif(bool(MISSING), reason=f"needs {', '.join(MISSING)} (apt-get install xvfb "
