@@ -50,9 +50,11 @@ def latitude_stroke(height_m: float, radius_m: float = SPHERE_RADIUS_M, n: int =
     return np.stack([u, np.full_like(u, height_m)], axis=1)
 
 
-@pytest.fixture(scope="session", autouse=True)
+@pytest.fixture(scope="package", autouse=True)
 def _no_disk_cache():
-    """The head tests never write the distance-field cache to the user's home."""
+    """The head tests never write the distance-field cache to the user's home (package scope:
+    the tests after these keep the cache, so that each process they start, a build or a batch
+    worker, reads the head's distance field instead of computing it again)."""
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("PHOTOHAIR_CACHE_DIR", "")
         yield

@@ -46,11 +46,19 @@ def _check_whole(out: Path) -> dict:
     return m
 
 
-#: A process that imports photohair once and forks one build per line of stdin (each build then
-#: costs its own work, not the interpreter's start); it prints the pid of each build.
+#: A process that imports photohair once, loads the sample's head (its distance field) and scalp,
+#: and forks one build per line of stdin (each build then costs its own work, not the
+#: interpreter's start nor the head's); it prints the pid of each build.  (No compiled kernel
+#: runs before a fork: numba's OpenMP threads do not survive one.)
 ZYGOTE = r"""
 import os, sys
 import photohair.cli, photohair.style, photohair.io.exports  # noqa: F401  (imported once)
+from photohair.io import load_project
+from photohair.style.project_head import load_project_head, project_scalp
+project = load_project(sys.argv[1])
+head = load_project_head(project)
+head.distance_field
+project_scalp(head, project.hairline.points)
 print("ready", flush=True)
 for line in sys.stdin:
     argv = line.split()
@@ -66,8 +74,8 @@ for line in sys.stdin:
 @pytest.mark.slow
 def test_sigkill_during_build(tmp_path):
     out = tmp_path / "o"
-    z = subprocess.Popen([sys.executable, "-c", ZYGOTE], env=ENV, stdin=subprocess.PIPE,
-                         stdout=subprocess.PIPE, text=True)
+    z = subprocess.Popen([sys.executable, "-c", ZYGOTE, str(SAMPLE)], env=ENV,
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         assert z.stdout.readline().strip() == "ready"
 

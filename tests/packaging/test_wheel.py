@@ -4,7 +4,11 @@ a fresh venv, runs ``photohair demo`` from an unrelated folder with its bundled 
 The fresh venv gets the wheel with ``--no-deps``; the dependencies are borrowed from the test
 environment through a ``.pth`` line (their site-packages only, so no editable photohair leaks in),
 which keeps the test offline and fast.  The wheel's declared requirements are checked against
-what is borrowed, so a missing dependency still fails.
+what is borrowed, so a missing dependency still fails.  So are the numba kernels this checkout
+has compiled (its ``__pycache__/*.nbi, *.nbc``): numba keys its cache on the source file's bytes,
+which the installed copy shares, so the demo loads them instead of compiling every kernel again
+(a minute and a half of the suite); a kernel not compiled yet is compiled by the demo, as on a
+user's first run.
 """
 
 from __future__ import annotations
@@ -31,6 +35,23 @@ def _clean_env() -> dict:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env.setdefault("PYOPENGL_PLATFORM", "egl")
     return env
+
+
+def _borrow_compiled_kernels(tree: Path, installed: Path) -> int:
+    """Copy the numba cache files of ``tree``'s modules next to their installed copies (only
+    where the installed source is byte-identical, as numba itself checks); how many."""
+    n = 0
+    for f in tree.rglob("__pycache__/*.nb[ic]"):
+        module = f.parent.parent / (f.name.split(".", 1)[0] + ".py")
+        rel = module.relative_to(tree)
+        if not module.is_file() or not (installed / rel).is_file() or \
+                module.read_bytes() != (installed / rel).read_bytes():
+            continue
+        dest = installed / rel.parent / "__pycache__" / f.name
+        dest.parent.mkdir(exist_ok=True)
+        shutil.copy2(f, dest)
+        n += 1
+    return n
 
 
 @pytest.fixture(scope="module")
@@ -93,6 +114,7 @@ def test_installed_wheel_runs_the_demo_from_any_folder(wheel, tmp_path):
     subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)],
                    check=True, timeout=300, env=_clean_env())
     (site / "zz_borrowed_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+    _borrow_compiled_kernels(ROOT / "photohair", site / "photohair")
     # every requirement the wheel declares is met by what is borrowed
     dist = next(d for d in metadata.distributions(path=[str(site)])
                 if d.metadata["Name"] == "photohair")
