@@ -35,7 +35,7 @@ from photohair.validate.photo_project import (MAX_WORKING_SIDE_PX, photo_hair_co
                                               scaled_registration, working_photo)
 from photohair.validate.report_images import (BOTH_RGB, PHOTO_ONLY_RGB, RENDER_ONLY_RGB, mask_difference_image,
                                               orientation_image)
-from photohair.validate.report_page import report_html
+from photohair.validate.report_page import page_images, report_html
 
 __all__ = ["ReportResult", "make_report", "write_report", "mask_difference_image", "orientation_image",
            "build_hairstyle", "working_photo", "scaled_registration", "MAX_WORKING_SIDE_PX",
@@ -313,16 +313,12 @@ def write_report(project_path, out_dir, *, progress=None, settings=None,
         "render_timings_s": _jsonable(dict(render.timings_s)),
         "timings_s": {},
     }
-    timings["write"] = time.perf_counter() - t  # refined below, after the page is written
     html_path, json_path = out / "report.html", out / "report.json"
-    t_w = time.perf_counter()
+    images = page_images(cmp, render)  # the page's pictures, encoded once
+    timings["write"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t_all
     data["timings_s"] = _jsonable(timings)
-    page = report_html(data, cmp, render, colour)
-    timings["write"] += time.perf_counter() - t_w
-    timings["total"] = time.perf_counter() - t_all
-    data["timings_s"] = _jsonable(timings)
-    page = report_html(data, cmp, render, colour)  # again, so that the page's timings equal the JSON's
+    page = report_html(data, cmp, images)  # the page's timings are the JSON's
     _atomic_write(html_path, page)
     _atomic_write(json_path, json.dumps(data, indent=1, allow_nan=False))
     report_progress("done", 1.0)

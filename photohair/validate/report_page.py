@@ -14,7 +14,7 @@ from photohair.validate.compare import METRIC_DEFINITIONS, Comparison
 from photohair.validate.report_images import (BOTH_RGB, PHOTO_ONLY_RGB, RENDER_ONLY_RGB, _data_uri, _draw_curves,
                                               _hue_wheel, _on_grey, mask_difference_image, orientation_image)
 
-__all__ = ["report_html"]
+__all__ = ["report_html", "page_images"]
 
 
 def _fmt(v, digits: int = 4) -> str:
@@ -111,18 +111,33 @@ def _rgb_css(c) -> str:
     return "rgb({},{},{})".format(*[int(round(v * 255)) for v in c])
 
 
-def report_html(data: dict, cmp: Comparison, render, colour) -> str:
-    """The page of a report: ``data`` is the report's JSON, ``cmp`` its comparison."""
+def page_images(cmp: Comparison, render) -> dict:
+    """The report page's pictures, encoded as data URIs (the costly part of the page at a
+    camera-sized photo's working size: made once per report)."""
     prgb = cmp.photo_rgb
-    traced = _draw_curves(prgb, cmp.traced_px, (255, 40, 40))
-    photo_uri = _data_uri(traced, "jpeg")
-    plain_photo_uri = _data_uri(prgb, "jpeg")
-    render_uri = _data_uri(_draw_curves(_on_grey(render.rgba), cmp.projected_px, (20, 160, 255), 1), "jpeg")
-    comp_uri = _data_uri(cmp.render_rgb, "jpeg")
-    diff_uri = _data_uri(mask_difference_image(prgb, cmp.photo_mask, cmp.render_mask), "png")
-    o_p = _data_uri(orientation_image(cmp.photo_angle_rad, cmp.photo_coherence, cmp.photo_mask), "png")
-    o_r = _data_uri(orientation_image(cmp.render_angle_rad, cmp.render_coherence, cmp.render_mask), "png")
-    wheel = _data_uri(_hue_wheel(), "png")
+    return {
+        "photo": _data_uri(_draw_curves(prgb, cmp.traced_px, (255, 40, 40)), "jpeg"),
+        "plain_photo": _data_uri(prgb, "jpeg"),
+        "render": _data_uri(_draw_curves(_on_grey(render.rgba), cmp.projected_px,
+                                         (20, 160, 255), 1), "jpeg"),
+        "composite": _data_uri(cmp.render_rgb, "jpeg"),
+        "difference": _data_uri(mask_difference_image(prgb, cmp.photo_mask, cmp.render_mask),
+                                "png"),
+        "photo_orientation": _data_uri(orientation_image(cmp.photo_angle_rad, cmp.photo_coherence,
+                                                         cmp.photo_mask), "png"),
+        "render_orientation": _data_uri(orientation_image(cmp.render_angle_rad,
+                                                          cmp.render_coherence, cmp.render_mask),
+                                        "png"),
+        "wheel": _data_uri(_hue_wheel(), "png"),
+    }
+
+
+def report_html(data: dict, cmp: Comparison, images: dict) -> str:
+    """The page of a report: ``data`` is the report's JSON, ``cmp`` its comparison, ``images``
+    its pictures (:func:`page_images`)."""
+    photo_uri, plain_photo_uri = images["photo"], images["plain_photo"]
+    render_uri, comp_uri, diff_uri = images["render"], images["composite"], images["difference"]
+    o_p, o_r, wheel = images["photo_orientation"], images["render_orientation"], images["wheel"]
     m = data["metrics"]
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
              f"<title>photohair report: {html.escape(Path(data['project']).name)}</title>",
