@@ -36,15 +36,17 @@ def test_fit_runs_on_a_thread_shows_progress_and_can_be_cancelled(bob_controller
     tools = PhotoTools(c)
     assert tools.propose()
     volume_before = c.state.project.volume.points.copy()
-    assert tools.start_fit(budget_s=300)
+    # (the budget and the waits only guard against a hang: on a loaded machine one evaluation
+    # may take minutes, and the fit must be cancelled, not run out of time)
+    assert tools.start_fit(budget_s=3600)
     assert tools.fitting and not tools.start_fit()  # one at a time
     t0 = time.time()
-    while "evaluation" not in str(c.state.progress) and time.time() - t0 < 120:
+    while "evaluation" not in str(c.state.progress) and time.time() - t0 < 900:
         tools.poll()
         time.sleep(0.2)
     assert "fit" in c.state.progress[0]
     tools.cancel()
-    tools.wait(120)
+    tools.wait(900)
     assert tools.poll()
     assert "cancelled" in c.state.status
     assert c.state.project.volume is not None
