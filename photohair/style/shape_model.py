@@ -38,8 +38,8 @@ REACH_ROUNDS = 2
 #: smooth part, where they cancelled: its uncut guides' curliness per quarter 0.08 0.03 0.05
 #: 0.05 against 0.08 0.04 0.08 0.08 at 12 cm, their examples' blended 0.10 0.08 0.10 0.09).
 WAVE_WINDOW_M = 0.12
-#: The most the blended waves are amplified to the examples' mean energy (waves in near
-#: opposition, which cancel even with the square-root weights, are not blown up).
+#: The most the blended waves are amplified to the examples' mean energy (what is left of
+#: waves a quarter wavelength apart at equal shares is not blown up beyond it).
 MAX_WAVE_GAIN = 3.0
 #: How much the waves of the example of largest weight x wave energy prevail over the
 #: others' (:func:`blend_keeping_waves`).
