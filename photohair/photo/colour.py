@@ -23,7 +23,7 @@ import numpy as np
 
 from photohair.errors import PhotoError, StrokeError
 
-__all__ = ["HairColour", "hair_mask", "extract_hair_colour", "manual_colour", "srgb_to_lab", "lab_to_srgb"]
+__all__ = ["HairColour", "hair_mask", "hair_coloured", "extract_hair_colour", "manual_colour", "srgb_to_lab", "lab_to_srgb"]
 
 
 def srgb_to_lab(rgb) -> np.ndarray:
@@ -131,6 +131,36 @@ def _draw(strokes, shape, scale: float, thickness: int) -> np.ndarray:
     return canvas > 0
 
 
+#: A stroke pixel is sure hair when its colour lies within this many times the strokes' median
+#: colour spread (CIEDE76 from their median colour) of that median; a colour outlier (a stroke
+#: drawn a few pixels past the hair's edge, over the background or the skin) is only probable
+#: hair, and grabCut decides.
+SEED_SPREAD_FACTOR = 3.0
+#: The least colour distance (CIEDE76) a sure seed may have from the strokes' median colour.
+SEED_MIN_DELTA_E = 10.0
+
+
+def hair_coloured(rgb, drawn) -> np.ndarray:
+    """(H, W) bool: the pixels whose colour is the hair's, as the strokes ``drawn`` ((H, W)
+    bool, the pixels they cover) show it: within ``max(SEED_MIN_DELTA_E, SEED_SPREAD_FACTOR *
+    spread)`` (CIEDE76) of the stroke pixels' median CIELAB colour, ``spread`` the median
+    distance of the stroke pixels to it.
+
+    A user traces strands over the hair, but near its outline a stroke slips past it onto the
+    background or the skin; those pixels seeded as sure hair force the segmentation to fill
+    the gap between the stroke and the hair.  The median and its spread come from the stroke
+    pixels themselves (most lie on the hair), so dark, blond or highlighted hair all keep
+    their seeds; only the clear outliers become probable hair."""
+    drawn = np.asarray(drawn, bool)
+    lab = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2LAB).astype(np.float32)
+    lab[..., 0] *= 100.0 / 255.0  # OpenCV's 8-bit L is 0..255 (a, b are offset by 128)
+    if not drawn.any():
+        return np.zeros(drawn.shape, bool)
+    ref = np.median(lab[drawn], axis=0)
+    de = np.linalg.norm(lab - ref, axis=2)
+    return de <= max(SEED_MIN_DELTA_E, SEED_SPREAD_FACTOR * float(np.median(de[drawn])))
+
+
 def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radius_px: float = 3.0,
               probable_radius_frac: float = 0.03, work_long_side_px: int = 400, iterations: int = 3,
               refine: bool = True) -> np.ndarray:
@@ -180,11 +210,12 @@ def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radi
     small = cv2.resize(rgb, (ws, hs), interpolation=cv2.INTER_AREA) if scale < 1 else rgb.copy()
     sx, sy = ws / w, hs / h
     scl = 0.5 * (sx + sy)
-    seeds = _draw(fg, (hs, ws), scl, 1)
-    dist = cv2.distanceTransform((~seeds).astype(np.uint8), cv2.DIST_L2, 5)
+    drawn = _draw(fg, (hs, ws), scl, 1)
+    dist = cv2.distanceTransform((~drawn).astype(np.uint8), cv2.DIST_L2, 5)
     gc = np.full((hs, ws), cv2.GC_PR_BGD, np.uint8)
     gc[dist <= probable_radius_frac * max(hs, ws)] = cv2.GC_PR_FGD
-    gc[dist <= seed_radius_px] = cv2.GC_FGD
+    seeds = (dist <= seed_radius_px) & hair_coloured(small, drawn)  # sure hair
+    gc[seeds] = cv2.GC_FGD
     if bg:
         bseeds = _draw(bg, (hs, ws), scl, 1)
         bd = cv2.distanceTransform((~bseeds).astype(np.uint8), cv2.DIST_L2, 5)
