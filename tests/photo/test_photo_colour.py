@@ -68,3 +68,34 @@ def test_colour_errors():
         extract_hair_colour(img, np.zeros((40, 40), bool))
     with pytest.raises(PhotoError, match="shape"):
         extract_hair_colour(img, np.ones((10, 10), bool))
+
+
+@pytest.mark.parametrize("base", [(0.35, 0.2, 0.1), (0.8, 0.65, 0.35)])
+def test_a_stroke_slipping_off_the_hair_does_not_seed_the_background(base):
+    # a strand stroke traced down the hair that runs 25 px past its edge onto the background
+    # (as the bob's back stroke of the evaluation set does): the background it covers is not
+    # sure hair, so the mask stays the hair's and leaves out the stroke's off-hair part
+    img, truth = textured_hair_image(base, seed=5)
+    h, w = truth.shape
+    cx, cy = w * 0.5, h * 0.5
+    inner = np.c_[np.linspace(cx, cx + 0.2 * w, 40), np.linspace(cy - 0.2 * h, cy, 40)]
+    right = int(np.nonzero(truth[int(cy)])[0].max())  # the hair's edge on the stroke's row
+    off = np.c_[np.linspace(cx + 0.2 * w, right + 25, 30), np.full(30, cy)]
+    mask = hair_mask(img, [np.r_[inner, off]])
+    iou = (mask & truth).sum() / (mask | truth).sum()
+    assert iou > 0.97, iou
+    px = np.round(off).astype(int)
+    outside = ~truth[px[:, 1], px[:, 0]]
+    assert outside.sum() >= 10 and not mask[px[outside, 1], px[outside, 0]].any()
+
+
+def test_hair_coloured_keeps_highlights_and_drops_the_background():
+    from photohair.photo import hair_coloured
+
+    img, truth = textured_hair_image((0.35, 0.2, 0.1), seed=2)
+    drawn = np.zeros_like(truth)
+    drawn[120, 60:200] = True   # across the hair, its streaks of light and shadow
+    drawn[120, 200:230] = True  # and 30 px of it past the hair's edge, on the background
+    ok = hair_coloured(img, drawn)
+    assert ok[drawn & truth].mean() > 0.99  # the hair's own shading stays hair-coloured
+    assert not ok[drawn & ~truth].any()      # the background under the stroke does not
