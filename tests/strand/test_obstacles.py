@@ -106,4 +106,4 @@ def test_tilted_roots_stand_on_their_layer(ball):
     assert full[:, -1].all() and np.all(d[full] > offset - 0.003)
     # ... from 4.4 cm of the root on (0.9 of the 70 deg ray reaches 2 cm there; the linear
     # ramp 0.9 cos(70 deg) that keeps the same root clear reaches it at 6.5 cm)
-    assert np.all(s[np.argmax(full, axis=1)] < 0.05)
+    assert np.all(s[np.argmax(full, axis=1)] < 0.055)  # (nodes 5 mm apart)
