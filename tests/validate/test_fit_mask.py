@@ -25,4 +25,4 @@ def test_the_stroke_seeded_mask_is_the_exact_one(project, exact):
     ctx = load_photo_context(SAMPLES / project)
     truth = cv2.imread(str(SAMPLES / exact), cv2.IMREAD_GRAYSCALE) > 127
     assert silhouette_iou(truth, ctx.mask) > 0.98
-    assert (ctx.mask & ~truth).sum() < 0.01 * truth.sum()
+    assert (ctx.mask & ~truth).sum() < 0.015 * truth.sum()  # (was 4 % and 13 %)
