@@ -44,9 +44,12 @@ __all__ = ["FitResult", "fit_project", "write_fit", "evaluate", "DEFAULT_BUDGET_
 
 #: Default time budget of a fit (s).
 DEFAULT_BUDGET_S = 60.0
-#: Build settings during the search: the IoU of a coverage-true render does not depend on the
-#: strand count, and 50 guides keep the silhouette.
-FIT_GUIDES = 50
+#: Build settings during the search: the project's own guides (None), as they are the physics
+#: that makes the silhouette (a tied style's tail is the guides gathered at its tie: 50 of the
+#: ponytail's 100 gave a thinner tail, IoU 0.843 instead of 0.868, and a fit at 50 lowered the
+#: IoU at 100), and fewer render strands, as the IoU of a coverage-true render does not depend
+#: on the strand count.
+FIT_GUIDES = None
 FIT_STRANDS = 1000
 #: Scale of each kind of parameter in the prior (one "unit" of change).
 PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.004, "sphere": 0.4, "hairline": 1.0}
@@ -147,7 +150,8 @@ class _Problem:
 
         self.ctx = ctx
         p = ctx.project
-        self.settings = {"guides": min(guides, p.settings.guides), "strands": min(strands, p.settings.strands)}
+        self.settings = {"guides": p.settings.guides if guides is None else min(guides, p.settings.guides),
+                         "strands": min(strands, p.settings.strands)}
         self.w_orient, self.w_prior, self.w_boundary = w_orient, w_prior, w_boundary
         if infer is None:
             from photohair.sketch.memo import InferenceMemo
@@ -330,7 +334,7 @@ def write_fit(result: FitResult, project_path, out_path, *, source_path=None) ->
 
 
 def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_orient: float = 0.5,
-                w_boundary: float = W_BOUNDARY, w_prior: float = 0.02, guides: int = FIT_GUIDES, strands: int = FIT_STRANDS,
+                w_boundary: float = W_BOUNDARY, w_prior: float = 0.02, guides: int | None = FIT_GUIDES, strands: int = FIT_STRANDS,
                 max_evaluations: int | None = None,
                 progress: Callable[[float, str], None] | None = None,
                 cancel: Callable[[], bool] | None = None, context=None) -> FitResult:
@@ -350,7 +354,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         Weights of the orientation term, of the boundary term (1 - boundary F at 2 px on the
         closed silhouettes) and of the prior (the user's strokes).
     guides, strands : int
-        Build settings during the search (at most the project's).
+        Build settings during the search (at most the project's; guides None: the project's).
     max_evaluations : int, optional
         Stop after this many evaluations (whatever the clock says): a fit that does the same
         work on any machine.
