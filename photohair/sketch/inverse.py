@@ -215,7 +215,7 @@ def shape_target(m, root, direction, normal, *, obstacles=(), elements: int | No
     root = np.asarray(root, dtype=np.float64)
     depth_sign = 1.0 if root[0] > 1e-3 else -1.0
     curve = target_curve(m, root, depth_sign=depth_sign, denoised_uv=denoised_uv,
-                         obstacles=obstacles, direction=direction)
+                         obstacles=obstacles)
     total = float(np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))
     curve = clamp_transition(curve, direction, min(CLAMP_TRANSITION_M, 0.1 * total))
     error = SideViewError(curve, np.sum(np.linalg.norm(np.diff(curve, axis=0), axis=1)))

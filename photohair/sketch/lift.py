@@ -17,8 +17,6 @@ Also the side-view shape metrics the shape path is judged by.  Units: metres.
 
 from __future__ import annotations
 
-import dataclasses
-
 import math
 
 import numpy as np
@@ -86,17 +84,16 @@ def lift_depth(m, depth_sign: float = -1.0) -> np.ndarray:
 
 
 def target_curve(m, root_m, *, depth_sign: float = -1.0, denoised_uv=None,
-                 obstacles=(), direction=None) -> np.ndarray:
+                 obstacles=()) -> np.ndarray:
     """World 3-D target (n, 3) of a stroke: ``(x_root + depth, v, u)`` shifted so it starts at
     ``root_m``; ``denoised_uv`` (n, 2) replaces the stroke samples (the straight reading).
 
-    With a head obstacle, points inside the hull are moved onto it (:func:`push_out_of_hull`;
-    ``direction``: the root's clamp, by default the curve's first step)."""
+    With a head obstacle, points inside the hull are moved onto it (:func:`push_out_of_hull`)."""
     uv = m.stroke.points_m if denoised_uv is None else np.asarray(denoised_uv)
     x = lift_depth(m, depth_sign) if denoised_uv is None else np.zeros(len(uv))
     curve = np.column_stack([x, uv[:, 1] - uv[0, 1], uv[:, 0] - uv[0, 0]])
     curve += np.asarray(root_m, dtype=np.float64)
-    return push_out_of_hull(curve, obstacles, depth_sign, direction)[0]
+    return push_out_of_hull(curve, obstacles, depth_sign)[0]
 
 
 def clamp_transition(curve: np.ndarray, direction, length_m: float) -> np.ndarray:
@@ -113,26 +110,21 @@ def clamp_transition(curve: np.ndarray, direction, length_m: float) -> np.ndarra
     return w[:, None] * c + (1.0 - w[:, None]) * line
 
 
-def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float = -1.0, direction=None
+def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float = -1.0
                      ) -> tuple[np.ndarray, np.ndarray]:
     """Move target points that lie inside the head's hull out onto it: a point in the hair's
     layer along the distance field's gradient (the hull's normal: up on the crown, where the
     drawing was inside the hair's volume), a point inside the head along the view direction x,
     which the side view does not see.  The shifts are then replaced by a smooth upper envelope
     along the curve (:func:`smooth_envelope`), so the curve bends out over a few centimetres
-    instead of kinking at each point that met the hull.  The hull is the solver's
-    (SignedDistanceObstacle.hull_m, at the largest offset) for a root clamped along
-    ``direction`` (by default the curve's first step).  Returns (curve, on_hull (n,) bool)."""
+    instead of kinking at each point that met the hull.  Returns (curve, on_hull (n,) bool)."""
     out = np.array(curve, dtype=np.float64)
-    if direction is None and len(out) > 1:
-        direction = out[1] - out[0]
     on = np.zeros(len(out), dtype=bool)
     for ob in obstacles:
         if not isinstance(ob, SignedDistanceObstacle):
             continue
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(out, axis=0), axis=1))])
-        top = dataclasses.replace(ob, offset_m=float(np.max(ob.offset_m)))
-        hull = top.hull_m(out[:1], np.reshape(direction, (1, 3)), s)[0] + HULL_CLEARANCE_M
+        hull = np.minimum(float(np.max(ob.offset_m)), ob.ramp * s) + HULL_CLEARANCE_M
         args = (ob.values, np.asarray(ob.origin, dtype=np.float64), 1.0 / ob.spacing_m)
         base = out.copy()
         inside = _push(*args, out, hull, float(depth_sign))

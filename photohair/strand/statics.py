@@ -33,6 +33,11 @@ PENALTY_DEPTH_M = 3e-3
 #: Below this many strands the serial kernel is faster than the threaded one.
 PARALLEL_MIN_STRANDS = 4
 MIN_ELEMENTS = 30
+#: Default of SignedDistanceObstacle.ramp: the hull offset grows as ramp * arc length from
+#: the root (the root sits on the skin);
+#: below 1 a strand leaving along the normal is just clear of its hull, so the layers lift the
+#: hair near the roots, which is what gives a head of hair its volume (Lee & Ko 2001).
+HULL_RAMP = 0.8
 #: Negative preconditioned curvature below which a shape counts as unstable.
 STABILITY_TOL = 1e-6
 MAX_ELEMENTS = 60
@@ -277,7 +282,8 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
     sdf = _NO_SDF
     sdf_origin = np.zeros(3)
     sdf_inv_h = 1.0
-    hull_ob = None
+    offsets = np.zeros(S)
+    ramp_h = HULL_RAMP
     spheres = []
     kpen_user = None
     kpen_floor = np.zeros(S)
@@ -288,8 +294,9 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
             if n_sdf > 1:
                 raise ParameterError("obstacles: at most one SignedDistanceObstacle")
             sdf, sdf_origin, sdf_inv_h = ob.values, ob.origin, 1.0 / ob.spacing_m
-            np.broadcast_to(np.asarray(ob.offset_m, dtype=np.float64), (S,))  # one per strand
-            hull_ob = ob
+            off = np.broadcast_to(np.asarray(ob.offset_m, dtype=np.float64), (S,))
+            offsets = np.array(off)
+            ramp_h = float(ob.ramp)
             kpen_floor = np.broadcast_to(np.asarray(ob.min_stiffness_n_m, dtype=np.float64),
                                          (S,))
             kpen_user = ob.stiffness_n_m if ob.stiffness_n_m is not None else kpen_user
@@ -302,8 +309,7 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
                 f"SignedDistanceObstacle or SphereObstacle")
     spheres = np.array(spheres, dtype=np.float64).reshape(-1, 4)
     s_nodes = np.arange(n_el + 1)[None, :] * lengths[:, None]
-    hull = (np.zeros((S, n_el + 1)) if hull_ob is None
-            else np.ascontiguousarray(hull_ob.hull_m(roots, directions, s_nodes)))
+    hull = np.minimum(offsets[:, None], ramp_h * s_nodes)
     total_len = lengths * n_el
     load = lin_mass * float(np.linalg.norm(gvec)) * total_len
     load += kdiag[:, 1] * (k0max + 1.0 / total_len) / total_len

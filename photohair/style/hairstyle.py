@@ -26,7 +26,6 @@ from photohair.head import Head, spread_roots
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
-from photohair.strand.obstacles import HULL_RAMP
 from photohair.strand.params import resample_profile
 from photohair.style.clamps import curl_normals, drawn_direction
 from photohair.style.directions import clamp_directions
@@ -250,8 +249,10 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         tilt_rad=np.deg2rad(settings.root_tilt_deg),
         min_tilt_rad=np.deg2rad(SHAPE_MIN_TILT_DEG) if shape else 0.0,
         direction_strokes=project.direction_strokes, partings=partings)
-    # each strand's hull rises as its root's straight continuation clears the head
-    # (photohair.strand.obstacles): tilted roots start clear of it, whatever their tilt
+    tilt = float(np.arccos(np.clip(np.min(np.r_[
+        np.sum(guide_dirs * roots.normals, axis=1), np.sum(ex_dirs * ex_normals, axis=1)]),
+        -1.0, 1.0)))
+    hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
 
     ex_offsets = hull_offsets(ex_roots[:, 1], max_offset, layer_range)
     if shape and project.photo is None:  # the drawing is where the user wants the hair (the
@@ -260,8 +261,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         # (photohair.style.volume).  Strokes traced over a photo follow the hair's flow
         # anywhere inside its silhouette, and the traced volume is its measured outline: there
         # the volume's layers stand
-        cap = np.array([drawn_clearance(dist, st.points, r, HULL_RAMP, HULL_CLEARANCE_M, d)
-                        for st, r, d in zip(strokes, ex_roots, ex_dirs)])
+        cap = np.array([drawn_clearance(dist, st.points, r, hull_ramp, HULL_CLEARANCE_M)
+                        for st, r in zip(strokes, ex_roots)])
         layers = ex_offsets
         ex_offsets = np.minimum(layers, np.maximum(cap, BASE_OFFSET_M))
         ratio = example_hull_ratio(ex_offsets / layers, weights)
@@ -270,7 +271,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
         offset = float(ex_offsets[i])
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset)]
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         ex_obstacles.append(obstacles + obstacles_extra)
     plans, elements = [{}] * len(strokes), settings.elements
     if shape:  # one resolution for every profile: the finest any example's drawing asks
@@ -319,7 +320,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
 
     def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None,
               check=True):
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs)]
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
@@ -336,7 +337,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
             [guide_params[i] for i in F], weights[F], ex_params, ex_reports, ex_inferred,
             ex_roots, ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m[F],
             roots.normals[F], guide_dirs[F], lay_on_head,
-            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F]),
+            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], ramp=hull_ramp),
              *obstacles_extra])
         for j, i in enumerate(F):
             guide_params[i] = held_params[j]

@@ -382,7 +382,8 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
     plist = [p.replace(length_m=float(L[i]), rest_curvature=None) for i, p in enumerate(params)]
     init = np.stack([fit_curve(cut_polyline(paths[i], L[i]), clamps[i], curls[i], elements).curvatures
                      for i in range(len(plist))])
-    obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offsets),  # the clamps' own hulls
+    ramp = min(0.8, 0.9 * float(np.cos(TIED_TILT_RAD)))
+    obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offsets, ramp=ramp),
                  *obstacles_extra]
     hold = Tie(tie.center_m, TIE_HOLD_FRACTION * tie.radius_m)
     res = solve_statics(plist, roots_m, clamps, curls, elements=elements, obstacles=obstacles,

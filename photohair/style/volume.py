@@ -34,7 +34,6 @@ import numpy as np
 from numba import njit, prange
 
 from photohair.errors import StrokeError
-from photohair.strand.obstacles import ray_clearance
 
 #: Offset of the lowest roots' hull above the skin (m): the hair's own thickness there.
 BASE_OFFSET_M = 0.002
@@ -100,18 +99,17 @@ def hull_offsets(root_heights_m: np.ndarray, max_offset_m: float,
 
 
 def drawn_clearance(distance_field, points_uv, root_m, ramp: float,
-                    clearance_m: float = 0.0, direction=None) -> float:
+                    clearance_m: float = 0.0) -> float:
     """Largest hull offset (m) that moves an example's drawing by at most
     CLEARANCE_TOLERANCE_M, but for CLEARANCE_QUANTILE of its points; +inf when nothing of it
     is near the head.
 
     The stroke is placed as its strand's target is (photohair.sketch.lift): in the side-view
     plane through its root ``root_m``, root at the root.  Its points in the hair layer (outside
-    the head, signed distance ``phi`` >= 0) where the hull's rise from the root,
-    ``min(offset, ramp c(s))`` (``c`` the clearance of the root's straight continuation along
-    ``direction``, by default the drawing's first step: photohair.strand.obstacles), reaches
-    past their clearance are the ones a larger offset would push off the drawing (a point
-    rising from the root more steeply than the hull is never pushed); points inside the head are moved along the view direction, which the
+    the head, signed distance ``phi`` >= 0) where the hull's ramp from the root,
+    ``min(offset, ramp s)``, reaches past their clearance are the ones a larger offset would
+    push off the drawing (a point rising from the root more steeply than the ramp is never
+    pushed); points inside the head are moved along the view direction, which the
     side view does not see, and do not count.  ``clearance_m`` is kept between the drawing and
     the hull.
 
@@ -131,13 +129,10 @@ def drawn_clearance(distance_field, points_uv, root_m, ramp: float,
                            uv[:, 0] - uv[0, 0] + root[2]])
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(uv, axis=0), axis=1))])
     phi = distance_field.sample(pts)
-    if direction is None:
-        direction = pts[min(1, len(pts) - 1)] - pts[0]
-    rise = ramp * ray_clearance(distance_field.sample, root, direction, s[None])[0]
-    # a hull of offset h moves a point by min(h, ramp c(s)) - phi: more than the tolerance
-    # only where the rise reaches past it, and then exactly when h > phi + tolerance
+    # a hull of offset h moves a point by min(h, ramp s) - phi: more than the tolerance only
+    # where the ramp reaches past it, and then exactly when h > phi + tolerance
     bound = phi + CLEARANCE_TOLERANCE_M
-    near = np.isfinite(phi) & (phi >= 0.0) & (rise > bound)
+    near = np.isfinite(phi) & (phi >= 0.0) & (ramp * s > bound)
     # the largest offset leaving at most CLEARANCE_QUANTILE of all the points moved more
     k = int(CLEARANCE_QUANTILE * len(uv))
     if k >= np.count_nonzero(near):
