@@ -172,14 +172,11 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
             strand_groups = strand_groups[idx]
         n_strands = len(idx)
     nearest = verts[np.arange(n_strands), np.argmax(w, axis=1)]
-    # the guide whose curl each strand takes, with probability its weight
-    cum = np.cumsum(w, axis=1)
-    k = np.minimum((rng.random(n_strands)[:, None] * cum[:, -1:] > cum).sum(axis=1), 2)
-    curl_of = verts[np.arange(n_strands), k]
     smooth, curl, tangent = split_curl(shapes)
     curliness = np.sqrt(np.mean(np.sum(curl ** 2, axis=2), axis=1))  # (G,) RMS, metres
-    gather = RINGLET_GATHER * np.clip(
-        (curliness - RINGLET_MIN_CURL_M) / (RINGLET_CURL_M - RINGLET_MIN_CURL_M), 0.0, 1.0)[curl_of]
+    # strands between guides that all curl less than RINGLET_MIN_CURL_M blend their curls too
+    # (straight and gently waved hair is blended as before, exactly)
+    pick = (curliness[verts] >= RINGLET_MIN_CURL_M).any(axis=1)
     drift = np.zeros((n_strands, 3))
     if groups is not None:  # from its own root to where its group's guides end
         drift = np.einsum("nk,nkd->nd", w, guide_roots_m[verts]) - root
@@ -193,9 +190,17 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
         phase = rng.uniform(0, 2 * np.pi, (n_strands, 1, 3))[:, 0]
         freq = rng.uniform(0.25, 0.75, (n_strands, 1, 3))[:, 0]
         keep = 1.0 - variation * rng.random(n_strands)
+    # the guide whose curl each strand takes, with probability its weight (drawn
+    # after the other draws: the same seed gives the same roots and variation as before)
+    cum = np.cumsum(w, axis=1)
+    k = np.minimum((rng.random(n_strands)[:, None] * cum[:, -1:] > cum).sum(axis=1), 2)
+    curl_of = verts[np.arange(n_strands), k]
+    gather = RINGLET_GATHER * np.clip(
+        (curliness - RINGLET_MIN_CURL_M) / (RINGLET_CURL_M - RINGLET_MIN_CURL_M), 0.0, 1.0)[curl_of]
     strands = np.empty((n_strands, m, 3))
     _blend_strands(np.ascontiguousarray(shapes), smooth, curl, tangent,
-                   np.ascontiguousarray(curl_of), gather, np.ascontiguousarray(guide_roots_m,
+                   np.ascontiguousarray(curl_of), pick, gather,
+                   np.ascontiguousarray(guide_roots_m,
                                                                         dtype=np.float64),
                    np.ascontiguousarray(verts),
                    np.ascontiguousarray(w), np.ascontiguousarray(root), drift,
@@ -207,11 +212,12 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
 
 
 @njit(cache=True, parallel=True)
-def _blend_strands(shapes, smooth, curl, tangent, curl_of, gather, guide_roots, verts, w, root,
+def _blend_strands(shapes, smooth, curl, tangent, curl_of, pick, gather, guide_roots, verts, w, root,
                    drift, nearest, clumping, vary, amp, phase, freq, keep, out):
     """The render strands (N, m, 3) into ``out``: per strand, the blend of its three guides'
     smooth relative paths (G, m, 3) with weights w (N, 3) at its root (N, 3), plus u ``drift``
-    (N, 3) (u = 0 at the root, 1 at the tip: to the blended root of its group), gathered toward
+    (N, 3) (u = 0 at the root, 1 at the tip: to the blended root of its group); where
+    ``pick`` (N,) is False, plus the three guides' curls blended with w; else gathered toward
     guide ``curl_of`` (N,)'s smooth path (roots ``guide_roots``) by ``gather`` (N,) (reached at
     u = RINGLET_RAMP), plus the curl (G, m, 3) of that guide turned at each point by the least rotation from that
     guide's smooth tangent (G, m, 3) to the strand's; pulled toward its nearest guide's shape by
@@ -237,6 +243,16 @@ def _blend_strands(shapes, smooth, curl, tangent, curl_of, gather, guide_roots, 
             t1 = path[b, 1] - path[a, 1]
             t2 = path[b, 2] - path[a, 2]
             tn = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            if not pick[n]:  # the three guides' curls blended, as their shapes are
+                for d in range(3):
+                    x = path[j, d] + (w[n, 0] * curl[verts[n, 0], j, d] + w[n, 1] * curl[
+                        verts[n, 1], j, d] + w[n, 2] * curl[verts[n, 2], j, d])
+                    if clumping > 0:
+                        x += clumping * u ** 0.7 * (shapes[nearest[n], j, d] + root[n, d] - x)
+                    if vary:
+                        x += amp[n] * u * math.sin(2 * math.pi * freq[n, d] * u + phase[n, d])
+                    buf[j, d] = x
+                continue
             v0, v1, v2 = curl[c, j, 0], curl[c, j, 1], curl[c, j, 2]
             g0, g1, g2 = tangent[c, j, 0], tangent[c, j, 1], tangent[c, j, 2]
             if tn > 1e-15 and g0 * g0 + g1 * g1 + g2 * g2 > 0.5:
