@@ -23,7 +23,8 @@ from photohair.errors import PhotoError
 from photohair.photo.colour import srgb_to_lab
 from photohair.photo.orientation import orientation_field, to_grey_float
 
-__all__ = ["silhouette_iou", "BoundaryScore", "boundary_f_score", "closed_silhouette", "orientation_agreement_deg",
+__all__ = ["silhouette_iou", "BoundaryScore", "boundary_f_score", "boundary_f_scores", "closed_silhouette",
+           "OutlineOffsets", "outline_offsets", "orientation_agreement_deg",
            "orientation_agreement_images", "colour_difference_ciede2000", "chamfer_distance_px",
            "ssim_in_bbox"]
 
@@ -90,6 +91,40 @@ def closed_silhouette(mask, radius_px: int = 3, *, min_area_frac: float = 0.01) 
     return u8[pad:-pad, pad:-pad].astype(bool)
 
 
+def _outlines(mask_pred, mask_true, closing_px: int):
+    """Closed silhouettes and their outline pixels: (sil_p, sil_t, outline_p, outline_t)."""
+    mp, mt = _masks(mask_pred, mask_true)
+    mp, mt = closed_silhouette(mp, closing_px), closed_silhouette(mt, closing_px)
+    return mp, mt, _boundary(mp), _boundary(mt)
+
+
+def _distance_to(outline: np.ndarray) -> np.ndarray:
+    """Euclidean distance (px) of every pixel to the nearest pixel of ``outline``."""
+    return cv2.distanceTransform((~outline).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+
+
+def boundary_f_scores(mask_pred, mask_true, tolerances_px=(2.0,), *, closing_px: int = 3) -> list:
+    """:func:`boundary_f_score` at several tolerances, from one pair of distance transforms.
+
+    Returns
+    -------
+    list of BoundaryScore
+        One per tolerance, in the order given.
+    """
+    _, _, bp, bt = _outlines(mask_pred, mask_true, closing_px)
+    np_, nt = np.count_nonzero(bp), np.count_nonzero(bt)
+    if np_ == 0 or nt == 0:
+        v = 1.0 if np_ == nt else 0.0
+        return [BoundaryScore(v, v, v, float(t)) for t in tolerances_px]
+    d_to_t, d_to_p = _distance_to(bt)[bp], _distance_to(bp)[bt]
+    out = []
+    for tol in tolerances_px:
+        p = float(np.count_nonzero(d_to_t <= tol) / np_)
+        r = float(np.count_nonzero(d_to_p <= tol) / nt)
+        out.append(BoundaryScore(p, r, 0.0 if p + r == 0 else 2 * p * r / (p + r), float(tol)))
+    return out
+
+
 def boundary_f_score(mask_pred, mask_true, *, tolerance_px: float = 2.0,
                      closing_px: int = 3) -> BoundaryScore:
     """Boundary F-score of a predicted mask (the render's) against a reference (the photo's).
@@ -100,21 +135,70 @@ def boundary_f_score(mask_pred, mask_true, *, tolerance_px: float = 2.0,
     fraction of predicted boundary pixels within ``tolerance_px`` (Euclidean) of a reference
     boundary pixel, recall the converse, F = 2PR / (P + R).  All in [0, 1]; 1 when the
     outlines agree within the tolerance (and when both masks are empty).
+
+    Checked against an independent measure (scikit-image's sub-pixel contours at level 0.5,
+    distances between densely resampled contour points; tests/validate/test_metric_checks.py):
+    a disc shifted by 1 or 2 px scores 1, by 3 px the analytic share of its outline that
+    moved by at most 2 px (0.47) within 0.15, grown by 3 px below 0.1; on pixel outlines the
+    score reads distances up to about half a pixel more generously than the sub-pixel one.
     """
-    mp, mt = _masks(mask_pred, mask_true)
-    mp, mt = closed_silhouette(mp, closing_px), closed_silhouette(mt, closing_px)
-    bp, bt = _boundary(mp), _boundary(mt)
-    np_, nt = np.count_nonzero(bp), np.count_nonzero(bt)
-    if np_ == 0 and nt == 0:
-        return BoundaryScore(1.0, 1.0, 1.0, tolerance_px)
-    if np_ == 0 or nt == 0:
-        return BoundaryScore(0.0, 0.0, 0.0, tolerance_px)
-    dt_t = cv2.distanceTransform((~bt).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    dt_p = cv2.distanceTransform((~bp).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
-    p = float(np.count_nonzero(dt_t[bp] <= tolerance_px) / np_)
-    r = float(np.count_nonzero(dt_p[bt] <= tolerance_px) / nt)
-    f = 0.0 if p + r == 0 else 2 * p * r / (p + r)
-    return BoundaryScore(p, r, f, tolerance_px)
+    return boundary_f_scores(mask_pred, mask_true, (tolerance_px,), closing_px=closing_px)[0]
+
+
+@dataclass(frozen=True)
+class OutlineOffsets:
+    """Where two outlines differ: each reference outline pixel's signed distance to the other.
+
+    ``offsets_px`` holds, for every outline pixel of the reference's closed silhouette, its
+    distance to the predicted outline, positive where the prediction reaches beyond it (the
+    pixel lies inside the predicted silhouette), negative where the prediction falls short.
+    The shares split the reference outline into: within the tolerance, off by up to
+    ``near_px`` (beyond / short), and farther (beyond / short); ``median_near_px`` is the
+    median offset of the pixels within ``near_px`` (a systematic offset of the parts that
+    nearly agree: registration, the render's width or threshold); ``median_px`` of all.
+    """
+
+    offsets_px: np.ndarray
+    tolerance_px: float
+    near_px: float
+    within: float
+    beyond_near: float
+    short_near: float
+    beyond_far: float
+    short_far: float
+    median_near_px: float
+    median_px: float
+
+    def to_dict(self) -> dict:
+        return {k: float(getattr(self, k)) for k in ("tolerance_px", "near_px", "within", "beyond_near",
+                                                        "short_near", "beyond_far", "short_far",
+                                                        "median_near_px", "median_px")}
+
+
+def outline_offsets(mask_pred, mask_true, *, tolerance_px: float = 2.0, near_px: float = 6.0,
+                    closing_px: int = 3) -> OutlineOffsets:
+    """Signed offsets of the predicted outline along the reference outline (a diagnosis of
+    :func:`boundary_f_score`'s recall: what share of the outline misses, by how much, which way).
+
+    Returns
+    -------
+    OutlineOffsets
+        All shares 0 and medians NaN when the reference has no outline.
+    """
+    sp, _, bp, bt = _outlines(mask_pred, mask_true, closing_px)
+    nan = float("nan")
+    if not bt.any():
+        return OutlineOffsets(np.zeros(0), tolerance_px, near_px, 0.0, 0.0, 0.0, 0.0, 0.0, nan, nan)
+    d = _distance_to(bp)[bt] if bp.any() else np.full(np.count_nonzero(bt), np.inf)
+    off = np.where(sp[bt], d, -d)
+    a = np.abs(off)
+    near = a <= near_px
+    share = (lambda m: float(np.count_nonzero(m) / len(off)))
+    return OutlineOffsets(off, float(tolerance_px), float(near_px), share(a <= tolerance_px),
+                          share((off > tolerance_px) & near), share((off < -tolerance_px) & near),
+                          share(off > near_px), share(off < -near_px),
+                          float(np.median(off[near])) if near.any() else nan,
+                          float(np.median(off[np.isfinite(off)])) if np.isfinite(off).any() else nan)
 
 
 def orientation_agreement_deg(angle_a_rad, angle_b_rad, mask) -> float:

@@ -4,7 +4,9 @@
   sets of strands that follow the same flow agree within 5 deg; unrelated flows give about 45.
 * Boundary F on the closed silhouette: a mask made of separate strands has the outline of the
   solid region it fills (F near 1), and the score falls when the outline moves by more than the
-  tolerance.
+  tolerance.  Against an independent measure (scikit-image's sub-pixel contours, distances
+  between densely resampled contour points) on discs and random blobs of known offset.
+* Outline offsets: a disc grown or shrunk by a known radius is reported beyond or short by it.
 """
 
 import cv2
@@ -13,8 +15,8 @@ import pytest
 
 from photohair.photo.orientation import orientation_field
 from photohair.photo.synthetic import flow_strand_image
-from photohair.validate.metrics import (boundary_f_score, closed_silhouette, orientation_agreement_deg,
-                                        orientation_agreement_images)
+from photohair.validate.metrics import (boundary_f_score, boundary_f_scores, closed_silhouette,
+                                        orientation_agreement_deg, orientation_agreement_images, outline_offsets)
 
 
 def _flow(x, y):
@@ -83,3 +85,94 @@ def test_boundary_f_measures_the_outline_not_the_strands():
     fs = [boundary_f_score(np.roll(render, d, axis=1), blob, tolerance_px=2).f_score for d in (0, 1, 3, 6)]
     assert fs[0] >= fs[1] > fs[2] > fs[3]
     assert fs[1] > 0.85 and fs[3] < 0.5
+
+
+def _contour_points(mask):
+    """Sub-pixel outline (skimage, level 0.5), resampled every 0.25 px."""
+    from skimage.measure import find_contours
+
+    out = []
+    for c in find_contours(np.pad(mask.astype(float), 1), 0.5):
+        s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(c, axis=0), axis=1))]
+        si = np.arange(0.0, s[-1], 0.25)
+        out.append(np.column_stack([np.interp(si, s, c[:, 0]), np.interp(si, s, c[:, 1])]))
+    return np.vstack(out)
+
+
+def _independent_f(pred, true, tol):
+    from scipy.spatial import cKDTree
+
+    a, b = _contour_points(pred), _contour_points(true)
+    p = np.mean(cKDTree(b).query(a)[0] <= tol)
+    r = np.mean(cKDTree(a).query(b)[0] <= tol)
+    return 0.0 if p + r == 0 else 2 * p * r / (p + r)
+
+
+def _disc(cx, cy, r, shape=(256, 256)):
+    yy, xx = np.mgrid[:shape[0], :shape[1]]
+    return (xx - cx) ** 2 + (yy - cy) ** 2 <= r * r
+
+
+def _blob(seed, shape=(256, 256)):
+    rng = np.random.default_rng(seed)
+    th = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    r = 70 + sum(rng.normal(0, 8 / k) * np.cos(k * th + rng.uniform(0, 2 * np.pi)) for k in range(2, 7))
+    m = np.zeros(shape, np.uint8)
+    cv2.fillPoly(m, [np.round(np.column_stack([128 + r * np.cos(th), 128 + r * np.sin(th)]) * 16).astype(np.int32)],
+                 1, shift=4)
+    return m > 0
+
+
+def test_boundary_f_against_subpixel_contours_and_analytic_offsets():
+    base = _disc(128.3, 127.6, 70)
+    # shifted by 1 or 2 px: every outline point moved by at most the tolerance
+    for d in (1, 2):
+        assert boundary_f_score(_disc(128.3 + d, 127.6, 70), base).f_score == 1.0
+    # shifted by 3 px: the outline moved by 3 |cos t|, within 2 px where |cos t| <= 2/3
+    analytic = 1 - 2 * np.arccos(2 / 3) / np.pi  # 0.465
+    assert boundary_f_score(_disc(131.3, 127.6, 70), base).f_score == pytest.approx(analytic, abs=0.15)
+    # grown by 3 px: no outline point within 2 px
+    assert boundary_f_score(_disc(128.3, 127.6, 73), base).f_score < 0.1
+    # pixel outlines read distances up to half a pixel more generously than sub-pixel contours:
+    # F at 2 px lies between the independent F at 2 and at 2.5 px, on discs and random blobs
+    cases = [(_disc(128.3 + d, 127.6, 70), base) for d in (3, 4, 6)]
+    cases += [(_disc(128.3, 127.6, 70 + g), base) for g in (2, 3)]
+    for seed in range(2):
+        b = _blob(seed)
+        cases += [(np.roll(b, d, axis=1), b) for d in (3, 5)]
+        cases.append((_blob(seed + 1), b))
+        cases.append((cv2.dilate(b.astype(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))) > 0, b))
+    for pred, true in cases:
+        f = boundary_f_score(pred, true).f_score
+        assert _independent_f(pred, true, 2.0) - 0.01 <= f <= _independent_f(pred, true, 2.5) + 0.01
+
+
+def test_boundary_f_scores_one_call_many_tolerances():
+    base = _blob(0)
+    pred = np.roll(base, 4, axis=1)
+    many = boundary_f_scores(pred, base, (1.0, 2.0, 5.0))
+    for s, tol in zip(many, (1.0, 2.0, 5.0)):
+        one = boundary_f_score(pred, base, tolerance_px=tol)
+        assert (s.precision, s.recall, s.f_score, s.tolerance_px) == (one.precision, one.recall, one.f_score, tol)
+    assert many[0].f_score < many[1].f_score < many[2].f_score == 1.0
+
+
+def test_outline_offsets_known_radius():
+    base = _disc(128.3, 127.6, 60)
+    grown = outline_offsets(_disc(128.3, 127.6, 64), base)  # the prediction 4 px beyond everywhere
+    assert grown.within == 0.0 and grown.beyond_near == 1.0 and grown.short_near == grown.short_far == 0.0
+    assert grown.median_near_px == pytest.approx(4.0, abs=0.6)
+    short = outline_offsets(_disc(128.3, 127.6, 50), base)  # 10 px short everywhere
+    assert short.short_far == 1.0 and short.median_px == pytest.approx(-10.0, abs=0.6)
+    same = outline_offsets(base, base)
+    assert same.within == 1.0 and same.median_px == 0.0
+    # shifted right by 8 px: the outline moves by about 8 |cos t|: beyond by more than 6 px on the
+    # right (|t| < acos(3/4): a share of 0.23), as much short on the left, within 2 px at the
+    # top and bottom (|cos t| < 1/4: 0.16)
+    sh = outline_offsets(np.roll(base, 8, axis=1), base)
+    far, within = np.arccos(0.75) / np.pi, 1 - 2 * np.arccos(0.25) / np.pi
+    assert sh.beyond_far == pytest.approx(far, abs=0.07) and sh.short_far == pytest.approx(far, abs=0.07)
+    assert sh.within == pytest.approx(within, abs=0.07)
+    assert abs(sh.median_px) < 1.0
+    assert sum(getattr(sh, k) for k in ("within", "beyond_near", "short_near", "beyond_far", "short_far")) \
+        == pytest.approx(1.0)
