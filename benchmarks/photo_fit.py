@@ -14,8 +14,15 @@ budget 60 s) run, and the fitted file is measured ("after"), each at the project
 the closed silhouettes, orientation (structure tensor), CIEDE2000, and the time of propose + fit.
 ``propose`` and ``fit`` see only the stroke-seeded mask (what a user has); the scores use the exact mask.
 
+Each row also says where the photo's outline is missed after the fit (``outline``:
+:func:`photohair.validate.metrics.outline_offsets`: the share within 2 px, the shares where the
+render reaches beyond it or falls short by 2-6 px and by more, and the median offset of the parts
+within 6 px: a systematic offset).
+
 Run: ``python benchmarks/photo_fit.py [--budget 60] [--only bob01,...]``; writes
-benchmarks/results/photo_fit.json and docs/img/photo_fit_<name>.png (before | after overlays).
+benchmarks/results/photo_fit.json, docs/img/photo_fit_<name>.png (before | after overlays) and
+docs/img/photo_fit_outline_<name>.png (before | after outlines: photo's green where the render's
+is within 2 px, red where not; render's cyan / blue).
 """
 
 from __future__ import annotations
@@ -120,7 +127,9 @@ def measure(project_path: Path, truth=None) -> tuple[dict, np.ndarray]:
 def run_one(name: str, folder: Path, budget_s: float) -> dict:
     from photohair.validate.fit import fit_project, write_fit
     from photohair.validate.photo_project import propose_project
+    from photohair.validate.metrics import outline_offsets
     from photohair.validate.report import mask_difference_image
+    from photohair.validate.report_images import outline_agreement_image
 
     if name in BUNDLED:
         proj, mask = BUNDLED[name]
@@ -146,9 +155,15 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     b = mask_difference_image(photo.rgb, ref, after_mask)
     img = np.hstack([a, np.full((a.shape[0], 8, 3), 255, np.uint8), b])
     cv2.imwrite(str(ROOT / "docs" / "img" / f"photo_fit_{name}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    # where the 2 px outline matches hold and fail (before | after), and by how much
+    a, b = (outline_agreement_image(photo.rgb, ref, m, scale=1) for m in (before_mask, after_mask))
+    img = np.hstack([a, np.full((a.shape[0], 8, 3), 255, np.uint8), b])
+    cv2.imwrite(str(ROOT / "docs" / "img" / f"photo_fit_outline_{name}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
+    outline = {k: outline_offsets(m, ref).to_dict() for k, m in (("before", before_mask), ("after", after_mask))}
     return {"name": name, "strokes_traced": n_traced, "before": before, "after": after,
             "propose_s": t_prop, "fit_s": res.elapsed_s, "total_s": t_total, "evaluations": res.evaluations,
-            "stopped": res.stopped, "fit_parameters": res.parameters, "proposal": proposal.to_dict()}
+            "stopped": res.stopped, "fit_parameters": res.parameters, "proposal": proposal.to_dict(),
+            "outline": outline}
 
 
 def measure_mask(path):
@@ -173,6 +188,11 @@ def main(argv=None) -> int:
                   f"{b['boundary_f_score']:.3f} -> {a['boundary_f_score']:.3f} | orient {b['orientation_deg']:.1f} -> "
                   f"{a['orientation_deg']:.1f} | dE {b['colour_ciede2000']:.2f} -> {a['colour_ciede2000']:.2f} | "
                   f"propose+fit {r['total_s']:.0f} s ({r['evaluations']} evals)", flush=True)
+            o = r["outline"]["after"]
+            print(f"{'':16s} photo outline after: within 2 px {o['within']:.2f}, render beyond by 2-6 px "
+                  f"{o['beyond_near']:.2f} / > 6 px {o['beyond_far']:.2f}, short by 2-6 px {o['short_near']:.2f} / "
+                  f"> 6 px {o['short_far']:.2f}; median offset of the near parts {o['median_near_px']:+.1f} px",
+                  flush=True)
     out = {"benchmark": "photo_fit", "budget_s": args.budget, "load_avg_1min_start": load,
            "load_avg_1min_end": os.getloadavg()[0], "settings": SETTINGS, "rows": rows}
     (ROOT / "benchmarks" / "results").mkdir(exist_ok=True)

@@ -10,7 +10,8 @@ import numpy as np
 
 from photohair.errors import ReportError
 
-__all__ = ["mask_difference_image", "orientation_image", "PHOTO_ONLY_RGB", "RENDER_ONLY_RGB", "BOTH_RGB"]
+__all__ = ["mask_difference_image", "orientation_image", "outline_agreement_image", "PHOTO_ONLY_RGB",
+           "RENDER_ONLY_RGB", "BOTH_RGB", "OUTLINE_RGB"]
 
 #: Colours of the mask-difference picture (sRGB 0..255): photo only, render only, both.
 PHOTO_ONLY_RGB = (235, 110, 20)
@@ -33,6 +34,36 @@ def mask_difference_image(photo_rgb, photo_mask, render_mask) -> np.ndarray:
     out[rm & ~pm] = RENDER_ONLY_RGB
     out[pm & rm] = BOTH_RGB
     return out
+
+
+#: Colours of the outline-agreement picture: the photo's outline matched / missed, the render's
+#: outline matched / missed (within the boundary F's tolerance of the other outline or not).
+OUTLINE_RGB = {"photo_matched": (40, 220, 40), "photo_missed": (255, 40, 40),
+               "render_matched": (0, 255, 255), "render_missed": (60, 120, 255)}
+
+
+def outline_agreement_image(photo_rgb, photo_mask, render_mask, *, tolerance_px: float = 2.0,
+                            closing_px: int = 3, scale: int = 2) -> np.ndarray:
+    """Where the boundary F-score's matches hold and fail: both closed outlines over the dimmed
+    photo, each pixel coloured by whether the other outline lies within ``tolerance_px``
+    (``OUTLINE_RGB``: photo outline green / red, render outline cyan / blue), enlarged
+    ``scale`` times (nearest neighbour) so that one-pixel outlines can be seen.
+
+    Returns
+    -------
+    (H * scale, W * scale, 3) uint8
+    """
+    from photohair.validate.metrics import _distance_to, _outlines
+
+    _, _, br, bp = _outlines(render_mask, photo_mask, closing_px)
+    out = (np.asarray(photo_rgb, np.float32)[..., :3] * 0.45).astype(np.uint8)
+    d_to_r, d_to_p = _distance_to(br), _distance_to(bp)
+    out[bp & (d_to_r <= tolerance_px)] = OUTLINE_RGB["photo_matched"]
+    out[bp & (d_to_r > tolerance_px)] = OUTLINE_RGB["photo_missed"]
+    out[br & (d_to_p <= tolerance_px)] = OUTLINE_RGB["render_matched"]
+    out[br & (d_to_p > tolerance_px)] = OUTLINE_RGB["render_missed"]
+    s = max(1, int(scale))
+    return out if s == 1 else cv2.resize(out, None, fx=s, fy=s, interpolation=cv2.INTER_NEAREST)
 
 
 def orientation_image(angle_rad, coherence, mask) -> np.ndarray:

@@ -176,3 +176,20 @@ def test_outline_offsets_known_radius():
     assert abs(sh.median_px) < 1.0
     assert sum(getattr(sh, k) for k in ("within", "beyond_near", "short_near", "beyond_far", "short_far")) \
         == pytest.approx(1.0)
+
+
+def test_outline_agreement_image_colours_the_misses():
+    from photohair.validate.report_images import OUTLINE_RGB, outline_agreement_image
+
+    base = _disc(128.3, 127.6, 60)
+    photo = np.full(base.shape + (3,), 100, np.uint8)
+
+    def count(img, key):
+        return int(np.count_nonzero(np.all(img == OUTLINE_RGB[key], axis=-1)))
+
+    img = outline_agreement_image(photo, base, _disc(128.3, 127.6, 64), scale=1)
+    assert count(img, "photo_missed") > 300 and count(img, "render_missed") > 300
+    assert count(img, "photo_matched") == count(img, "render_matched") == 0
+    img = outline_agreement_image(photo, base, _disc(129.3, 127.6, 60), scale=2)  # 1 px off: all matched
+    assert img.shape == (512, 512, 3)
+    assert count(img, "photo_missed") == count(img, "render_missed") == 0 and count(img, "render_matched") > 1000
