@@ -16,10 +16,8 @@ the head and where it ends.  :func:`fit_project` searches, with a derivative-fre
   traced on the skin roots strands there),
 
 minimising ``(1 - IoU) + w_boundary * (1 - F) + w_orient * orientation / 90 + w_prior *
-|x / scale|^2`` on the photo's hair mask: silhouette IoU, boundary F-score (closed silhouettes;
-F is half the F-score at the acceptance's 2 px and half the mean F-score at 1, 2, ..., 8 px: the
-2 px score alone is flat for a part of the outline farther off, the mean over tolerances, a
-truncated mean outline distance, draws it in) and orientation agreement of coverage-true
+|x / scale|^2`` on the photo's hair mask: silhouette IoU, boundary F-score (2 px, closed
+silhouettes: the acceptance's outline measure) and orientation agreement of coverage-true
 renders from the photo's camera, with the user's strokes (x = 0) as the prior.  Every evaluation builds the project
 exactly as it will be saved (the strokes edited, at the fit's reduced settings; inferences are
 remembered by stroke, so an unchanged stroke is not inferred again), so the best evaluation is
@@ -57,20 +55,8 @@ BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.02, 0.02), "s
           "hairline": (0.0, 1.0)}
 #: Weight of the boundary term (1 - boundary F) in the objective.
 W_BOUNDARY = 0.5
-#: Tolerance (px) of the boundary F-score reported: the acceptance's 2 px.
+#: Tolerance (px) of the boundary F-score in the objective: the acceptance's 2 px.
 BOUNDARY_TOLERANCE_PX = 2.0
-#: The objective's boundary term is half the F-score at ``BOUNDARY_TOLERANCE_PX`` and half the
-#: mean F-score at these tolerances (px): at 2 px alone a part of the outline 3 px or 10 px off
-#: scores the same (0), so nothing draws it in until it is within 2 px; the mean over 1..8 px
-#: (1 - a truncated mean distance / 8 px) counts every pixel it comes closer.
-BOUNDARY_TERM_TOLERANCES_PX = tuple(float(t) for t in range(1, 9))
-
-
-def boundary_term(scores_f: dict) -> float:
-    """The objective's boundary term from F-scores by tolerance (``{tol_px: F}``, holding
-    ``BOUNDARY_TOLERANCE_PX`` and ``BOUNDARY_TERM_TOLERANCES_PX``): in [0, 1], 1 is perfect."""
-    return 0.5 * scores_f[BOUNDARY_TOLERANCE_PX] + 0.5 * float(np.mean([scores_f[t] for t in
-                                                                         BOUNDARY_TERM_TOLERANCES_PX]))
 #: The "hairline" lever moves hairline points this far inside the photo's hair at x = 1 (px).
 HAIRLINE_INSET_PX = 5.0
 #: First step of the search along each parameter, in prior-scale units.
@@ -233,37 +219,34 @@ class _Problem:
         return build_hairstyle(project.with_settings(**self.settings), head=self.ctx.head, infer=self.infer)
 
     def measure(self, hs) -> dict:
-        """``silhouette_iou``, ``boundary_f_score`` (closed silhouettes, 2 px), ``boundary_term``
-        (:func:`boundary_term`) and ``orientation_deg``
+        """``silhouette_iou``, ``boundary_f_score`` (closed silhouettes, 2 px) and ``orientation_deg``
         of a built hairstyle against the photo, and the ``render``."""
         from photohair.validate.compare import composite_over, render_for_photo
-        from photohair.validate.metrics import boundary_f_scores, orientation_agreement_deg, silhouette_iou
+        from photohair.validate.metrics import boundary_f_score, orientation_agreement_deg, silhouette_iou
         from photohair.photo.orientation import orientation_field
 
         w, h = self.ctx.size
         r = render_for_photo(hs, self.ctx.head, self.ctx.registration, w, h, colour=self.ctx.colour)
         iou = silhouette_iou(self.ctx.mask, r.hair_mask)
-        tols = sorted({BOUNDARY_TOLERANCE_PX, *BOUNDARY_TERM_TOLERANCES_PX})
-        bfs = {b.tolerance_px: b.f_score for b in boundary_f_scores(r.hair_mask, self.ctx.mask, tols)}
+        bf = boundary_f_score(r.hair_mask, self.ctx.mask, tolerance_px=BOUNDARY_TOLERANCE_PX).f_score
         comp = composite_over(r.rgba, self.ctx.photo.rgb)
         f = orientation_field(comp, method="structure_tensor", sigma_px=self.sigma, roi=self.roi)
         x0, y0, x1, y1 = self.roi
         common = (self.ctx.mask & r.hair_mask)[y0:y1, x0:x1]
         orient = orientation_agreement_deg(self.photo_angle, f.angle_rad, common) if common.any() else 90.0
-        return {"silhouette_iou": float(iou), "boundary_f_score": float(bfs[BOUNDARY_TOLERANCE_PX]),
-                "boundary_term": boundary_term(bfs), "orientation_deg": float(orient), "render": r}
+        return {"silhouette_iou": float(iou), "boundary_f_score": float(bf), "orientation_deg": float(orient),
+                "render": r}
 
     def score(self, m: dict, x=None) -> float:
         prior = 0.0 if x is None else float(np.sum((np.asarray(x) / self.scale) ** 2))
-        return ((1.0 - m["silhouette_iou"]) + self.w_boundary * (1.0 - m["boundary_term"])
+        return ((1.0 - m["silhouette_iou"]) + self.w_boundary * (1.0 - m["boundary_f_score"])
                 + self.w_orient * m["orientation_deg"] / 90.0 + self.w_prior * prior)
 
     def objective(self, x):
         try:
             m = self.measure(self.build_project(self.project_for(x)))
         except PhotohairError:
-            m = {"silhouette_iou": 0.0, "boundary_f_score": 0.0, "boundary_term": 0.0, "orientation_deg": 90.0,
-                 "render": None}
+            m = {"silhouette_iou": 0.0, "boundary_f_score": 0.0, "orientation_deg": 90.0, "render": None}
         value = self.score(m, x)
         self.evaluations += 1
         self.history.append(value)
@@ -364,9 +347,8 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         the check of the fitted file would not end within it (each timed as the last
         evaluation); at least one evaluation runs.
     w_orient, w_boundary, w_prior : float
-        Weights of the orientation term, of the boundary term (1 - :func:`boundary_term`: the
-        boundary F at 2 px and its mean over 1..8 px, on the closed silhouettes) and of the prior (the
-        user's strokes).
+        Weights of the orientation term, of the boundary term (1 - boundary F at 2 px on the
+        closed silhouettes) and of the prior (the user's strokes).
     guides, strands : int
         Build settings during the search (at most the project's).
     max_evaluations : int, optional

@@ -12,7 +12,8 @@ import numpy as np
 
 from photohair.validate.compare import METRIC_DEFINITIONS, Comparison
 from photohair.validate.report_images import (BOTH_RGB, PHOTO_ONLY_RGB, RENDER_ONLY_RGB, _data_uri, _draw_curves,
-                                              _hue_wheel, _on_grey, mask_difference_image, orientation_image)
+                                              _hue_wheel, _on_grey, mask_difference_image, orientation_image,
+                                              outline_agreement_image, OUTLINE_RGB)
 
 __all__ = ["report_html"]
 
@@ -120,6 +121,9 @@ def report_html(data: dict, cmp: Comparison, render, colour) -> str:
     render_uri = _data_uri(_draw_curves(_on_grey(render.rgba), cmp.projected_px, (20, 160, 255), 1), "jpeg")
     comp_uri = _data_uri(cmp.render_rgb, "jpeg")
     diff_uri = _data_uri(mask_difference_image(prgb, cmp.photo_mask, cmp.render_mask), "png")
+    tol = cmp.boundary.tolerance_px
+    outline_uri = _data_uri(outline_agreement_image(prgb, cmp.photo_mask, cmp.render_mask, tolerance_px=tol,
+                                                    scale=1), "png")
     o_p = _data_uri(orientation_image(cmp.photo_angle_rad, cmp.photo_coherence, cmp.photo_mask), "png")
     o_r = _data_uri(orientation_image(cmp.render_angle_rad, cmp.render_coherence, cmp.render_mask), "png")
     wheel = _data_uri(_hue_wheel(), "png")
@@ -151,6 +155,11 @@ def report_html(data: dict, cmp: Comparison, render, colour) -> str:
            f'<span style="background:rgb{RENDER_ONLY_RGB}"></span>render only'
            f'<span style="background:rgb{BOTH_RGB}"></span>both</span>')
     parts.append(_fig(diff_uri, "Mask difference: " + key, "mask difference"))
+    okey = "".join(f'<span style="background:rgb{OUTLINE_RGB[k]}"></span>{t}' for k, t in (
+        ("photo_matched", "photo's, matched"), ("photo_missed", "photo's, missed"),
+        ("render_matched", "render's, matched"), ("render_missed", "render's, missed")))
+    parts.append(_fig(outline_uri, f"Outlines of the closed silhouettes (boundary F): matched where the other "
+                      f"outline lies within {tol:g} px. <span class=key>{okey}</span>", "outline agreement"))
     parts.append(_fig(o_p, "Photo orientation (structure tensor), hue = strand angle, brightness = confidence, "
                       "inside the photo hair mask.", "photo orientation"))
     parts.append(_fig(o_r, "Render orientation (same estimator) inside the render hair mask.", "render orientation"))

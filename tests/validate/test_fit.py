@@ -141,24 +141,3 @@ def test_hairline_lever_moves_points_on_the_edge_into_the_hair(proposed):
         assert np.all(d0[1:-1][~moved[1:-1]] >= HAIRLINE_INSET_PX - 1.0)
     assert np.count_nonzero(np.linalg.norm(reg.to_pixels(_hairline_targets(shifted, reg, truth))
                                            - reg.to_pixels(shifted.hairline.points), axis=1) > 5) >= 2
-
-
-def test_boundary_term_draws_a_far_outline_in():
-    """The objective's boundary term (half the 2 px F, half the mean F over 1..8 px) improves at
-    every step of an outline moving toward the photo's from 10 px off, where the 2 px F alone
-    stays at 0 until the outline is within 2 px (a fit on it alone cannot tell 4 px from 10)."""
-    from photohair.validate.fit import BOUNDARY_TERM_TOLERANCES_PX, BOUNDARY_TOLERANCE_PX, boundary_term
-    from photohair.validate.metrics import boundary_f_score, boundary_f_scores
-
-    yy, xx = np.mgrid[:200, :200]
-    photo = (xx - 100.3) ** 2 + (yy - 99.6) ** 2 <= 60 ** 2
-    tols = sorted({BOUNDARY_TOLERANCE_PX, *BOUNDARY_TERM_TOLERANCES_PX})
-    terms, f2 = [], []
-    for off in (10, 7, 5, 4, 0):
-        render = (xx - 100.3) ** 2 + (yy - 99.6) ** 2 <= (60 + off) ** 2
-        fs = {s.tolerance_px: s.f_score for s in boundary_f_scores(render, photo, tols)}
-        terms.append(boundary_term(fs))
-        f2.append(boundary_f_score(render, photo).f_score)
-    assert f2[:4] == [0.0] * 4 and f2[4] == 1.0
-    assert terms[0] == 0.0 and terms[-1] == 1.0
-    assert all(b > a + 0.05 for a, b in zip(terms, terms[1:]))

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from html.parser import HTMLParser
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 
@@ -113,6 +114,22 @@ def test_report_html_is_self_contained(report):
         assert f'data-metric="{k}"' in page
     assert "rewards blur" in page  # the SSIM caveat
     assert 'type="range"' in page
+
+
+def test_report_shows_where_the_outlines_miss(report):
+    """The outline figure is the comparison's outline-agreement picture, pixel for pixel (PNG)."""
+    import base64
+
+    from photohair.validate.report_images import outline_agreement_image
+
+    res, _ = report
+    page = res.html_path.read_text()
+    fig = page.split('alt="outline agreement"')[0].rsplit('src="', 1)[1].split('"')[0]
+    assert fig.startswith("data:image/png;base64,")
+    img = cv2.imdecode(np.frombuffer(base64.b64decode(fig.split(",", 1)[1]), np.uint8), cv2.IMREAD_COLOR)
+    cmp = res.comparison
+    want = outline_agreement_image(cmp.photo_rgb, cmp.photo_mask, cmp.render_mask, scale=1)
+    assert np.array_equal(cv2.cvtColor(img, cv2.COLOR_BGR2RGB), want)
 
 
 def test_mask_difference_colours():
