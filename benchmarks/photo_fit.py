@@ -157,6 +157,9 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     cv2.imwrite(str(ROOT / "docs" / "img" / f"photo_fit_{name}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     # where the 2 px outline matches hold and fail (before | after), and by how much
     a, b = (outline_agreement_image(photo.rgb, ref, m, scale=1) for m in (before_mask, after_mask))
+    ys, xs = np.nonzero(ref | before_mask | after_mask)  # the hair's box (a large photo's outlines stay 1 px)
+    y0, y1, x0, x1 = max(ys.min() - 10, 0), ys.max() + 11, max(xs.min() - 10, 0), xs.max() + 11
+    a, b = a[y0:y1, x0:x1], b[y0:y1, x0:x1]
     img = np.hstack([a, np.full((a.shape[0], 8, 3), 255, np.uint8), b])
     cv2.imwrite(str(ROOT / "docs" / "img" / f"photo_fit_outline_{name}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     outline = {k: outline_offsets(m, ref).to_dict() for k, m in (("before", before_mask), ("after", after_mask))}
