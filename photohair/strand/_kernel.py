@@ -138,13 +138,17 @@ def _sdf_lookup(sdf, origin, inv_h, p0, p1, p2, reach):
 
 @njit(cache=True)
 def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                       hull, kpen, spheres, X, R, DH, AM, grad, want_grad, anchor=None):
+                       hull, kpen, spheres, X, R, DH, AM, grad, want_grad, anchor=None,
+                       contacts=None):
     """Energy of one strand at Darboux vectors ``om`` (N, 3) with rest Darboux vectors ``om0``
     (N, 3) per element; fills X (N+1, 3), R (N+1, 3, 3)
     and, when ``want_grad``, ``grad`` (N, 3).  ``hull`` (N+1,) is the hull offset per node (m),
     ``spheres`` (ns, 4) rows (cx, cy, cz, radius), ``kpen`` the penalty stiffness (N/m).
     ``anchor`` (6,) is the strand's tie: (node j, cx, cy, cz, radius, stiffness); node j is
-    held in the ball by ``stiffness/2 max(0, |x_j - c| - radius)^2``; j = 0 or None: no tie."""
+    held in the ball by ``stiffness/2 max(0, |x_j - c| - radius)^2``; j = 0 or None: no tie.
+    ``contacts`` (N+1, 2 + ns) bool, optional: a frozen contact set (see ``contact_set``):
+    each penalty acts where it is set, as the quadratic ``kp/2 pen^2`` of its branch, whatever
+    the sign of ``pen`` (the energy of that smooth branch, for Hessian products)."""
     n_el = om.shape[0]
     for a in range(3):
         X[0, a] = x0[a]
@@ -240,7 +244,10 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         if has_sdf:
             phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, p0, p1, p2, hull[j])
             pen = hull[j] - phi
-            if pen > 0.0:
+            on = pen > 0.0
+            if contacts is not None:
+                on = contacts[j, 0] and math.isfinite(phi)
+            if on:
                 e_ext += 0.5 * kpen * pen * pen
                 f0 += kpen * pen * g0
                 f1 += kpen * pen * g1
@@ -251,7 +258,10 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
             v2 = p2 - spheres[q, 2]
             dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
             pen = spheres[q, 3] - dist
-            if pen > 0.0 and dist > 0.0:
+            on = pen > 0.0
+            if contacts is not None:
+                on = contacts[j, 2 + q]
+            if on and dist > 0.0:
                 e_ext += 0.5 * kpen * pen * pen
                 f0 += kpen * pen * v0 / dist
                 f1 += kpen * pen * v1 / dist
@@ -266,7 +276,10 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         v2 = X[ja, 2] - anchor[3]
         dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
         pen = dist - anchor[4]
-        if pen > 0.0:
+        on = pen > 0.0
+        if contacts is not None:
+            on = contacts[ja, 1]
+        if on and dist > 0.0:
             e_ext += 0.5 * anchor[5] * pen * pen
             F[ja, 0] -= anchor[5] * pen * v0 / dist
             F[ja, 1] -= anchor[5] * pen * v1 / dist
@@ -536,11 +549,41 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
 
 
 @njit(cache=True)
+def contact_set(X, sdf, sdf_origin, sdf_inv_h, hull, spheres, anchor, out):
+    """The penalties acting on nodes X (N+1, 3) into ``out`` (N+1, 2 + ns) bool: column 0 the
+    hull, 1 the tie (at its node), 2 + q sphere q (``strand_energy_grad(contacts=)``)."""
+    out[:] = False
+    has_sdf = sdf.shape[0] > 1
+    ja = int(anchor[0])
+    for j in range(1, X.shape[0]):
+        if has_sdf:
+            phi = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2], hull[j])[0]
+            out[j, 0] = hull[j] - phi > 0.0
+        for q in range(spheres.shape[0]):
+            v0 = X[j, 0] - spheres[q, 0]
+            v1 = X[j, 1] - spheres[q, 1]
+            v2 = X[j, 2] - spheres[q, 2]
+            out[j, 2 + q] = spheres[q, 3] - math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) > 0.0
+    if ja > 0:
+        v0 = X[ja, 0] - anchor[1]
+        v1 = X[ja, 1] - anchor[2]
+        v2 = X[ja, 2] - anchor[3]
+        out[ja, 1] = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) - anchor[4] > 0.0
+
+
+@njit(cache=True)
 def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull,
                    kpen, spheres, anchor, pdiag, n_lanczos, seed, X, R, DH, AM, vec_out):
     """Smallest eigenvalue of the preconditioned Hessian P^-1/2 H P^-1/2 at ``om`` by Lanczos
     with full re-orthogonalisation, Hessian-vector products from central differences of the
-    exact gradient.  Writes the Ritz vector (in om units) to ``vec_out``; returns the value."""
+    exact gradient.  Writes the Ritz vector (in om units) to ``vec_out``; returns the value.
+
+    The contact penalties are frozen to the set acting at ``om`` (``contact_set``): their
+    second derivative jumps where a penetration crosses zero, and a difference step that
+    carries a barely touching node across it (a stiff hull penalty holds nodes micrometres
+    deep) gives each Lanczos vector another Hessian, and the tridiagonal reduction garbage
+    (curvatures of -100 where the shape is a minimum).  Frozen, every product is the Hessian
+    of the branch the shape is on."""
     n_el = om.shape[0]
     n = n_el * 3
     m = min(n_lanczos, n)
@@ -559,6 +602,10 @@ def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_i
     sq = np.sqrt(pdiag)
     # step: small rotation per element (1e-5 rad) in om units
     eps = 1e-5 / l
+    touching = np.zeros((n_el + 1, 2 + spheres.shape[0]), dtype=np.bool_)
+    strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
+                       hull, kpen, spheres, X, R, DH, AM, gp, False, anchor)
+    contact_set(X, sdf, sdf_origin, sdf_inv_h, hull, spheres, anchor, touching)
     k_used = m
     for k in range(m):
         scale = 0.0
@@ -568,11 +615,13 @@ def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_i
         for i in range(n):
             tf[i] = base[i] + h * V[k, i] / sq[i]
         strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gp, True, anchor)
+                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gp, True, anchor,
+                           touching)
         for i in range(n):
             tf[i] = base[i] - h * V[k, i] / sq[i]
         strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gm, True, anchor)
+                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gm, True, anchor,
+                           touching)
         w = (gp.reshape(n) - gm.reshape(n)) / (2.0 * h) / sq
         a = (w * V[k]).sum()
         alpha[k] = a

@@ -207,6 +207,41 @@ def test_combed_back_over_a_sphere_is_held_by_contact():
     assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
 
 
+@pytest.mark.parametrize("kp", [100.0, 1000.0])
+def test_stiff_contact_penalty_does_not_fake_a_saddle(kp):
+    # the combed-back strand held on the sphere by a stiff penalty (as the shape model holds
+    # an example's pushes on the hull): its nodes sink micrometres, less than the stability
+    # check's difference step moves them.  The check must still see the minimum: no escape
+    # from a phantom saddle (same iterations as unchecked), stable, and every nearby shape
+    # costs more energy (the independent reference)
+    radius = 0.1
+    th = np.deg2rad(np.linspace(-40, 120, 400))
+    curve = np.stack([np.zeros_like(th), radius * np.cos(th), -radius * np.sin(th)], 1)
+    d, _ = _frame(curve)
+    n = curve[0] - (curve[0] @ d) * d
+    n /= np.linalg.norm(n)
+    fit = fit_curve(curve, d, n, 40)
+    sphere = SphereObstacle(np.zeros(3), radius, stiffness_n_m=kp)
+    p = StrandParams(fit.length_m)
+    inv = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n, obstacles=[sphere])
+    stiff = p.replace(young_modulus_pa=p.young_modulus_pa * 1.25 * inv.stiffness_factor)
+    inv = inverse_rest_curvature(stiff, curve[0], d, fit.curvatures, n, obstacles=[sphere])
+    held = stiff.replace(rest_curvature=inv.rest_curvature)
+    args = (held, curve[0][None], d[None], n[None])
+    res = solve_statics(*args, elements=40, obstacles=[sphere])
+    plain = solve_statics(*args, elements=40, obstacles=[sphere], check_stability=False)
+    assert res.converged[0] and res.stable[0] and res.min_curvature[0] > 0.0
+    assert res.iterations[0] == plain.iterations[0]
+    assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
+    e0 = strand_energies(*args[:3], res.curvatures, args[3], obstacles=[sphere])[0][0]
+    rng = np.random.default_rng(3)
+    dq = rng.standard_normal((200, 40, 3)) * (1e-3 / res.element_length_m[0])  # ~1 mrad each
+    e = strand_energies([held] * 200, np.repeat(curve[0][None], 200, 0),
+                        np.repeat(d[None], 200, 0), res.curvatures + dq,
+                        np.repeat(n[None], 200, 0), obstacles=[sphere])[0]
+    assert np.all(e > e0)
+
+
 def test_batched_inverse_with_contacts_is_each_strands_own():
     # the sphere test's combed-back shape for two strands of different weight in one batch:
     # each gets the rest curvature (pushes chosen by its own NNLS) of its single inverse
