@@ -40,6 +40,10 @@ from numba import njit, prange
 
 SERIES_THETA = 0.05  # below this turning angle per element the coefficients use Taylor series
 PRECOND_REFRESH = 15  # iterations between preconditioner refreshes when contacts change
+#: A penalty whose stiffness along its push exceeds the chain preconditioner's by this factor
+#: enters the preconditioner exactly (``contact_precond``); softer ones change its spectrum by
+#: less than (1 + this), and cost more than they save.
+STIFF_CONTACT = 1.0
 
 
 @njit(cache=True, inline="always")
@@ -365,32 +369,177 @@ def precond_apply(kdiag, l, cp, den, v, out):
 
 
 @njit(cache=True)
-def _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor, l, tension,
-                     out):
-    """Tension plus the contact stiffness beyond each element, for the chain preconditioner:
-    a node in contact with penalty stiffness k resists the turning of every element before it
-    like a tension of k l / 2 (the diagonal of that dense coupling in absolute angles)."""
-    n_el = tension.shape[0]
+def _unit_push(X, R, DH, AM, j, f0, f1, f2, out):
+    """out (N, 3) = J_j^T f: the generalised force of a unit load f on node j (dx_j/dq
+    transposed, by the backward sweep of ``strand_energy_grad`` with one force)."""
+    n_el = out.shape[0]
+    for k in range(n_el):
+        for a in range(3):
+            out[k, a] = 0.0
+    for k in range(min(j, n_el + 1) - 1, -1, -1):
+        r0 = X[j, 0] - X[k + 1, 0]
+        r1 = X[j, 1] - X[k + 1, 1]
+        r2 = X[j, 2] - X[k + 1, 2]
+        m0 = r1 * f2 - r2 * f1
+        m1 = r2 * f0 - r0 * f2
+        m2 = r0 * f1 - r1 * f0
+        bf0 = R[k, 0, 0] * f0 + R[k, 1, 0] * f1 + R[k, 2, 0] * f2
+        bf1 = R[k, 0, 1] * f0 + R[k, 1, 1] * f1 + R[k, 2, 1] * f2
+        bf2 = R[k, 0, 2] * f0 + R[k, 1, 2] * f1 + R[k, 2, 2] * f2
+        bm0 = R[k + 1, 0, 0] * m0 + R[k + 1, 1, 0] * m1 + R[k + 1, 2, 0] * m2
+        bm1 = R[k + 1, 0, 1] * m0 + R[k + 1, 1, 1] * m1 + R[k + 1, 2, 1] * m2
+        bm2 = R[k + 1, 0, 2] * m0 + R[k + 1, 1, 2] * m1 + R[k + 1, 2, 2] * m2
+        for a in range(3):
+            out[k, a] = (DH[k, 0, a] * bf0 + DH[k, 1, a] * bf1 + DH[k, 2, a] * bf2
+                         + AM[k, a, 0] * bm0 + AM[k, a, 1] * bm1 + AM[k, a, 2] * bm2)
+
+
+@njit(cache=True)
+def contact_precond(X, R, DH, AM, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor, l,
+                    kdiag, cp, den, U, Z, L, keys):
+    """The contacts' part of the chain preconditioner, exact: each penalty acting on a node j
+    adds its rank-one Hessian ``k u u^T`` (u = J_j^T n, n the penalty's direction), so
+    M = M_chain + U^T diag(k) U and, by Woodbury, M^-1 = M_chain^-1 - Z^T S^-1 Z with
+    Z = U M_chain^-1 and S = diag(1/k) + Z U^T (c x c, Cholesky L).  A stiff hull penalty
+    (the shape model carries the pushes inverse statics counted on at 0.2 mm) is then no
+    worse conditioned than a soft one.  Fills the rows of U and Z (unit-push forces scaled by
+    sqrt(k)) and L; returns the contact count c, or -1 when the penalties acting are those
+    of the last call (``keys``: their nodes and kinds; then U, Z and L are kept: the contacts'
+    directions move little between refreshes, and a preconditioner need only be close)."""
+    n_el = X.shape[0] - 1
+    n = 3 * n_el
     has_sdf = sdf.shape[0] > 1
-    acc = 0.0
-    for k in range(n_el - 1, -1, -1):
-        j = k + 1
-        active = 0.0
-        if has_sdf:
-            phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2],
-                                          hull[j])
-            if hull[j] - phi > 0.0:
-                active += 1.0
-        for q in range(spheres.shape[0]):
-            v0 = X[j, 0] - spheres[q, 0]
-            v1 = X[j, 1] - spheres[q, 1]
-            v2 = X[j, 2] - spheres[q, 2]
-            if v0 * v0 + v1 * v1 + v2 * v2 < spheres[q, 3] * spheres[q, 3]:
-                active += 1.0
-        acc += active * kpen
-        if j == int(anchor[0]):  # the tie's spring acts like a contact (always on)
-            acc += anchor[5]
-        out[k] = tension[k] + 0.5 * l * acc
+    ja = int(anchor[0])
+    cmax = U.shape[0]
+    nt = 2 + spheres.shape[0]
+    # the penalties acting now, as keys j * nt + kind, against the last call's
+    found = 0
+    same = True
+    for j in range(1, n_el + 1):
+        for t in range(nt):
+            on = False
+            if t == 0:
+                if has_sdf:
+                    phi = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2],
+                                      hull[j])[0]
+                    on = hull[j] - phi > 0.0
+            elif t == 1:
+                if j == ja:
+                    v0 = X[j, 0] - anchor[1]
+                    v1 = X[j, 1] - anchor[2]
+                    v2 = X[j, 2] - anchor[3]
+                    on = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) - anchor[4] > 0.0
+            else:
+                q = t - 2
+                v0 = X[j, 0] - spheres[q, 0]
+                v1 = X[j, 1] - spheres[q, 1]
+                v2 = X[j, 2] - spheres[q, 2]
+                on = spheres[q, 3] - math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) > 0.0
+            if on and found < cmax:
+                key = j * nt + t
+                if found >= keys[0] or keys[1 + found] != key:
+                    same = False
+                keys[1 + found] = key
+                found += 1
+    if same and found == keys[0]:
+        return -1
+    keys[0] = found
+    u = np.zeros((n_el, 3))
+    c = 0
+    for j in range(1, n_el + 1):
+        for t in range(2 + spheres.shape[0]):
+            if c >= cmax:
+                break
+            kk = 0.0
+            f0 = 0.0
+            f1 = 0.0
+            f2 = 0.0
+            if t == 0:
+                if not has_sdf:
+                    continue
+                phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1],
+                                              X[j, 2], hull[j])
+                if not hull[j] - phi > 0.0:
+                    continue
+                kk, f0, f1, f2 = kpen, g0, g1, g2
+            elif t == 1:
+                if j != ja:
+                    continue
+                v0 = X[j, 0] - anchor[1]
+                v1 = X[j, 1] - anchor[2]
+                v2 = X[j, 2] - anchor[3]
+                dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+                if not (dist - anchor[4] > 0.0 and dist > 0.0):
+                    continue
+                kk, f0, f1, f2 = anchor[5], v0 / dist, v1 / dist, v2 / dist
+            else:
+                q = t - 2
+                v0 = X[j, 0] - spheres[q, 0]
+                v1 = X[j, 1] - spheres[q, 1]
+                v2 = X[j, 2] - spheres[q, 2]
+                dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+                if not (spheres[q, 3] - dist > 0.0 and dist > 0.0):
+                    continue
+                kk, f0, f1, f2 = kpen, v0 / dist, v1 / dist, v2 / dist
+            if not kk > 0.0:
+                continue
+            sk = math.sqrt(kk)
+            _unit_push(X, R, DH, AM, j, sk * f0, sk * f1, sk * f2, u)
+            uf = u.reshape(n)
+            for i in range(n):
+                U[c, i] = uf[i]
+            precond_apply(kdiag, l, cp, den, U[c], Z[c])
+            ratio = 0.0  # k u^T M_chain^-1 u: the penalty's stiffness over the chain's
+            for i in range(n):
+                ratio += Z[c, i] * U[c, i]
+            if ratio > STIFF_CONTACT:
+                c += 1
+    # S = I + Z U^T in the sqrt(k)-scaled rows (symmetric positive definite)
+    for a in range(c):
+        for b in range(a + 1):
+            v = 0.0
+            for i in range(n):
+                v += Z[a, i] * U[b, i]
+            L[a, b] = v + (1.0 if a == b else 0.0)
+    # in-place Cholesky of the lower triangle
+    for a in range(c):
+        for b in range(a + 1):
+            v = L[a, b]
+            for k in range(b):
+                v -= L[a, k] * L[b, k]
+            if a == b:
+                L[a, a] = math.sqrt(max(v, 1e-300))
+            else:
+                L[a, b] = v / L[b, b]
+    return c
+
+
+@njit(cache=True)
+def precond_apply_contacts(kdiag, l, cp, den, c, Z, L, v, out, w):
+    """out = M^-1 v with the contacts' Woodbury correction (``contact_precond``); ``w`` a
+    scratch vector of at least c."""
+    precond_apply(kdiag, l, cp, den, v, out)
+    if c == 0:
+        return
+    n = v.shape[0]
+    for a in range(c):
+        s = 0.0
+        for i in range(n):
+            s += Z[a, i] * v[i]
+        w[a] = s
+    for a in range(c):  # L y = w
+        s = w[a]
+        for b in range(a):
+            s -= L[a, b] * w[b]
+        w[a] = s / L[a, a]
+    for a in range(c - 1, -1, -1):  # L^T x = y
+        s = w[a]
+        for b in range(a + 1, c):
+            s -= L[b, a] * w[b]
+        w[a] = s / L[a, a]
+    for a in range(c):
+        for i in range(n):
+            out[i] -= Z[a, i] * w[a]
 
 
 @njit(cache=True)
@@ -406,8 +555,15 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
     mem = 24
     cp = np.zeros((3, n_el))
     den = np.zeros((3, n_el))
-    t_eff = np.zeros(n_el)
     contact = sdf.shape[0] > 1 or spheres.shape[0] > 0 or anchor[0] > 0
+    cmax = (n_el + 1) * (1 + spheres.shape[0]) + 1 if contact else 0
+    CU = np.empty((cmax, n))  # rows filled as contacts are found (untouched pages stay free)
+    CZ = np.empty((cmax, n))
+    CL = np.empty((cmax, cmax))
+    cw = np.empty(cmax)
+    ckeys = np.zeros(cmax + 1, dtype=np.int64)
+    ckeys[0] = -1  # no contact set yet
+    nc = 0
     S = np.zeros((mem, n))
     Y = np.zeros((mem, n))
     rho = np.zeros(mem)
@@ -429,15 +585,15 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
     it = 0
     converged = False
     while it < max_iter:
-        if it % PRECOND_REFRESH == 0 and (contact or it == 0):
+        if it == 0:
+            precond_factor(l, kdiag, tension, cp, den)
+        if contact and it % PRECOND_REFRESH == 0:
             # refresh the preconditioner with the contacts of the current shape
-            if contact:
-                _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor,
-                                 l, tension, t_eff)
-            else:
-                t_eff[:] = tension
-            precond_factor(l, kdiag, t_eff, cp, den)
-        precond_apply(kdiag, l, cp, den, gf, mg)
+            got = contact_precond(X, R, DH, AM, sdf, sdf_origin, sdf_inv_h, hull, kpen,
+                                  spheres, anchor, l, kdiag, cp, den, CU, CZ, CL, ckeys)
+            if got >= 0:
+                nc = got
+        precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, gf, mg, cw)
         res = 0.0
         for i in range(n):
             if abs(mg[i]) > res:
@@ -457,11 +613,11 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
             alpha[j] = a
             for i in range(n):
                 d[i] -= a * Y[j, i]
-        precond_apply(kdiag, l, cp, den, d, tmp)
+        precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, d, tmp, cw)
         gam = 1.0
         if count > 0:
             j = (start + count - 1) % mem
-            precond_apply(kdiag, l, cp, den, Y[j], mg)
+            precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, Y[j], mg, cw)
             yy = 0.0
             sy = 0.0
             for i in range(n):
@@ -483,7 +639,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
             gd += gf[i] * d[i]
         if gd >= 0.0:  # not a descent direction: restart from the preconditioned gradient
             count = 0
-            precond_apply(kdiag, l, cp, den, gf, d)
+            precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, gf, d, cw)
             gd = 0.0
             for i in range(n):
                 d[i] = -d[i]

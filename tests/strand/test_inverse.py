@@ -207,8 +207,8 @@ def test_combed_back_over_a_sphere_is_held_by_contact():
     assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
 
 
-@pytest.mark.parametrize("kp", [100.0, 1000.0])
-def test_stiff_contact_penalty_does_not_fake_a_saddle(kp):
+@pytest.mark.parametrize("kp, most", [(100.0, 250), (1000.0, 800)])
+def test_stiff_contact_penalty_does_not_fake_a_saddle(kp, most):
     # the combed-back strand held on the sphere by a stiff penalty (as the shape model holds
     # an example's pushes on the hull): its nodes sink micrometres, less than the stability
     # check's difference step moves them.  The check must still see the minimum: no escape
@@ -232,6 +232,9 @@ def test_stiff_contact_penalty_does_not_fake_a_saddle(kp):
     plain = solve_statics(*args, elements=40, obstacles=[sphere], check_stability=False)
     assert res.converged[0] and res.stable[0] and res.min_curvature[0] > 0.0
     assert res.iterations[0] == plain.iterations[0]
+    # the stiff penalties are in the preconditioner (kernel.contact_precond): with the
+    # chain's alone plus a diagonal stand-in for them this took 436 and 1303 iterations
+    assert res.iterations[0] <= most
     assert np.abs(res.points[0] - fit.points_m).max() < 1e-3 * fit.length_m
     e0 = strand_energies(*args[:3], res.curvatures, args[3], obstacles=[sphere])[0][0]
     rng = np.random.default_rng(3)
@@ -262,3 +265,56 @@ def test_batched_inverse_with_contacts_is_each_strands_own():
         assert len(one.contact_nodes) > 20
         assert np.allclose(q0[k], one.rest_curvature, rtol=1e-10, atol=1e-9)
     assert not np.allclose(q0[0], q0[1])  # the heavier one needs another rest shape
+
+
+def test_contact_preconditioner_is_the_chain_plus_the_stiff_pushes():
+    # kernel.contact_precond + precond_apply_contacts against a dense reference: the chain
+    # matrix (from precond_apply's columns) plus k u u^T for each stiff penalty, u = J_j^T n
+    # from node_jacobian; contacts whose stiffness is below the chain's are left out
+    from photohair.strand import _kernel
+    from photohair.strand.shape import chain_sweep
+    rng = np.random.default_rng(5)
+    n_el, l = 10, 0.01
+    q = rng.standard_normal((n_el, 3)) * 5.0
+    kdiag = np.array([2e-10, 2e-10, 1.5e-10])
+    tension = np.linspace(1e-4, 1e-5, n_el)
+    X, R, DH, AM, _ = chain_sweep(q, l, np.eye(3), np.zeros(3), mass=np.zeros(n_el + 1),
+                                  gvec=np.zeros(3), want_grad=True)
+    cp, den = np.zeros((3, n_el)), np.zeros((3, n_el))
+    _kernel.precond_factor(l, kdiag, tension, cp, den)
+    n = 3 * n_el
+    minv = np.zeros((n, n))
+    for i in range(n):
+        _kernel.precond_apply(kdiag, l, cp, den, np.eye(n)[i], minv[:, i])
+    m_chain = np.linalg.inv(minv)
+    # spheres touching nodes 4 and 7 and, pushing along its tangent, node 1 (a push the
+    # chain hardly feels: below the chain's stiffness, left out)
+    J = node_jacobian(X, R, DH, AM).reshape(n_el + 1, 3, n)
+    nodes, rows, us = (1, 4, 7), [], []
+    for j in nodes:
+        nrm = rng.standard_normal(3) if j > 1 else X[2] - X[1]
+        nrm /= np.linalg.norm(nrm)
+        rows.append([*(X[j] - (0.01 - 1e-4) * nrm), 0.01])
+        us.append(J[j].T @ nrm)
+    spheres = np.array(rows)
+    ratio = np.array([u @ minv @ u for u in us])  # per unit penalty stiffness
+    kpen = 10.0 * _kernel.STIFF_CONTACT / ratio[1:].min()
+    assert kpen * ratio[0] < _kernel.STIFF_CONTACT
+    m_full = m_chain + sum(kpen * np.outer(u, u) for u in us[1:])
+    cmax = 3 * (n_el + 1)
+    U, Z, L = np.zeros((cmax, n)), np.zeros((cmax, n)), np.zeros((cmax, cmax))
+    keys = np.zeros(cmax + 1, dtype=np.int64)
+    keys[0] = -1
+    c = _kernel.contact_precond(X, R, DH, AM, np.zeros((1, 1, 1)), np.zeros(3), 1.0,
+                                np.zeros(n_el + 1), kpen, spheres, np.zeros(6), l, kdiag, cp,
+                                den, U, Z, L, keys)
+    assert c == 2
+    v = rng.standard_normal(n)
+    out, w = np.zeros(n), np.zeros(cmax)
+    _kernel.precond_apply_contacts(kdiag, l, cp, den, c, Z, L, v, out, w)
+    ref = np.linalg.solve(m_full, v)
+    assert np.abs(out - ref).max() < 1e-8 * np.abs(ref).max()
+    # the same penalties acting again: the factorization is kept (-1)
+    assert _kernel.contact_precond(X, R, DH, AM, np.zeros((1, 1, 1)), np.zeros(3), 1.0,
+                                   np.zeros(n_el + 1), kpen, spheres, np.zeros(6), l, kdiag,
+                                   cp, den, U, Z, L, keys) == -1
