@@ -78,11 +78,11 @@ def interpolation_weights(example_uv, guide_uv) -> np.ndarray:
         return np.ones((len(gu), 1))
     if E == 2:
         t, _ = _segment_weights(gu, ex[0], ex[1])
-        return np.stack([1.0 - t, t], axis=1)
+        return _at_examples(np.stack([1.0 - t, t], axis=1))
     try:
         tri = Delaunay(ex)
     except QhullError:  # collinear or coincident examples
-        return _linear_weights(ex, gu)
+        return _at_examples(_linear_weights(ex, gu))
     W = np.zeros((len(gu), E))
     simplex = tri.find_simplex(gu)
     inside = simplex >= 0
@@ -107,6 +107,22 @@ def interpolation_weights(example_uv, guide_uv) -> np.ndarray:
         ii, jj, t = best[:, 0].astype(int), best[:, 1].astype(int), best[:, 2]
         W[out, ii] += 1.0 - t
         W[out, jj] += t
+    return _at_examples(W)
+
+
+#: A weight this close to 1 is an example's root (barycentric round-off: 1 - 2e-16).
+AT_EXAMPLE = 1e-12
+
+
+def _at_examples(W: np.ndarray) -> np.ndarray:
+    """Rows of W within round-off of one example made exactly that example, so that a guide
+    rooted at an example's root gets its parameters bit for bit (a soft curly strand is
+    multi-stable: 1 ulp on its modulus or curl normal can settle it on another equilibrium)."""
+    rows = np.nonzero(W.max(axis=1) >= 1.0 - AT_EXAMPLE)[0]
+    if len(rows):
+        best = np.argmax(W[rows], axis=1)
+        W[rows] = 0.0
+        W[rows, best] = 1.0
     return W
 
 

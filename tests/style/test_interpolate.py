@@ -27,6 +27,21 @@ def test_two_examples_interpolate_linearly_along_their_line():
     np.testing.assert_allclose([q.curvature_per_m for q in out], 60.0 * t)
 
 
+@pytest.mark.parametrize("count", [2, 3, 5])
+def test_a_guide_at_an_example_root_gets_its_parameters_bit_for_bit(count):
+    # barycentric weights at a triangle's vertex come out as 1 - 2e-16 and 1e-17: the blend
+    # must still be the example itself, exactly (a soft curly strand is multi-stable, and one
+    # ulp on its modulus settled a guide at an example's root on another equilibrium)
+    ex = np.array([[-0.0731, -0.0517], [0.0913, -0.0409], [0.0027, 0.1013], [0.0519, 0.0633],
+                   [-0.0617, 0.0711]])[:count]
+    params = [StrandParams(0.1 + 0.07 * k, 13.0 * k + 0.1, 0.03 * k, 1e9 * (1.3 + k) / 3.0,
+                           density_kg_m3=1300.0 + 7.1 * k) for k in range(count)]
+    out = interpolate_params(ex, params, ex)
+    assert out == params
+    W = interpolation_weights(ex, ex)
+    assert np.array_equal(W, np.eye(count))
+
+
 def test_three_plus_examples_reproduce_a_linear_field_inside_the_hull():
     ex = np.array([[-0.08, -0.05], [0.09, -0.04], [0.0, 0.1], [0.05, 0.06], [-0.06, 0.07]])
     f = lambda uv: 0.2 + 1.5 * uv[:, 0] - 0.7 * uv[:, 1]  # noqa: E731
