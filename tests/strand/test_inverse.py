@@ -180,14 +180,20 @@ def test_batched_inverse_holds_each_shape_from_the_natural_shape():
         inverse_rest_curvatures(ps[:2], roots[:2], dirs[:2], q, normals[:2])
 
 
-def test_combed_back_over_a_sphere_is_held_by_contact():
-    radius = 0.1
-    th = np.deg2rad(np.linspace(-40, 120, 400))  # from the front, over the top, down the back
+def _combed_back(radius):
+    """A strand combed over a sphere of ``radius`` at the origin: from the front, over the top,
+    down the back; (curve, clamp direction, curl side away from the sphere, 40-element fit)."""
+    th = np.deg2rad(np.linspace(-40, 120, 400))
     curve = np.stack([np.zeros_like(th), radius * np.cos(th), -radius * np.sin(th)], 1)
     d, _ = _frame(curve)
-    n = curve[0] - (curve[0] @ d) * d  # the curl side: away from the sphere
+    n = curve[0] - (curve[0] @ d) * d
     n /= np.linalg.norm(n)
-    fit = fit_curve(curve, d, n, 40)
+    return curve, d, n, fit_curve(curve, d, n, 40)
+
+
+def test_combed_back_over_a_sphere_is_held_by_contact():
+    radius = 0.1
+    curve, d, n, fit = _combed_back(radius)
     sphere = SphereObstacle(np.zeros(3), radius, stiffness_n_m=10.0)
     p = StrandParams(fit.length_m)
     free = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n)
@@ -215,12 +221,7 @@ def test_stiff_contact_penalty_does_not_fake_a_saddle(kp, most):
     # from a phantom saddle (same iterations as unchecked), stable, and every nearby shape
     # costs more energy (the independent reference)
     radius = 0.1
-    th = np.deg2rad(np.linspace(-40, 120, 400))
-    curve = np.stack([np.zeros_like(th), radius * np.cos(th), -radius * np.sin(th)], 1)
-    d, _ = _frame(curve)
-    n = curve[0] - (curve[0] @ d) * d
-    n /= np.linalg.norm(n)
-    fit = fit_curve(curve, d, n, 40)
+    curve, d, n, fit = _combed_back(radius)
     sphere = SphereObstacle(np.zeros(3), radius, stiffness_n_m=kp)
     p = StrandParams(fit.length_m)
     inv = inverse_rest_curvature(p, curve[0], d, fit.curvatures, n, obstacles=[sphere])
@@ -249,12 +250,7 @@ def test_batched_inverse_with_contacts_is_each_strands_own():
     # the sphere test's combed-back shape for two strands of different weight in one batch:
     # each gets the rest curvature (pushes chosen by its own NNLS) of its single inverse
     radius = 0.1
-    th = np.deg2rad(np.linspace(-40, 120, 400))
-    curve = np.stack([np.zeros_like(th), radius * np.cos(th), -radius * np.sin(th)], 1)
-    d, _ = _frame(curve)
-    n = curve[0] - (curve[0] @ d) * d
-    n /= np.linalg.norm(n)
-    fit = fit_curve(curve, d, n, 40)
+    curve, d, n, fit = _combed_back(radius)
     sphere = SphereObstacle(np.zeros(3), radius, stiffness_n_m=10.0)
     ps = [StrandParams(fit.length_m), StrandParams(fit.length_m, density_kg_m3=2000.0)]
     q0 = inverse_rest_curvatures(ps, [curve[0]] * 2, [d] * 2, np.stack([fit.curvatures] * 2),
