@@ -144,8 +144,11 @@ def test_sliders_act_on_the_guides(model):
     each = [curliness_by_quarter(g1[:, [2, 1]]).mean() > curliness_by_quarter(g0[:, [2, 1]]).mean()
             for g0, g1 in zip(base.guides_m, curlier.guides_m)]
     assert np.mean(each) > 0.8, np.mean(each)  # on (almost) every guide
-    # stiffness: softer hair sags, its guides' mean height drops
-    assert softer.guides_m[..., 1].mean() < base.guides_m[..., 1].mean() - 0.003
+    # stiffness: softer hair sags: its guides' tips drop, and so does their mean height (the
+    # paper model, 0.2x: tips 2.6 cm, mean 2.8 mm; it was 3.9 mm while three of the base's
+    # guides escaped phantom saddles of the stability check to higher shapes)
+    assert softer.guides_m[:, -1, 1].mean() < base.guides_m[:, -1, 1].mean() - 0.01
+    assert softer.guides_m[..., 1].mean() < base.guides_m[..., 1].mean() - 0.002
     # length: 20 % longer examples, 20 % longer uncut guides
     uncut = ~(base.cut | longer.cut)
     ratio = (np.array([p.length_m for p in longer.guide_params])[uncut]
