@@ -237,19 +237,18 @@ def render_hair(
     t2 = time.perf_counter()
     pyrender = import_pyrender()
     mat = pyrender.MetallicRoughnessMaterial(baseColorFactor=(1.0, 1.0, 1.0, 1.0), doubleSided=True)
-    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
-    seg_map = {}
+    parts = []  # (primitive, mask colour, positions, indices): hair, head, scalp cap
     if S:
         prim = pyrender.Primitive(positions=pos, indices=idx, color_0=col, mode=pyrender.constants.GLTF.TRIANGLES,
                                   material=mat)
-        seg_map[scene.add(pyrender.Mesh([prim], is_visible=True))] = (255, 255, 255)
+        parts.append((prim, (255, 255, 255), pos, idx))
     if head is not None:
         hcol = np.ones((len(head.vertices), 4), dtype=np.float32)
         hcol[:, :3] = shade_head(head, light, skin_srgb=skin_srgb, hair_grid=grid, params=shading)
         hprim = pyrender.Primitive(positions=np.asarray(head.vertices, dtype=np.float32),
                                    indices=np.asarray(head.faces, dtype=np.uint32), color_0=hcol,
                                    mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        seg_map[scene.add(pyrender.Mesh([hprim]))] = (0, 0, 0)
+        parts.append((hprim, (0, 0, 0), hprim.positions, hprim.indices))
     cap = _check_head(scalp_cap)
     if cap is not None:
         ccol = np.ones((len(cap.vertices), 4), dtype=np.float32)
@@ -257,8 +256,23 @@ def render_hair(
         cprim = pyrender.Primitive(positions=np.asarray(cap.vertices, dtype=np.float32),
                                    indices=np.asarray(cap.faces, dtype=np.uint32), color_0=ccol,
                                    mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        seg_map[scene.add(pyrender.Mesh([cprim]))] = (255, 255, 255)
+        parts.append((cprim, (255, 255, 255), cprim.positions, cprim.indices))
+    # the colour pass draws every part from one node, in this order: pyrender draws nodes of
+    # equal pose in the order of a set (by object id), and where the hair's roots meet the head
+    # at equal depth the first drawn wins, so the same hair rendered differently from run to run
+    scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    if parts:
+        scene.add(pyrender.Mesh([p[0] for p in parts]))
     scene.add(camera.to_pyrender(), pose=camera.pose)
+    seg_scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
+    seg_map = {}
+    if with_mask:  # a primitive binds to one mesh: the mask pass has its own
+        for _, c, positions, indices in parts:
+            node = seg_scene.add(pyrender.Mesh([pyrender.Primitive(
+                positions=positions, indices=indices, mode=pyrender.constants.GLTF.TRIANGLES,
+                material=mat)]))
+            seg_map[node] = c
+    seg_scene.add(camera.to_pyrender(), pose=camera.pose)
     flags = pyrender.RenderFlags
     r = get_renderer(Wc, Hc)
     r._renderer.samples = int(msaa_samples)
@@ -271,7 +285,8 @@ def render_hair(
             r = get_renderer(W, H)
             r._renderer.samples = 0
             r._renderer.read_depth = True
-            seg, raw_depth = r.render(scene, flags.SEG | flags.SKIP_CULL_FACES, seg_node_map=seg_map)
+            seg, raw_depth = r.render(seg_scene, flags.SEG | flags.SKIP_CULL_FACES,
+                                      seg_node_map=seg_map)
         t4 = time.perf_counter()
         timings["gl_mask"] = t4 - t3
     except RenderError:
