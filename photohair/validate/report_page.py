@@ -12,7 +12,8 @@ import numpy as np
 
 from photohair.validate.compare import METRIC_DEFINITIONS, Comparison
 from photohair.validate.report_images import (BOTH_RGB, PHOTO_ONLY_RGB, RENDER_ONLY_RGB, _data_uri, _draw_curves,
-                                              _hue_wheel, _on_grey, mask_difference_image, orientation_image)
+                                              _hue_wheel, _on_grey, mask_difference_image, orientation_image,
+                                              outline_agreement_image, OUTLINE_RGB)
 
 __all__ = ["report_html", "page_images"]
 
@@ -129,6 +130,8 @@ def page_images(cmp: Comparison, render) -> dict:
                                                           cmp.render_coherence, cmp.render_mask),
                                         "png"),
         "wheel": _data_uri(_hue_wheel(), "png"),
+        "outline": _data_uri(outline_agreement_image(prgb, cmp.photo_mask, cmp.render_mask,
+                                                     tolerance_px=cmp.boundary.tolerance_px, scale=1), "png"),
     }
 
 
@@ -138,6 +141,7 @@ def report_html(data: dict, cmp: Comparison, images: dict) -> str:
     photo_uri, plain_photo_uri = images["photo"], images["plain_photo"]
     render_uri, comp_uri, diff_uri = images["render"], images["composite"], images["difference"]
     o_p, o_r, wheel = images["photo_orientation"], images["render_orientation"], images["wheel"]
+    outline_uri, tol = images["outline"], cmp.boundary.tolerance_px
     m = data["metrics"]
     parts = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
              f"<title>photohair report: {html.escape(Path(data['project']).name)}</title>",
@@ -166,6 +170,11 @@ def report_html(data: dict, cmp: Comparison, images: dict) -> str:
            f'<span style="background:rgb{RENDER_ONLY_RGB}"></span>render only'
            f'<span style="background:rgb{BOTH_RGB}"></span>both</span>')
     parts.append(_fig(diff_uri, "Mask difference: " + key, "mask difference"))
+    okey = "".join(f'<span style="background:rgb{OUTLINE_RGB[k]}"></span>{t}' for k, t in (
+        ("photo_matched", "photo's, matched"), ("photo_missed", "photo's, missed"),
+        ("render_matched", "render's, matched"), ("render_missed", "render's, missed")))
+    parts.append(_fig(outline_uri, f"Outlines of the closed silhouettes (boundary F): matched where the other "
+                      f"outline lies within {tol:g} px. <span class=key>{okey}</span>", "outline agreement"))
     parts.append(_fig(o_p, "Photo orientation (structure tensor), hue = strand angle, brightness = confidence, "
                       "inside the photo hair mask.", "photo orientation"))
     parts.append(_fig(o_r, "Render orientation (same estimator) inside the render hair mask.", "render orientation"))
