@@ -40,6 +40,10 @@ from numba import njit, prange
 
 SERIES_THETA = 0.05  # below this turning angle per element the coefficients use Taylor series
 PRECOND_REFRESH = 15  # iterations between preconditioner refreshes when contacts change
+#: A penalty whose stiffness along its push exceeds the chain preconditioner's by this factor
+#: enters the preconditioner exactly (``contact_precond``); softer ones change its spectrum by
+#: less than (1 + this), and cost more than they save.
+STIFF_CONTACT = 1.0
 
 
 @njit(cache=True, inline="always")
@@ -138,13 +142,17 @@ def _sdf_lookup(sdf, origin, inv_h, p0, p1, p2, reach):
 
 @njit(cache=True)
 def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
-                       hull, kpen, spheres, X, R, DH, AM, grad, want_grad, anchor=None):
+                       hull, kpen, spheres, X, R, DH, AM, grad, want_grad, anchor=None,
+                       contacts=None):
     """Energy of one strand at Darboux vectors ``om`` (N, 3) with rest Darboux vectors ``om0``
     (N, 3) per element; fills X (N+1, 3), R (N+1, 3, 3)
     and, when ``want_grad``, ``grad`` (N, 3).  ``hull`` (N+1,) is the hull offset per node (m),
     ``spheres`` (ns, 4) rows (cx, cy, cz, radius), ``kpen`` the penalty stiffness (N/m).
     ``anchor`` (6,) is the strand's tie: (node j, cx, cy, cz, radius, stiffness); node j is
-    held in the ball by ``stiffness/2 max(0, |x_j - c| - radius)^2``; j = 0 or None: no tie."""
+    held in the ball by ``stiffness/2 max(0, |x_j - c| - radius)^2``; j = 0 or None: no tie.
+    ``contacts`` (N+1, 2 + ns) bool, optional: a frozen contact set (see ``contact_set``):
+    each penalty acts where it is set, as the quadratic ``kp/2 pen^2`` of its branch, whatever
+    the sign of ``pen`` (the energy of that smooth branch, for Hessian products)."""
     n_el = om.shape[0]
     for a in range(3):
         X[0, a] = x0[a]
@@ -240,7 +248,10 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         if has_sdf:
             phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, p0, p1, p2, hull[j])
             pen = hull[j] - phi
-            if pen > 0.0:
+            on = pen > 0.0
+            if contacts is not None:
+                on = contacts[j, 0] and math.isfinite(phi)
+            if on:
                 e_ext += 0.5 * kpen * pen * pen
                 f0 += kpen * pen * g0
                 f1 += kpen * pen * g1
@@ -251,7 +262,10 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
             v2 = p2 - spheres[q, 2]
             dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
             pen = spheres[q, 3] - dist
-            if pen > 0.0 and dist > 0.0:
+            on = pen > 0.0
+            if contacts is not None:
+                on = contacts[j, 2 + q]
+            if on and dist > 0.0:
                 e_ext += 0.5 * kpen * pen * pen
                 f0 += kpen * pen * v0 / dist
                 f1 += kpen * pen * v1 / dist
@@ -266,7 +280,10 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         v2 = X[ja, 2] - anchor[3]
         dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
         pen = dist - anchor[4]
-        if pen > 0.0:
+        on = pen > 0.0
+        if contacts is not None:
+            on = contacts[ja, 1]
+        if on and dist > 0.0:
             e_ext += 0.5 * anchor[5] * pen * pen
             F[ja, 0] -= anchor[5] * pen * v0 / dist
             F[ja, 1] -= anchor[5] * pen * v1 / dist
@@ -352,32 +369,177 @@ def precond_apply(kdiag, l, cp, den, v, out):
 
 
 @njit(cache=True)
-def _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor, l, tension,
-                     out):
-    """Tension plus the contact stiffness beyond each element, for the chain preconditioner:
-    a node in contact with penalty stiffness k resists the turning of every element before it
-    like a tension of k l / 2 (the diagonal of that dense coupling in absolute angles)."""
-    n_el = tension.shape[0]
+def _unit_push(X, R, DH, AM, j, f0, f1, f2, out):
+    """out (N, 3) = J_j^T f: the generalised force of a unit load f on node j (dx_j/dq
+    transposed, by the backward sweep of ``strand_energy_grad`` with one force)."""
+    n_el = out.shape[0]
+    for k in range(n_el):
+        for a in range(3):
+            out[k, a] = 0.0
+    for k in range(min(j, n_el + 1) - 1, -1, -1):
+        r0 = X[j, 0] - X[k + 1, 0]
+        r1 = X[j, 1] - X[k + 1, 1]
+        r2 = X[j, 2] - X[k + 1, 2]
+        m0 = r1 * f2 - r2 * f1
+        m1 = r2 * f0 - r0 * f2
+        m2 = r0 * f1 - r1 * f0
+        bf0 = R[k, 0, 0] * f0 + R[k, 1, 0] * f1 + R[k, 2, 0] * f2
+        bf1 = R[k, 0, 1] * f0 + R[k, 1, 1] * f1 + R[k, 2, 1] * f2
+        bf2 = R[k, 0, 2] * f0 + R[k, 1, 2] * f1 + R[k, 2, 2] * f2
+        bm0 = R[k + 1, 0, 0] * m0 + R[k + 1, 1, 0] * m1 + R[k + 1, 2, 0] * m2
+        bm1 = R[k + 1, 0, 1] * m0 + R[k + 1, 1, 1] * m1 + R[k + 1, 2, 1] * m2
+        bm2 = R[k + 1, 0, 2] * m0 + R[k + 1, 1, 2] * m1 + R[k + 1, 2, 2] * m2
+        for a in range(3):
+            out[k, a] = (DH[k, 0, a] * bf0 + DH[k, 1, a] * bf1 + DH[k, 2, a] * bf2
+                         + AM[k, a, 0] * bm0 + AM[k, a, 1] * bm1 + AM[k, a, 2] * bm2)
+
+
+@njit(cache=True)
+def contact_precond(X, R, DH, AM, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor, l,
+                    kdiag, cp, den, U, Z, L, keys):
+    """The contacts' part of the chain preconditioner, exact: each penalty acting on a node j
+    adds its rank-one Hessian ``k u u^T`` (u = J_j^T n, n the penalty's direction), so
+    M = M_chain + U^T diag(k) U and, by Woodbury, M^-1 = M_chain^-1 - Z^T S^-1 Z with
+    Z = U M_chain^-1 and S = diag(1/k) + Z U^T (c x c, Cholesky L).  A stiff hull penalty
+    (the shape model carries the pushes inverse statics counted on at 0.2 mm) is then no
+    worse conditioned than a soft one.  Fills the rows of U and Z (unit-push forces scaled by
+    sqrt(k)) and L; returns the contact count c, or -1 when the penalties acting are those
+    of the last call (``keys``: their nodes and kinds; then U, Z and L are kept: the contacts'
+    directions move little between refreshes, and a preconditioner need only be close)."""
+    n_el = X.shape[0] - 1
+    n = 3 * n_el
     has_sdf = sdf.shape[0] > 1
-    acc = 0.0
-    for k in range(n_el - 1, -1, -1):
-        j = k + 1
-        active = 0.0
-        if has_sdf:
-            phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2],
-                                          hull[j])
-            if hull[j] - phi > 0.0:
-                active += 1.0
-        for q in range(spheres.shape[0]):
-            v0 = X[j, 0] - spheres[q, 0]
-            v1 = X[j, 1] - spheres[q, 1]
-            v2 = X[j, 2] - spheres[q, 2]
-            if v0 * v0 + v1 * v1 + v2 * v2 < spheres[q, 3] * spheres[q, 3]:
-                active += 1.0
-        acc += active * kpen
-        if j == int(anchor[0]):  # the tie's spring acts like a contact (always on)
-            acc += anchor[5]
-        out[k] = tension[k] + 0.5 * l * acc
+    ja = int(anchor[0])
+    cmax = U.shape[0]
+    nt = 2 + spheres.shape[0]
+    # the penalties acting now, as keys j * nt + kind, against the last call's
+    found = 0
+    same = True
+    for j in range(1, n_el + 1):
+        for t in range(nt):
+            on = False
+            if t == 0:
+                if has_sdf:
+                    phi = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2],
+                                      hull[j])[0]
+                    on = hull[j] - phi > 0.0
+            elif t == 1:
+                if j == ja:
+                    v0 = X[j, 0] - anchor[1]
+                    v1 = X[j, 1] - anchor[2]
+                    v2 = X[j, 2] - anchor[3]
+                    on = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) - anchor[4] > 0.0
+            else:
+                q = t - 2
+                v0 = X[j, 0] - spheres[q, 0]
+                v1 = X[j, 1] - spheres[q, 1]
+                v2 = X[j, 2] - spheres[q, 2]
+                on = spheres[q, 3] - math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) > 0.0
+            if on and found < cmax:
+                key = j * nt + t
+                if found >= keys[0] or keys[1 + found] != key:
+                    same = False
+                keys[1 + found] = key
+                found += 1
+    if same and found == keys[0]:
+        return -1
+    keys[0] = found
+    u = np.zeros((n_el, 3))
+    c = 0
+    for j in range(1, n_el + 1):
+        for t in range(2 + spheres.shape[0]):
+            if c >= cmax:
+                break
+            kk = 0.0
+            f0 = 0.0
+            f1 = 0.0
+            f2 = 0.0
+            if t == 0:
+                if not has_sdf:
+                    continue
+                phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1],
+                                              X[j, 2], hull[j])
+                if not hull[j] - phi > 0.0:
+                    continue
+                kk, f0, f1, f2 = kpen, g0, g1, g2
+            elif t == 1:
+                if j != ja:
+                    continue
+                v0 = X[j, 0] - anchor[1]
+                v1 = X[j, 1] - anchor[2]
+                v2 = X[j, 2] - anchor[3]
+                dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+                if not (dist - anchor[4] > 0.0 and dist > 0.0):
+                    continue
+                kk, f0, f1, f2 = anchor[5], v0 / dist, v1 / dist, v2 / dist
+            else:
+                q = t - 2
+                v0 = X[j, 0] - spheres[q, 0]
+                v1 = X[j, 1] - spheres[q, 1]
+                v2 = X[j, 2] - spheres[q, 2]
+                dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+                if not (spheres[q, 3] - dist > 0.0 and dist > 0.0):
+                    continue
+                kk, f0, f1, f2 = kpen, v0 / dist, v1 / dist, v2 / dist
+            if not kk > 0.0:
+                continue
+            sk = math.sqrt(kk)
+            _unit_push(X, R, DH, AM, j, sk * f0, sk * f1, sk * f2, u)
+            uf = u.reshape(n)
+            for i in range(n):
+                U[c, i] = uf[i]
+            precond_apply(kdiag, l, cp, den, U[c], Z[c])
+            ratio = 0.0  # k u^T M_chain^-1 u: the penalty's stiffness over the chain's
+            for i in range(n):
+                ratio += Z[c, i] * U[c, i]
+            if ratio > STIFF_CONTACT:
+                c += 1
+    # S = I + Z U^T in the sqrt(k)-scaled rows (symmetric positive definite)
+    for a in range(c):
+        for b in range(a + 1):
+            v = 0.0
+            for i in range(n):
+                v += Z[a, i] * U[b, i]
+            L[a, b] = v + (1.0 if a == b else 0.0)
+    # in-place Cholesky of the lower triangle
+    for a in range(c):
+        for b in range(a + 1):
+            v = L[a, b]
+            for k in range(b):
+                v -= L[a, k] * L[b, k]
+            if a == b:
+                L[a, a] = math.sqrt(max(v, 1e-300))
+            else:
+                L[a, b] = v / L[b, b]
+    return c
+
+
+@njit(cache=True)
+def precond_apply_contacts(kdiag, l, cp, den, c, Z, L, v, out, w):
+    """out = M^-1 v with the contacts' Woodbury correction (``contact_precond``); ``w`` a
+    scratch vector of at least c."""
+    precond_apply(kdiag, l, cp, den, v, out)
+    if c == 0:
+        return
+    n = v.shape[0]
+    for a in range(c):
+        s = 0.0
+        for i in range(n):
+            s += Z[a, i] * v[i]
+        w[a] = s
+    for a in range(c):  # L y = w
+        s = w[a]
+        for b in range(a):
+            s -= L[a, b] * w[b]
+        w[a] = s / L[a, a]
+    for a in range(c - 1, -1, -1):  # L^T x = y
+        s = w[a]
+        for b in range(a + 1, c):
+            s -= L[b, a] * w[b]
+        w[a] = s / L[a, a]
+    for a in range(c):
+        for i in range(n):
+            out[i] -= Z[a, i] * w[a]
 
 
 @njit(cache=True)
@@ -393,8 +555,15 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
     mem = 24
     cp = np.zeros((3, n_el))
     den = np.zeros((3, n_el))
-    t_eff = np.zeros(n_el)
     contact = sdf.shape[0] > 1 or spheres.shape[0] > 0 or anchor[0] > 0
+    cmax = (n_el + 1) * (1 + spheres.shape[0]) + 1 if contact else 0
+    CU = np.empty((cmax, n))  # rows filled as contacts are found (untouched pages stay free)
+    CZ = np.empty((cmax, n))
+    CL = np.empty((cmax, cmax))
+    cw = np.empty(cmax)
+    ckeys = np.zeros(cmax + 1, dtype=np.int64)
+    ckeys[0] = -1  # no contact set yet
+    nc = 0
     S = np.zeros((mem, n))
     Y = np.zeros((mem, n))
     rho = np.zeros(mem)
@@ -416,15 +585,15 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
     it = 0
     converged = False
     while it < max_iter:
-        if it % PRECOND_REFRESH == 0 and (contact or it == 0):
+        if it == 0:
+            precond_factor(l, kdiag, tension, cp, den)
+        if contact and it % PRECOND_REFRESH == 0:
             # refresh the preconditioner with the contacts of the current shape
-            if contact:
-                _contact_tension(X, sdf, sdf_origin, sdf_inv_h, hull, kpen, spheres, anchor,
-                                 l, tension, t_eff)
-            else:
-                t_eff[:] = tension
-            precond_factor(l, kdiag, t_eff, cp, den)
-        precond_apply(kdiag, l, cp, den, gf, mg)
+            got = contact_precond(X, R, DH, AM, sdf, sdf_origin, sdf_inv_h, hull, kpen,
+                                  spheres, anchor, l, kdiag, cp, den, CU, CZ, CL, ckeys)
+            if got >= 0:
+                nc = got
+        precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, gf, mg, cw)
         res = 0.0
         for i in range(n):
             if abs(mg[i]) > res:
@@ -444,11 +613,11 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
             alpha[j] = a
             for i in range(n):
                 d[i] -= a * Y[j, i]
-        precond_apply(kdiag, l, cp, den, d, tmp)
+        precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, d, tmp, cw)
         gam = 1.0
         if count > 0:
             j = (start + count - 1) % mem
-            precond_apply(kdiag, l, cp, den, Y[j], mg)
+            precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, Y[j], mg, cw)
             yy = 0.0
             sy = 0.0
             for i in range(n):
@@ -470,7 +639,7 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
             gd += gf[i] * d[i]
         if gd >= 0.0:  # not a descent direction: restart from the preconditioned gradient
             count = 0
-            precond_apply(kdiag, l, cp, den, gf, d)
+            precond_apply_contacts(kdiag, l, cp, den, nc, CZ, CL, gf, d, cw)
             gd = 0.0
             for i in range(n):
                 d[i] = -d[i]
@@ -536,11 +705,41 @@ def _lbfgs(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hu
 
 
 @njit(cache=True)
+def contact_set(X, sdf, sdf_origin, sdf_inv_h, hull, spheres, anchor, out):
+    """The penalties acting on nodes X (N+1, 3) into ``out`` (N+1, 2 + ns) bool: column 0 the
+    hull, 1 the tie (at its node), 2 + q sphere q (``strand_energy_grad(contacts=)``)."""
+    out[:] = False
+    has_sdf = sdf.shape[0] > 1
+    ja = int(anchor[0])
+    for j in range(1, X.shape[0]):
+        if has_sdf:
+            phi = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2], hull[j])[0]
+            out[j, 0] = hull[j] - phi > 0.0
+        for q in range(spheres.shape[0]):
+            v0 = X[j, 0] - spheres[q, 0]
+            v1 = X[j, 1] - spheres[q, 1]
+            v2 = X[j, 2] - spheres[q, 2]
+            out[j, 2 + q] = spheres[q, 3] - math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) > 0.0
+    if ja > 0:
+        v0 = X[ja, 0] - anchor[1]
+        v1 = X[ja, 1] - anchor[2]
+        v2 = X[ja, 2] - anchor[3]
+        out[ja, 1] = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2) - anchor[4] > 0.0
+
+
+@njit(cache=True)
 def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h, hull,
                    kpen, spheres, anchor, pdiag, n_lanczos, seed, X, R, DH, AM, vec_out):
     """Smallest eigenvalue of the preconditioned Hessian P^-1/2 H P^-1/2 at ``om`` by Lanczos
     with full re-orthogonalisation, Hessian-vector products from central differences of the
-    exact gradient.  Writes the Ritz vector (in om units) to ``vec_out``; returns the value."""
+    exact gradient.  Writes the Ritz vector (in om units) to ``vec_out``; returns the value.
+
+    The contact penalties are frozen to the set acting at ``om`` (``contact_set``): their
+    second derivative jumps where a penetration crosses zero, and a difference step that
+    carries a barely touching node across it (a stiff hull penalty holds nodes micrometres
+    deep) gives each Lanczos vector another Hessian, and the tridiagonal reduction garbage
+    (curvatures of -100 where the shape is a minimum).  Frozen, every product is the Hessian
+    of the branch the shape is on."""
     n_el = om.shape[0]
     n = n_el * 3
     m = min(n_lanczos, n)
@@ -559,6 +758,10 @@ def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_i
     sq = np.sqrt(pdiag)
     # step: small rotation per element (1e-5 rad) in om units
     eps = 1e-5 / l
+    touching = np.zeros((n_el + 1, 2 + spheres.shape[0]), dtype=np.bool_)
+    strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_inv_h,
+                       hull, kpen, spheres, X, R, DH, AM, gp, False, anchor)
+    contact_set(X, sdf, sdf_origin, sdf_inv_h, hull, spheres, anchor, touching)
     k_used = m
     for k in range(m):
         scale = 0.0
@@ -568,11 +771,13 @@ def _min_curvature(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, sdf_i
         for i in range(n):
             tf[i] = base[i] + h * V[k, i] / sq[i]
         strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gp, True, anchor)
+                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gp, True, anchor,
+                           touching)
         for i in range(n):
             tf[i] = base[i] - h * V[k, i] / sq[i]
         strand_energy_grad(trial, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin,
-                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gm, True, anchor)
+                           sdf_inv_h, hull, kpen, spheres, X, R, DH, AM, gm, True, anchor,
+                           touching)
         w = (gp.reshape(n) - gm.reshape(n)) / (2.0 * h) / sq
         a = (w * V[k]).sum()
         alpha[k] = a
