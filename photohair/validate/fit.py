@@ -1,35 +1,35 @@
 """Fit a photo project to its photo (issue 12, item 2): refine what the user drew toward the photo.
 
 The user's strokes give the style; the photo says how long the hair is, how far it stands off
-the head and where it ends.  :func:`fit_project` searches, with a derivative-free optimiser
-(scipy's COBYLA, Powell's trust region on linear models, on a normalised parameter vector), over
+the head and where it ends.  :func:`fit_project` runs three stages on the photo's hair mask:
 
-* the face sphere's radius (``exp(x)`` times),
-* the volume (every volume-stroke point moved along the head's distance gradient, its distance
-  to the head scaled by ``exp(x)``),
-* the length of each example strand (its stroke drawn ``exp(x)`` times as long: cut short at its
-  end or continued along its last direction),
-* the cut lines (every cut stroke moved ``x`` metres away from the head, along its distance
-  gradient),
-* the hairline, where it lies on the edge of the photo's hair or outside it (each such point
-  moved the fraction ``x`` of its way to ``HAIRLINE_INSET_PX`` inside the hair: a hairline
-  traced on the skin roots strands there),
+1. **the hairline off the skin** (a hairline traced on the edge of the photo's hair roots
+   strands on the skin beyond it, where no cut reaches them): its points on the edge moved into
+   the hair (:func:`photohair.validate.fit_levers.hairline_targets`), all the way or half;
+2. **the outline, point by point** (:mod:`photohair.validate.fit_outline`): after each build the
+   coverage-true render's outline is compared with the photo's along each cut-stroke point's
+   normal and each volume-stroke point's distance gradient, and the points move by the local
+   residual (Gauss-Newton with the identity Jacobian: damped, smoothed, bounded, the user's
+   strokes as the prior), a step kept only when it lowers the objective;
+3. **the global levers** (:mod:`photohair.validate.fit_levers`: the example lengths, the face
+   sphere, what is left of the hairline lever) on what the first stages left, searched by a
+   derivative-free optimiser (scipy's COBYLA, Powell's trust region on linear models, on a
+   normalised parameter vector).
 
-minimising ``(1 - IoU) + w_boundary * (1 - F) + w_orient * orientation / 90 + w_prior *
-|x / scale|^2`` on the photo's hair mask: silhouette IoU, boundary F-score (2 px, closed
-silhouettes: the acceptance's outline measure) and orientation agreement of coverage-true
-renders from the photo's camera, with the user's strokes (x = 0) as the prior.  Every evaluation builds the project
-exactly as it will be saved (the strokes edited, at the fit's reduced settings; inferences are
-remembered by stroke, so an unchanged stroke is not inferred again), so the best evaluation is
-what the fitted file gives: the fit returns the best evaluated state, the start if nothing beat
-it, and the check of the saved file confirms it.  The search stops at a time budget (default
-60 s), after ``max_evaluations``, or when ``cancel`` says so; ``progress`` is called after each
-evaluation.  The result is a new project: the user's file is never changed.
+Both minimise ``(1 - IoU) + w_boundary * (1 - F) + w_orient * orientation / 90 + w_prior * prior``:
+silhouette IoU, boundary F-score (2 px, closed silhouettes: the acceptance's outline measure)
+and orientation agreement of coverage-true renders from the photo's camera.  Every evaluation
+builds the project exactly as it will be saved (the strokes edited, at the project's own
+settings; inferences are remembered by stroke, so an unchanged stroke is not inferred again),
+so the best evaluation is what the fitted file gives: the fit returns the best evaluated state,
+the start if nothing beat it, and the check of the saved file confirms it.  The search stops at
+a time budget (default 60 s), after ``max_evaluations`` (of both stages together), or when
+``cancel`` says so; ``progress`` is called after each evaluation.  The result is a new project
+made of ordinary strokes: the user's file is never changed.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import time
 from dataclasses import dataclass, field
@@ -39,29 +39,12 @@ from typing import Callable
 import numpy as np
 
 from photohair.errors import PhotohairError
+from photohair.validate.fit_levers import FIT_GUIDES, FIT_STRANDS, W_BOUNDARY, FitProblem
 
 __all__ = ["FitResult", "fit_project", "write_fit", "evaluate", "DEFAULT_BUDGET_S"]
 
 #: Default time budget of a fit (s).
 DEFAULT_BUDGET_S = 60.0
-#: Build settings during the search: the project's own guides (None), as they are the physics
-#: that makes the silhouette (a tied style's tail is the guides gathered at its tie: 50 of the
-#: ponytail's 100 gave a thinner tail, IoU 0.843 instead of 0.868, and a fit at 50 lowered the
-#: IoU at 100), and fewer render strands, as the IoU of a coverage-true render does not depend
-#: on the strand count.
-FIT_GUIDES = None
-FIT_STRANDS = 1000
-#: Scale of each kind of parameter in the prior (one "unit" of change).
-PRIOR_SCALE = {"length": 0.4, "volume": 0.7, "cut": 0.004, "sphere": 0.4, "hairline": 1.0}
-#: Bounds of each kind (in its own units).
-BOUNDS = {"length": (-1.2, 1.0), "volume": (-1.5, 1.0), "cut": (-0.02, 0.02), "sphere": (-0.7, 0.5),
-          "hairline": (0.0, 1.0)}
-#: Weight of the boundary term (1 - boundary F) in the objective.
-W_BOUNDARY = 0.5
-#: Tolerance (px) of the boundary F-score in the objective: the acceptance's 2 px.
-BOUNDARY_TOLERANCE_PX = 2.0
-#: The "hairline" lever moves hairline points this far inside the photo's hair at x = 1 (px).
-HAIRLINE_INSET_PX = 5.0
 #: First step of the search along each parameter, in prior-scale units.
 SEARCH_STEP = 0.5
 #: The search stops when the next evaluation (timed as this many times the last one) and the
@@ -82,8 +65,10 @@ class FitResult:
         of the start and of the fitted
         project as saved (rebuilt from its own strokes), at the fit's settings.
     parameters : dict
-        The fitted values by name (``volume``, ``cut``, ``length:<stroke id>``, ``sphere``,
-        ``hairline``).
+        The fitted values by name: the global levers (``length:<stroke id>``, ``sphere``,
+        ``hairline``) and the outline correction's RMS shifts (``outline_cut_rms_m``,
+        ``outline_volume_rms_m``, metres) and steps kept (``outline_steps_kept``); all 0 when the
+        start was kept.
     evaluations : int
     elapsed_s : float
     stopped : str
@@ -115,192 +100,12 @@ class _Stop(Exception):
     pass
 
 
-def _away_from_head(points_uv, dist) -> tuple:
-    """(distance to the head (n,), unit side-view direction away from it (n, 2)) of points."""
-    from photohair.style.volume import side_view_to_sagittal
-
-    q = side_view_to_sagittal(np.asarray(points_uv, np.float64))
-    d = dist.sample(q)
-    g = dist.gradient(q)[:, [2, 1]]
-    g /= np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-12)
-    return np.where(np.isfinite(d), np.maximum(d, 0.0), 0.0), g
-
-
-def _move_volume(points_uv, dist, factor: float) -> np.ndarray:
-    """Volume stroke with each point's distance to the head scaled by ``factor`` (along the
-    distance gradient, in the sagittal plane)."""
-    p = np.asarray(points_uv, np.float64)
-    d, g = _away_from_head(p, dist)
-    return p + ((factor - 1.0) * d)[:, None] * g
-
-
-def _move_cut(points_uv, dist, by_m: float) -> np.ndarray:
-    """Cut stroke moved ``by_m`` away from the head (toward it when negative)."""
-    p = np.asarray(points_uv, np.float64)
-    _, g = _away_from_head(p, dist)
-    return p + by_m * g
-
-
-class _Problem:
-    """The parameter vector <-> project edits, and the objective."""
-
-    def __init__(self, ctx, w_orient, w_prior, guides, strands, infer=None, w_boundary=0.0):
-        from photohair.validate.compare import ORIENTATION_SIGMA_PX, _bbox
-        from photohair.photo.orientation import orientation_field
-
-        self.ctx = ctx
-        p = ctx.project
-        self.settings = {"guides": p.settings.guides if guides is None else min(guides, p.settings.guides),
-                         "strands": min(strands, p.settings.strands)}
-        self.w_orient, self.w_prior, self.w_boundary = w_orient, w_prior, w_boundary
-        if infer is None:
-            from photohair.sketch.memo import InferenceMemo
-            infer = InferenceMemo(maxsize=256)
-        self.infer = infer
-        self.names, self.kinds = [], []
-        self.hairline_to = _hairline_targets(p, ctx.registration, ctx.mask)
-        # the strongest levers first: the search's first steps go along them in this order (on
-        # the benchmark's views: the hairline off the skin, the cuts onto the outline, then
-        # the volume, the face sphere and the lengths)
-        if self.hairline_to is not None:
-            self.names.append("hairline")
-            self.kinds.append("hairline")
-        if p.cut_strokes:
-            self.names.append("cut")
-            self.kinds.append("cut")
-        if p.volume is not None:
-            self.names.append("volume")
-            self.kinds.append("volume")
-        if p.face_sphere is not None and p.face_sphere.enabled:
-            self.names.append("sphere")
-            self.kinds.append("sphere")
-        for s in p.strand_strokes:
-            self.names.append(f"length:{s.id}")
-            self.kinds.append("length")
-        self.scale = np.array([PRIOR_SCALE[k] for k in self.kinds])
-        self.lo = np.array([BOUNDS[k][0] for k in self.kinds])
-        self.hi = np.array([BOUNDS[k][1] for k in self.kinds])
-        self.dist = ctx.head.distance_field
-        self.roi = _bbox(ctx.mask, 8)
-        self.sigma = ORIENTATION_SIGMA_PX
-        f = orientation_field(ctx.photo.rgb, method="structure_tensor", sigma_px=self.sigma, roi=self.roi)
-        self.photo_angle = f.angle_rad
-        self.evaluations = 0
-        self.history = []
-
-    def project_for(self, x):
-        """The project the parameters ``x`` stand for, as it will be saved (full settings)."""
-        from photohair.io import FaceSphere
-
-        p = self.ctx.project
-        for xi, name, kind in zip(x, self.names, self.kinds):
-            xi = float(xi)
-            if xi == 0.0:
-                continue
-            if kind == "volume":
-                v = p.volume
-                p = p.replace_stroke(v.id, dataclasses.replace(v, points=_move_volume(v.points, self.dist, np.exp(xi))))
-            elif kind == "length":
-                sid = name.split(":", 1)[1]
-                s = next(s for s in p.strand_strokes if s.id == sid)
-                p = p.replace_stroke(sid, dataclasses.replace(
-                    s, points=_stretch(np.asarray(s.points, np.float64), np.exp(xi))))
-            elif kind == "cut":
-                for c in p.cut_strokes:
-                    p = p.replace_stroke(c.id, dataclasses.replace(c, points=_move_cut(c.points, self.dist, xi)))
-            elif kind == "sphere":
-                fs = p.face_sphere
-                p = p.with_face_sphere(FaceSphere(fs.center_m, float(fs.radius_m * np.exp(xi)), fs.enabled))
-            elif kind == "hairline":
-                h = p.hairline
-                pts = np.asarray(h.points, np.float64)
-                p = p.replace_stroke(h.id, dataclasses.replace(h, points=pts + xi * (self.hairline_to - pts)))
-        return p
-
-    def build_project(self, project):
-        from photohair.style import build_hairstyle
-
-        return build_hairstyle(project.with_settings(**self.settings), head=self.ctx.head, infer=self.infer)
-
-    def measure(self, hs) -> dict:
-        """``silhouette_iou``, ``boundary_f_score`` (closed silhouettes, 2 px) and ``orientation_deg``
-        of a built hairstyle against the photo, and the ``render``."""
-        from photohair.validate.compare import composite_over, render_for_photo
-        from photohair.validate.metrics import boundary_f_score, orientation_agreement_deg, silhouette_iou
-        from photohair.photo.orientation import orientation_field
-
-        w, h = self.ctx.size
-        r = render_for_photo(hs, self.ctx.head, self.ctx.registration, w, h, colour=self.ctx.colour)
-        iou = silhouette_iou(self.ctx.mask, r.hair_mask)
-        bf = boundary_f_score(r.hair_mask, self.ctx.mask, tolerance_px=BOUNDARY_TOLERANCE_PX).f_score
-        comp = composite_over(r.rgba, self.ctx.photo.rgb)
-        f = orientation_field(comp, method="structure_tensor", sigma_px=self.sigma, roi=self.roi)
-        x0, y0, x1, y1 = self.roi
-        common = (self.ctx.mask & r.hair_mask)[y0:y1, x0:x1]
-        orient = orientation_agreement_deg(self.photo_angle, f.angle_rad, common) if common.any() else 90.0
-        return {"silhouette_iou": float(iou), "boundary_f_score": float(bf), "orientation_deg": float(orient),
-                "render": r}
-
-    def score(self, m: dict, x=None) -> float:
-        prior = 0.0 if x is None else float(np.sum((np.asarray(x) / self.scale) ** 2))
-        return ((1.0 - m["silhouette_iou"]) + self.w_boundary * (1.0 - m["boundary_f_score"])
-                + self.w_orient * m["orientation_deg"] / 90.0 + self.w_prior * prior)
-
-    def objective(self, x):
-        try:
-            m = self.measure(self.build_project(self.project_for(x)))
-        except PhotohairError:
-            m = {"silhouette_iou": 0.0, "boundary_f_score": 0.0, "orientation_deg": 90.0, "render": None}
-        value = self.score(m, x)
-        self.evaluations += 1
-        self.history.append(value)
-        return value, m
-
-
-def _hairline_targets(project, registration, mask):
-    """Where the "hairline" lever moves the hairline's points at x = 1 (side-view metres), or
-    None when every point already lies well inside the photo's hair.
-
-    Roots are spread over the whole scalp, up to the hairline and over the triangles it
-    crosses (a few millimetres beyond it), so a hairline traced on the edge of the photo's
-    hair, or a few pixels outside it, roots strands on the skin the photo shows bare; they hang
-    over the forehead, the temple or the neck, outside every cut.  Each point less than
-    ``HAIRLINE_INSET_PX`` inside the hair mask (or outside it) goes to the nearest pixel that
-    far inside; points deeper in the hair (a hairline the hair covers) and the two ends (on the
-    head's outline, where the scalp's contour closes through the midline) stay.
-    """
-    import cv2
-
-    from photohair.photo.headmask import nearest_inside_px
-
-    if project.hairline is None or mask is None or not np.any(mask):
-        return None
-    m = np.asarray(mask, bool)
-    h, w = m.shape
-    r = int(np.ceil(HAIRLINE_INSET_PX))
-    deep = cv2.erode(m.astype(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)),
-                     borderType=cv2.BORDER_REPLICATE).astype(bool)
-    if not deep.any():
-        return None
-    uv = np.asarray(project.hairline.points, np.float64)
-    px = np.asarray(registration.to_pixels(uv), np.float64).reshape(-1, 2)
-    inside = (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
-    ij = np.clip(np.round(px).astype(int), 0, [w - 1, h - 1])
-    move = inside & ~deep[ij[:, 1], ij[:, 0]]
-    move[[0, -1]] = False  # its ends stay on the head's outline, where the scalp closes
-    if not move.any():
-        return None
-    target = np.where(move[:, None], nearest_inside_px(deep, px), px)
-    moved = np.asarray(registration.to_side_view(target), np.float64).reshape(-1, 2)
-    return np.where(move[:, None], moved, uv)
-
-
 def evaluate(project, *, context=None) -> dict:
     """IoU, boundary F (2 px) and orientation of a project against its photo, at the fit's settings."""
     from photohair.validate.photo_project import load_photo_context
 
     ctx = context or load_photo_context(project)
-    prob = _Problem(ctx, 0.5, 0.0, FIT_GUIDES, FIT_STRANDS)
+    prob = FitProblem(ctx, 0.5, 0.0, FIT_GUIDES, FIT_STRANDS)
     m = prob.measure(prob.build_project(ctx.project))
     return {k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg")}
 
@@ -334,11 +139,12 @@ def write_fit(result: FitResult, project_path, out_path, *, source_path=None) ->
 
 
 def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_orient: float = 0.5,
-                w_boundary: float = W_BOUNDARY, w_prior: float = 0.02, guides: int | None = FIT_GUIDES, strands: int = FIT_STRANDS,
-                max_evaluations: int | None = None,
+                w_boundary: float = W_BOUNDARY, w_prior: float = 0.02, guides: int | None = FIT_GUIDES,
+                strands: int | None = FIT_STRANDS, max_evaluations: int | None = None,
                 progress: Callable[[float, str], None] | None = None,
                 cancel: Callable[[], bool] | None = None, context=None) -> FitResult:
-    """Fit a photo project's volume, example lengths, cut lines and face sphere to its photo.
+    """Fit a photo project's cut and volume strokes, example lengths, hairline and face sphere to
+    its photo.
 
     Parameters
     ----------
@@ -353,14 +159,14 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     w_orient, w_boundary, w_prior : float
         Weights of the orientation term, of the boundary term (1 - boundary F at 2 px on the
         closed silhouettes) and of the prior (the user's strokes).
-    guides, strands : int
-        Build settings during the search (at most the project's; guides None: the project's).
+    guides, strands : int or None
+        Build settings during the search (at most the project's; None: the project's).
     max_evaluations : int, optional
-        Stop after this many evaluations (whatever the clock says): a fit that does the same
-        work on any machine.
+        Stop after this many evaluations of both stages together (whatever the clock says): a
+        fit that does the same work on any machine.
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional
-        Polled between evaluations; True stops the search, keeping the best so far.
+        Polled before each evaluation; True stops the search, keeping the best so far.
 
     Returns
     -------
@@ -371,12 +177,13 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     from scipy.optimize import minimize
 
     from photohair.io import project_from_dict, project_to_dict
+    from photohair.validate.fit_outline import correct_outline
     from photohair.validate.photo_project import load_photo_context
 
     t0 = time.perf_counter()
     progress = progress or (lambda f, m: None)
     ctx = context or load_photo_context(project, mask=mask)
-    prob = _Problem(ctx, w_orient, w_prior, guides, strands, w_boundary=w_boundary)
+    prob = FitProblem(ctx, w_orient, w_prior, guides, strands, w_boundary=w_boundary)
     progress(0.0, "first build")
     try:
         hs0 = prob.build_project(ctx.project)
@@ -386,43 +193,80 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         from photohair.validate.photo_project import photo_px_error
         raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
     m0 = prob.measure(hs0)
-    # the first build's one-off work (the examples inferred, the hulls shaped) is not what an
-    # evaluation costs: the budget rule starts from the first evaluation's time
-    last_eval_s = 0.0
     f0 = prob.score(m0)
     before = {**_numbers(m0), "objective": f0}
-    n = len(prob.names)
-    best = {"x": np.zeros(n), "f": f0, "m": m0}
-    stopped = "converged"
+    state = {"stopped": "converged", "last_eval_s": 0.0, "t_eval": 0.0, "best_m": m0}
 
-    def fun(z):
-        nonlocal stopped, last_eval_s
+    def may_evaluate() -> bool:
+        """False (and why, in ``state``) when the next evaluation must not run."""
         if cancel is not None and cancel():
-            stopped = "cancelled"
-            raise _Stop
-        if not np.any(z):  # the start: measured already
-            return f0
+            state["stopped"] = "cancelled"
+            return False
         if max_evaluations is not None and prob.evaluations >= max_evaluations:
-            stopped = "evaluations"
-            raise _Stop
-        # the next evaluation and the final check must end within the budget (one step always)
+            state["stopped"] = "evaluations"
+            return False
+        # the next evaluation and the final check must end within the budget (one always runs);
+        # the first build's one-off work (the examples inferred) is not what an evaluation costs
         if (prob.evaluations >= 1
-                and time.perf_counter() - t0 + 2 * RESERVE_FACTOR * last_eval_s > budget_s):
-            stopped = "budget"
-            raise _Stop
-        x = np.clip(np.asarray(z) * prob.scale, prob.lo, prob.hi)
-        t = time.perf_counter()
-        val, m = prob.objective(x)
-        last_eval_s = time.perf_counter() - t
-        if val < best["f"]:
-            best.update(x=x, f=val, m=m)
+                and time.perf_counter() - t0 + 2 * RESERVE_FACTOR * state["last_eval_s"] > budget_s):
+            state["stopped"] = "budget"
+            return False
+        state["t_eval"] = time.perf_counter()
+        return True
+
+    def evaluated(val, m, best_m):
+        state["last_eval_s"] = time.perf_counter() - state["t_eval"]
         frac = min(1.0, (time.perf_counter() - t0) / budget_s)
         progress(frac, f"evaluation {prob.evaluations}: IoU {m['silhouette_iou']:.3f}, boundary F "
                        f"{m['boundary_f_score']:.2f}, orientation {m['orientation_deg']:.1f} deg "
-                       f"(best IoU {best['m']['silhouette_iou']:.3f})")
+                       f"(best IoU {best_m['silhouette_iou']:.3f})")
+
+    # stage 1: the hairline off the skin (its roots hang strands outside every cut, where the
+    # outline's residuals cannot reach them), tried whole, then half way
+    f1, m1, hairline_step = f0, m0, 0.0
+    if "hairline" in prob.names:
+        for a in (1.0, 0.5):
+            if not may_evaluate():
+                break
+            x = np.where(np.asarray(prob.kinds) == "hairline", a, 0.0)
+            val, m = prob.objective(x)
+            evaluated(val, m, m1 if val >= f1 else m)
+            if val < f1:
+                f1, m1, hairline_step = val, m, a
+                prob.rebase(prob.project_for(x), prob.local_prior + float(np.sum((x / prob.scale) ** 2)))
+                break
+
+    # stage 2: the cut and volume strokes, point by point, onto the photo's outline
+    local = {"best_m": m1, "best_f": f1}
+
+    def after_local(val, m):
+        if val < local["best_f"]:
+            local.update(best_f=val, best_m=m)
+        evaluated(val, m, local["best_m"])
+
+    if state["stopped"] == "converged":
+        base, local_prior, f1, m1, outline_info = correct_outline(prob, m1, f1, may_evaluate, after_local)
+        prob.rebase(base, local_prior)
+    else:
+        outline_info = {}
+
+    # stage 3: the global levers on what it left
+    n = len(prob.names)
+    best = {"x": np.zeros(n), "f": f1, "m": m1}
+
+    def fun(z):
+        if not np.any(z):  # the start of this stage: measured already
+            return f1
+        if not may_evaluate():
+            raise _Stop
+        x = np.clip(np.asarray(z) * prob.scale, prob.lo, prob.hi)
+        val, m = prob.objective(x)
+        if val < best["f"]:
+            best.update(x=x, f=val, m=m)
+        evaluated(val, m, best["m"])
         return val
 
-    if n:
+    if n and state["stopped"] == "converged":
         # COBYLA (Powell's derivative-free trust region on linear models): its first n steps
         # go ``SEARCH_STEP`` along each parameter in turn, after which every step follows the
         # model: a few dozen evaluations (what a minute allows) already move every lever
@@ -434,21 +278,27 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
             pass
     # the fitted file, as saved and read back, rebuilt: the best evaluation's own project, so
     # the check gives the search's number (inferences are remembered, so it costs one build)
-    fitted = project_from_dict(json.loads(json.dumps(project_to_dict(prob.project_for(best["x"])))))
-    progress(1.0, "measuring the fitted project as saved")
-    m1 = prob.measure(prob.build_project(fitted))
-    kept_start = not np.any(best["x"])
-    if not kept_start and prob.score(m1) > f0:  # (a build that is not repeatable)
-        fitted, kept_start, m1 = ctx.project, True, m0
-    after = {**_numbers(m1), "objective": float(prob.score(m1)),
+    kept_start = prob.base is ctx.project and not np.any(best["x"])
+    fitted, m_saved = ctx.project, m0
+    if not kept_start:
+        fitted = project_from_dict(json.loads(json.dumps(project_to_dict(prob.project_for(best["x"])))))
+        progress(1.0, "measuring the fitted project as saved")
+        m_saved = prob.measure(prob.build_project(fitted))
+        if prob.score(m_saved, local_prior=0.0) > f0:  # (a build that is not repeatable)
+            fitted, kept_start, m_saved = ctx.project, True, m0
+    after = {**_numbers(m_saved), "objective": float(prob.score(m_saved, local_prior=0.0)),
              "search_silhouette_iou": best["m"]["silhouette_iou"],
              "search_boundary_f_score": best["m"]["boundary_f_score"],
              "search_orientation_deg": best["m"]["orientation_deg"], "kept_start": bool(kept_start)}
-    params = {name: (0.0 if kept_start else float(v)) for name, v in zip(prob.names, best["x"])}
-    progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m1['silhouette_iou']:.3f} in "
+    params = {name: float(v) for name, v in zip(prob.names, best["x"])}
+    params.update(outline_info, hairline_step=hairline_step)
+    if kept_start:
+        params = {k: 0.0 for k in params}
+    progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m_saved['silhouette_iou']:.3f} in "
                   f"{prob.evaluations} evaluations")
-    return FitResult(fitted, before, after, params, prob.evaluations, time.perf_counter() - t0, stopped,
-                     list(prob.history), _overlay(ctx, m0["render"].hair_mask, m1["render"].hair_mask))
+    return FitResult(fitted, before, after, params, prob.evaluations, time.perf_counter() - t0,
+                     state["stopped"], list(prob.history),
+                     _overlay(ctx, m0["render"].hair_mask, m_saved["render"].hair_mask))
 
 
 def _numbers(m: dict) -> dict:
@@ -463,20 +313,3 @@ def _overlay(ctx, before_mask, after_mask) -> np.ndarray:
     b = mask_difference_image(ctx.photo.rgb, ctx.mask, after_mask)
     gap = np.full((a.shape[0], 8, 3), 255, np.uint8)
     return np.hstack([a, gap, b])
-
-
-def _stretch(points: np.ndarray, factor: float) -> np.ndarray:
-    """The polyline made ``factor`` times as long: shortened by cutting its end, lengthened by
-    continuing along its last direction (its shape is kept)."""
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    L = cum[-1] * factor
-    if factor <= 1.0:
-        keep = cum < L
-        j = int(np.count_nonzero(keep))
-        f = (L - cum[j - 1]) / max(seg[j - 1], 1e-12)
-        end = points[j - 1] + f * (points[j] - points[j - 1])
-        return np.vstack([points[:j], end])
-    d = points[-1] - points[-2]
-    d = d / max(np.linalg.norm(d), 1e-12)
-    return np.vstack([points, points[-1] + d * (L - cum[-1])])

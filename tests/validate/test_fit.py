@@ -1,5 +1,6 @@
 """Fit to the photo (issue 12, item 2): on the synthetic bob (exact mask), after ``propose``, in the
-default (shape) strand model, the fit brings the outline of the project *as saved* closer to
+default (shape) strand model, the fit (hairline, outline correction point by point, then the
+global levers) brings the outline of the project *as saved* closer to
 the photo (its objective: IoU and boundary F), returns the best state it evaluated (never one
 worse than its start), can be cancelled, and never touches the user's file.
 
@@ -17,7 +18,8 @@ import pytest
 from photohair.cli import main
 from photohair.io import load_project, save_project
 from photohair.photo import Registration
-from photohair.validate.fit import HAIRLINE_INSET_PX, _hairline_targets, fit_project
+from photohair.validate.fit import fit_project
+from photohair.validate.fit_levers import HAIRLINE_INSET_PX, hairline_targets
 from photohair.validate.photo_project import load_photo_context, propose_project
 
 from pathlib import Path
@@ -53,16 +55,18 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
     assert rep["evaluations"] == 12 and rep["stopped"] == "evaluations"
     # "after" is the fitted file rebuilt as saved: it is the best evaluation's own project
     assert rep["after"]["silhouette_iou"] == pytest.approx(rep["after"]["search_silhouette_iou"], abs=1e-9)
-    # the start is the proposal (IoU 0.862, boundary F 0.21 at the fit's settings: the cuts
+    # the start is the proposal (IoU 0.874, boundary F 0.34 at the project's settings: the cuts
     # along the outline did most of the work for the IoU, but they lie 2 px outside it and the
     # hairline's roots on the skin hang strands over the forehead); in 12 evaluations the fit
-    # moves the hairline onto the hair and the cuts in: boundary F 0.43 (measured), for an IoU
-    # 0.007 lower (the objective weighs 1 - F half as much as 1 - IoU)
+    # moves the hairline onto the hair, then the cut and volume strokes point by point onto the
+    # outline: boundary F 0.56 at IoU 0.886 (measured; the global levers
+    # alone reached F 0.43 here, scored at 1,000 strands)
     b, a = rep["before"], rep["after"]
-    assert a["objective"] < b["objective"] - 0.05
-    assert a["boundary_f_score"] > b["boundary_f_score"] + 0.1
-    assert a["silhouette_iou"] > b["silhouette_iou"] - 0.02 and a["silhouette_iou"] > 0.84
-    assert rep["parameters"]["hairline"] > 0.2
+    assert a["objective"] < b["objective"] - 0.08
+    assert a["boundary_f_score"] > b["boundary_f_score"] + 0.15
+    assert a["silhouette_iou"] > b["silhouette_iou"] and a["silhouette_iou"] > 0.86
+    assert rep["parameters"]["outline_steps_kept"] >= 1 and rep["parameters"]["outline_cut_rms_m"] > 0
+    assert rep["parameters"]["hairline_step"] + rep["parameters"].get("hairline", 0.0) > 0.2
     fitted = load_project(out)
     assert fitted.volume is not None
     assert not np.allclose(fitted.hairline.points, load_project(path).hairline.points)
@@ -130,7 +134,7 @@ def test_hairline_lever_moves_points_on_the_edge_into_the_hair(proposed):
     depth = cv2.distanceTransform(np.pad(truth, 1).astype(np.uint8), cv2.DIST_L2, 5)[1:-1, 1:-1]
     for p in (project, shifted):
         before = reg.to_pixels(p.hairline.points)
-        after = reg.to_pixels(_hairline_targets(p, reg, truth))
+        after = reg.to_pixels(hairline_targets(p, reg, truth))
         d0 = depth[np.round(before[:, 1]).astype(int), np.round(before[:, 0]).astype(int)]
         d1 = depth[np.round(after[:, 1]).astype(int), np.round(after[:, 0]).astype(int)]
         moved = np.linalg.norm(after - before, axis=1) > 1e-6
@@ -139,5 +143,5 @@ def test_hairline_lever_moves_points_on_the_edge_into_the_hair(proposed):
         assert np.all(d1[moved] >= HAIRLINE_INSET_PX - 1.0)
         assert np.all(d0[moved] < HAIRLINE_INSET_PX + 1.0)  # only shallow points move
         assert np.all(d0[1:-1][~moved[1:-1]] >= HAIRLINE_INSET_PX - 1.0)
-    assert np.count_nonzero(np.linalg.norm(reg.to_pixels(_hairline_targets(shifted, reg, truth))
+    assert np.count_nonzero(np.linalg.norm(reg.to_pixels(hairline_targets(shifted, reg, truth))
                                            - reg.to_pixels(shifted.hairline.points), axis=1) > 5) >= 2
