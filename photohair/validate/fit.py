@@ -16,14 +16,14 @@ the head and where it ends.  :func:`fit_project` runs three stages on the photo'
    derivative-free optimiser (scipy's COBYLA, Powell's trust region on linear models, on a
    normalised parameter vector).
 
-Both minimise ``(1 - IoU) + w_boundary * (1 - F) + w_orient * orientation / 90 + w_prior * prior``:
+All three minimise ``(1 - IoU) + w_boundary * (1 - F) + w_orient * orientation / 90 + w_prior * prior``:
 silhouette IoU, boundary F-score (2 px, closed silhouettes: the acceptance's outline measure)
 and orientation agreement of coverage-true renders from the photo's camera.  Every evaluation
 builds the project exactly as it will be saved (the strokes edited, at the project's own
 settings; inferences are remembered by stroke, so an unchanged stroke is not inferred again),
 so the best evaluation is what the fitted file gives: the fit returns the best evaluated state,
 the start if nothing beat it, and the check of the saved file confirms it.  The search stops at
-a time budget (default 60 s), after ``max_evaluations`` (of both stages together), or when
+a time budget (default 60 s), after ``max_evaluations`` (of all stages together), or when
 ``cancel`` says so; ``progress`` is called after each evaluation.  The result is a new project
 made of ordinary strokes: the user's file is never changed.
 """
@@ -162,7 +162,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     guides, strands : int or None
         Build settings during the search (at most the project's; None: the project's).
     max_evaluations : int, optional
-        Stop after this many evaluations of both stages together (whatever the clock says): a
+        Stop after this many evaluations of all stages together (whatever the clock says): a
         fit that does the same work on any machine.
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional

@@ -30,10 +30,10 @@ def test_the_stroke_seeded_mask_is_the_exact_one(project, exact):
 
 
 def test_the_fit_scores_the_hair_the_project_builds():
-    # the fit's evaluations build the project's own guides with fewer render strands (a
-    # coverage-true render's IoU does not depend on their count): the ponytail's tail is the
+    # the fit's evaluations build the project at its own settings: the ponytail's tail is the
     # guides gathered at its tie, and at 50 of its 100 guides it was thinner (IoU 0.847 against
-    # 0.872 at the project's settings), so a fit there lowered the project's IoU
+    # 0.872 at the project's settings), so a fit there lowered the project's IoU; and 1,000
+    # render strands (capped ribbons) scored boundary F 0.1 lower than the project's 3,000
     from photohair.style import build_hairstyle
     from photohair.validate.compare import render_for_photo
     from photohair.validate.fit import evaluate
