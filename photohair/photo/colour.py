@@ -16,10 +16,12 @@ eyedropper colour.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from skimage import color as skcolor
 
 from photohair.errors import PhotoError, StrokeError
 
@@ -27,17 +29,20 @@ __all__ = ["HairColour", "hair_mask", "hair_coloured", "extract_hair_colour", "m
 
 
 def srgb_to_lab(rgb) -> np.ndarray:
-    """sRGB in 0..1 (..., 3) -> CIELAB (D65; L in 0..100), via OpenCV."""
-    a = np.clip(np.asarray(rgb, dtype=np.float32), 0, 1)
-    shp = a.shape
-    return cv2.cvtColor(a.reshape(-1, 1, 3), cv2.COLOR_RGB2Lab).reshape(shp).astype(np.float64)
+    """sRGB in 0..1 (..., 3) -> CIELAB (D65, 2 degree observer; L in 0..100), float64, by the
+    CIE formulas (skimage.color.rgb2lab: OpenCV's float conversion interpolates a table and is
+    up to 0.5 CIEDE76 off for dark colours, its 8-bit one up to 2.3)."""
+    a = np.clip(np.asarray(rgb, dtype=np.float64), 0, 1)
+    return skcolor.rgb2lab(a.reshape(-1, 3)).reshape(a.shape)
 
 
 def lab_to_srgb(lab) -> np.ndarray:
-    """CIELAB (..., 3) -> sRGB in 0..1 (clipped to the gamut), via OpenCV."""
-    a = np.asarray(lab, dtype=np.float32)
-    shp = a.shape
-    return np.clip(cv2.cvtColor(a.reshape(-1, 1, 3), cv2.COLOR_Lab2RGB).reshape(shp), 0, 1).astype(np.float64)
+    """CIELAB (..., 3) -> sRGB in 0..1 (clipped to the gamut), the inverse of :func:`srgb_to_lab`."""
+    a = np.asarray(lab, dtype=np.float64)
+    with warnings.catch_warnings():  # out of gamut: clipped, as documented
+        warnings.simplefilter("ignore", UserWarning)
+        rgb = skcolor.lab2rgb(a.reshape(-1, 3))
+    return np.clip(rgb, 0, 1).reshape(a.shape)
 
 
 def _rgb_uint8(image) -> np.ndarray:
@@ -141,10 +146,10 @@ SEED_MIN_DELTA_E = 10.0
 
 
 def hair_coloured(rgb, drawn) -> np.ndarray:
-    """(H, W) bool: the pixels whose colour is the hair's, as the strokes ``drawn`` ((H, W)
-    bool, the pixels they cover) show it: within ``max(SEED_MIN_DELTA_E, SEED_SPREAD_FACTOR *
-    spread)`` (CIEDE76) of the stroke pixels' median CIELAB colour, ``spread`` the median
-    distance of the stroke pixels to it.
+    """(H, W) bool: the pixels of ``rgb`` ((H, W, 3) 8-bit sRGB) whose colour is the hair's, as
+    the strokes ``drawn`` ((H, W) bool, the pixels they cover) show it: within ``max(SEED_MIN_DELTA_E, SEED_SPREAD_FACTOR *
+    spread)`` (CIEDE76) of the stroke pixels' median CIELAB colour (:func:`srgb_to_lab`, as
+    every colour of this module), ``spread`` the median distance of the stroke pixels to it.
 
     A user traces strands over the hair, but near its outline a stroke slips past it onto the
     background or the skin; those pixels seeded as sure hair force the segmentation to fill
@@ -152,10 +157,9 @@ def hair_coloured(rgb, drawn) -> np.ndarray:
     pixels themselves (most lie on the hair), so dark, blond or highlighted hair all keep
     their seeds; only the clear outliers become probable hair."""
     drawn = np.asarray(drawn, bool)
-    lab = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2LAB).astype(np.float32)
-    lab[..., 0] *= 100.0 / 255.0  # OpenCV's 8-bit L is 0..255 (a, b are offset by 128)
     if not drawn.any():
         return np.zeros(drawn.shape, bool)
+    lab = srgb_to_lab(_rgb_uint8(rgb) / 255.0)
     ref = np.median(lab[drawn], axis=0)
     de = np.linalg.norm(lab - ref, axis=2)
     return de <= max(SEED_MIN_DELTA_E, SEED_SPREAD_FACTOR * float(np.median(de[drawn])))

@@ -99,3 +99,30 @@ def test_hair_coloured_keeps_highlights_and_drops_the_background():
     ok = hair_coloured(img, drawn)
     assert ok[drawn & truth].mean() > 0.99  # the hair's own shading stays hair-coloured
     assert not ok[drawn & ~truth].any()      # the background under the stroke does not
+
+
+def test_lab_is_the_cie_formula_and_seeds_follow_it_at_the_threshold():
+    # one conversion for every colour of photo.colour, the CIE one: published sRGB -> CIELAB
+    # (D65) values, to 0.01 (the published ones differ by that with the matrix's rounding)
+    from photohair.photo.colour import SEED_MIN_DELTA_E, hair_coloured, lab_to_srgb, srgb_to_lab
+
+    ref = {(1, 0, 0): (53.2408, 80.0925, 67.2032), (0, 1, 0): (87.7347, -86.1827, 83.1793),
+           (0, 0, 1): (32.2970, 79.1875, -107.8602), (1, 1, 1): (100.0, 0.0, 0.0)}
+    for rgb, lab in ref.items():
+        np.testing.assert_allclose(srgb_to_lab(np.array(rgb, float)), lab, atol=0.01)
+    x = np.random.default_rng(4).random((50, 3))
+    np.testing.assert_allclose(lab_to_srgb(srgb_to_lab(x)), x, atol=1e-9)
+    # the seeds: 4,000 browns around one stroke colour (its spread 0, so the threshold is
+    # SEED_MIN_DELTA_E); each pixel 0.05 or more from the threshold is on the side the CIE
+    # distance puts it (OpenCV's 8-bit Lab put 148 of them on the other side)
+    rng = np.random.default_rng(0)
+    c = np.array([92, 61, 38], np.uint8)
+    px = np.clip(c + rng.integers(-14, 15, size=(4000, 3)), 0, 255).astype(np.uint8)
+    img = np.concatenate([np.repeat(c[None], 64, 0), px])[None]
+    drawn = np.zeros(img.shape[:2], bool)
+    drawn[0, :64] = True
+    de = np.linalg.norm(rgb2lab(img / 255.0) - rgb2lab(c[None, None] / 255.0), axis=2)
+    clear = np.abs(de - SEED_MIN_DELTA_E) > 0.05
+    assert ((np.abs(de - SEED_MIN_DELTA_E) < 0.6) & clear).sum() > 300  # many near the threshold
+    ok = hair_coloured(img, drawn)
+    assert np.array_equal(ok[clear], (de <= SEED_MIN_DELTA_E)[clear])
