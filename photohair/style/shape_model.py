@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from scipy.signal import savgol_filter
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvatures
@@ -19,6 +18,7 @@ from photohair.strand.params import clip_profile, resample_profile
 from photohair.strand.shape import chain
 from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
+from photohair.style.smoothing import smooth_twice
 
 #: The shape model clamps each root at least this far from the normal toward the drawn flow
 #: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
@@ -139,17 +139,11 @@ def hold_blended_shapes(guide_params, weights, ex_params, ex_reports, ex_inferre
 
 
 def split_waves(q, length_m: float, window_m: float = WAVE_WINDOW_M):
-    """A curvature profile (M, 3) over ``length_m`` as (smooth part, waves): the smooth part a
-    quadratic Savitzky-Golay fit over ``window_m`` of arc length, applied twice (what a
+    """A curvature profile (M, 3) over ``length_m`` as (smooth part, waves): the smooth part
+    :func:`photohair.style.smoothing.smooth_twice` over ``window_m`` of arc length (what a
     ringlet's turns leave in it is under a tenth of them), the waves the rest."""
     q = np.asarray(q, dtype=np.float64)
-    n = len(q)
-    w = 2 * int(0.5 * window_m * n / max(length_m, 1e-9)) + 1
-    w = min(w, n if n % 2 else n - 1)
-    if w < 5:
-        return q.copy(), np.zeros_like(q)
-    smooth = savgol_filter(savgol_filter(q, w, 2, axis=0, mode="interp"), w, 2, axis=0,
-                           mode="interp")
+    smooth = smooth_twice(q[None], max(length_m, 1e-9) / len(q), window_m)[0]
     return smooth, q - smooth
 
 

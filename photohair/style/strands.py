@@ -19,7 +19,8 @@ import math
 
 import numpy as np
 from numba import njit, prange
-from scipy.signal import savgol_filter
+
+from photohair.style.smoothing import smooth_twice
 
 #: Clearance (m) that interpolated strands keep from the skin.
 SKIN_CLEARANCE_M = 0.0015
@@ -41,23 +42,16 @@ RINGLET_MIN_CURL_M = 0.001
 def split_curl(shapes: np.ndarray, window_m: float = CURL_WINDOW_M):
     """A guide's smooth path and its curl: shapes (G, m, 3) (relative to their roots) ->
     (smooth (G, m, 3), curl (G, m, 3), unit tangents of the smooth paths (G, m, 3)), with
-    smooth + curl = shapes.  The smooth path is a Savitzky-Golay fit applied twice (quadratic,
-    ``window_m`` along the smooth path, the ends fitted too: twice, a ringlet's turns leave
-    under a tenth of their radius in it), so straight and gently bent guides have no curl and
-    their strands are blended exactly as before."""
+    smooth + curl = shapes.  The smooth path is :func:`photohair.style.smoothing.smooth_twice`
+    over ``window_m`` along the smooth path (a ringlet's turns leave under a tenth of their
+    radius in it), so straight and gently bent guides have no curl and their strands are
+    blended exactly as before."""
     shapes = np.asarray(shapes, dtype=np.float64)
-    G, m, _ = shapes.shape
+    m = shapes.shape[1]
     smooth = shapes
     for _ in range(2):  # the window along the smooth path (a ringlet's arc is 2-3x its path)
         seg = np.linalg.norm(np.diff(smooth, axis=1), axis=2).sum(axis=1) / max(m - 1, 1)
-        win = 2 * np.floor(0.5 * window_m / np.maximum(seg, 1e-12)).astype(np.int64) + 1
-        win = np.minimum(win, m if m % 2 else m - 1)
-        smooth = shapes.copy()
-        for w in np.unique(win):
-            if w >= 5:  # fewer points per window: no curl resolved
-                idx = np.nonzero(win == w)[0]
-                once = savgol_filter(shapes[idx], int(w), 2, axis=1, mode="interp")
-                smooth[idx] = savgol_filter(once, int(w), 2, axis=1, mode="interp")
+        smooth = smooth_twice(shapes, seg, window_m)  # under 5 points a window: no curl
     smooth[:, 0] = shapes[:, 0]
     tangent = np.gradient(smooth, axis=1)
     norm = np.linalg.norm(tangent, axis=2, keepdims=True)
@@ -200,10 +194,9 @@ def interpolate_strands(guides_m: np.ndarray, guide_roots_m: np.ndarray, triangl
     strands = np.empty((n_strands, m, 3))
     _blend_strands(np.ascontiguousarray(shapes), smooth, curl, tangent,
                    np.ascontiguousarray(curl_of), pick, gather,
-                   np.ascontiguousarray(guide_roots_m,
-                                                                        dtype=np.float64),
-                   np.ascontiguousarray(verts),
-                   np.ascontiguousarray(w), np.ascontiguousarray(root), drift,
+                   np.ascontiguousarray(guide_roots_m, dtype=np.float64),
+                   np.ascontiguousarray(verts), np.ascontiguousarray(w),
+                   np.ascontiguousarray(root), drift,
                    np.ascontiguousarray(nearest), float(clumping), variation > 0,
                    amp, np.ascontiguousarray(phase), np.ascontiguousarray(freq), keep, strands)
     if distance_field is not None:
