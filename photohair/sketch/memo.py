@@ -21,6 +21,8 @@ from typing import Callable
 
 import numpy as np
 
+from photohair.strand.obstacles import frozen
+
 __all__ = ["InferenceMemo", "obstacle_key"]
 
 
@@ -30,24 +32,13 @@ def _bytes(a) -> bytes:
 
 def _grid_fingerprint(values: np.ndarray) -> str:
     """A digest of a distance grid: its shape and every value (SHA-1 over the bytes, about
-    20 ms for the bundled head's 6 M nodes, once per grid: see :func:`_frozen`).  A sample of
-    the nodes would miss a grid changed between them (one obstacle moved, one hull reshaped)
-    and hand back an inference made against the old one."""
+    20 ms for the bundled head's 6 M nodes, once per frozen grid: :meth:`InferenceMemo._digest`).
+    A sample of the nodes would miss a grid changed between them (one obstacle moved, one hull
+    reshaped) and hand back an inference made against the old one."""
     a = np.ascontiguousarray(values, dtype=np.float64)
     h = hashlib.sha1(repr(a.shape).encode())
     h.update(a.data)
     return h.hexdigest()
-
-
-def _frozen(a: np.ndarray) -> bool:
-    """Whether no array can write into ``a``'s memory: it and every array it views are
-    read-only, down to memory of its own or immutable bytes (a head's distance grid).  Only
-    such a grid's digest is remembered by its identity; any other is digested at each call."""
-    while isinstance(a, np.ndarray):
-        if a.flags.writeable:
-            return False
-        a = a.base
-    return a is None or isinstance(a, bytes)
 
 
 def obstacle_key(o, grid_digest: Callable = _grid_fingerprint) -> tuple:
@@ -96,8 +87,11 @@ class InferenceMemo:
         self.misses = 0
 
     def _digest(self, values: np.ndarray) -> str:
-        """:func:`_grid_fingerprint`, computed once per frozen grid object (the head's)."""
-        if not _frozen(values):
+        """:func:`_grid_fingerprint`, computed once per frozen grid object (the head's, and
+        every :class:`~photohair.strand.SignedDistanceObstacle`'s: it holds a read-only copy of
+        a grid that can change); a grid that can still be written (another obstacle type's)
+        is digested at each call."""
+        if not frozen(values):
             return _grid_fingerprint(values)
         held = self._grids.get(id(values))
         if held is None or held[0] is not values:

@@ -21,8 +21,19 @@ import numpy as np
 from photohair.errors import ParameterError
 
 
-#: The last read-only grid found finite (checking 6 M values costs ~10 ms per obstacle).
+#: The last frozen grid found finite (checking 6 M values costs ~10 ms per obstacle).
 _CHECKED: dict = {}
+
+
+def frozen(a) -> bool:
+    """Whether no array can write into ``a``'s memory: it and every array it views are
+    read-only, down to memory of its own or immutable bytes (a head's distance grid, an
+    obstacle's grid)."""
+    while isinstance(a, np.ndarray):
+        if a.flags.writeable:
+            return False
+        a = a.base
+    return a is None or isinstance(a, bytes)
 
 
 @dataclass(frozen=True)
@@ -36,7 +47,10 @@ class SignedDistanceObstacle:
     spacing_m : float
         Grid spacing (m).
     values : (nx, ny, nz) float64
-        Signed distance (m) at ``origin + spacing_m * (i, j, k)``, negative inside.
+        Signed distance (m) at ``origin + spacing_m * (i, j, k)``, negative inside.  Held
+        read-only; a grid that can still be written (the caller's own array, or a view of
+        one) is copied, so writing into it later does not change the obstacle (the head's
+        frozen grid is used as it is).
     offset_m : float or (S,) array
         Hull offset of each strand (m), >= 0.
     stiffness_n_m : float or None
@@ -74,7 +88,7 @@ class SignedDistanceObstacle:
         if _CHECKED.get(key) is not self.values:  # a big grid is checked once, not per solve
             if not np.all(np.isfinite(values)):
                 raise ParameterError("SignedDistanceObstacle.values contains NaN or inf")
-            if not values.flags.writeable:
+            if frozen(values):
                 _CHECKED.clear()
                 _CHECKED[key] = self.values
         if not (np.isfinite(self.spacing_m) and self.spacing_m > 0):
@@ -83,8 +97,9 @@ class SignedDistanceObstacle:
         offset = np.asarray(self.offset_m, dtype=np.float64)
         if not np.all(np.isfinite(offset)) or np.any(offset < 0):
             raise ParameterError("SignedDistanceObstacle.offset_m must be finite and >= 0")
-        if values.flags.writeable:  # one compiled kernel: always pass a read-only grid
-            values = values.view()
+        if not frozen(values):  # a grid that can change: the obstacle holds a read-only copy,
+            if isinstance(self.values, np.ndarray) and np.may_share_memory(values, self.values):
+                values = values.copy()  # so what it is (and a memo's digest of it) stays
             values.flags.writeable = False
         object.__setattr__(self, "origin", origin)
         object.__setattr__(self, "values", values)

@@ -114,10 +114,39 @@ def test_any_changed_grid_value_infers_again_and_a_frozen_grid_is_digested_once(
     moved = _grid()
     moved[1, 2, 3] += 1e-6
     assert memo(STROKE, obstacles=_obstacles(grid=moved), **BASE) == ("inference", 2)
-    # a grid written in place under the same obstacle object: not the remembered grid
-    grid = _grid(bump=0.5)
-    obstacles = _obstacles(grid=grid)
-    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 3)
-    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 3)
+
+
+@pytest.mark.parametrize("as_view", [False, True])
+def test_a_writeable_grid_is_digested_once_and_a_later_write_gives_no_stale_inference(
+        monkeypatch, as_view):
+    # a grid the caller can still write (its own array, or a read-only view of one): the
+    # obstacle holds a read-only copy, so its digest is taken once (it was taken at every call,
+    # 20-35 ms for a head's grid), and a write into the caller's grid afterwards changes
+    # neither what the solve reads nor the memo's answer, while an obstacle made from the
+    # written grid infers again
+    import photohair.sketch.memo as memo_module
+
+    digests = []
+    real = memo_module._grid_fingerprint
+    monkeypatch.setattr(memo_module, "_grid_fingerprint",
+                        lambda v: digests.append(1) or real(v))
+    f = Counting()
+    memo = InferenceMemo(f)
+    grid = _grid()
+    given = grid
+    if as_view:
+        given = grid.view()
+        given.flags.writeable = False
+    obstacles = _obstacles(grid=given)
+    assert grid.flags.writeable  # the caller's array is left as it was
+    for _ in range(3):
+        assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 1)
+    assert len(digests) == 1
+    held = obstacles[0].values.copy()
     grid[7, 8, 9] -= 1e-3
-    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 4)
+    np.testing.assert_array_equal(obstacles[0].values, held)  # the solve reads the old grid
+    assert memo(STROKE, obstacles=obstacles, **BASE) == ("inference", 1)  # and so did it
+    with pytest.raises(ValueError):
+        obstacles[0].values[7, 8, 9] = 0.0
+    assert memo(STROKE, obstacles=_obstacles(grid=given), **BASE) == ("inference", 2)
+    assert obstacles[0].values[7, 8, 9] != grid[7, 8, 9]
