@@ -5,7 +5,7 @@ the head and where it ends.  :func:`fit_project` runs three stages on the photo'
 
 1. **the hairline off the skin** (a hairline traced on the edge of the photo's hair roots
    strands on the skin beyond it, where no cut reaches them): its points on the edge moved into
-   the hair (:func:`photohair.validate.fit_levers.hairline_targets`), all the way or half;
+   the hair (:func:`photohair.validate.fit_levers.hairline_targets`), kept when it pays;
 2. **the outline, point by point** (:mod:`photohair.validate.fit_outline`): after each build the
    coverage-true render's outline is compared with the photo's along each cut-stroke point's
    normal and each volume-stroke point's distance gradient, and the points move by the local
@@ -222,19 +222,16 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
                        f"(best IoU {best_m['silhouette_iou']:.3f})")
 
     # stage 1: the hairline off the skin (its roots hang strands outside every cut, where the
-    # outline's residuals cannot reach them), tried whole, then half way
+    # outline's residuals cannot reach them), all the way in; when that does not pay, the lever
+    # stays for the last stage
     f1, m1, hairline_step = f0, m0, 0.0
-    if "hairline" in prob.names:
-        for a in (1.0, 0.5):
-            if not may_evaluate():
-                break
-            x = np.where(np.asarray(prob.kinds) == "hairline", a, 0.0)
-            val, m = prob.objective(x)
-            evaluated(val, m, m1 if val >= f1 else m)
-            if val < f1:
-                f1, m1, hairline_step = val, m, a
-                prob.rebase(prob.project_for(x), prob.local_prior + float(np.sum((x / prob.scale) ** 2)))
-                break
+    if "hairline" in prob.names and may_evaluate():
+        x = np.where(np.asarray(prob.kinds) == "hairline", 1.0, 0.0)
+        val, m = prob.objective(x)
+        evaluated(val, m, m1 if val >= f1 else m)
+        if val < f1:
+            f1, m1, hairline_step = val, m, 1.0
+            prob.rebase(prob.project_for(x), prob.local_prior + float(np.sum((x / prob.scale) ** 2)))
 
     # stage 2: the cut and volume strokes, point by point, onto the photo's outline
     local = {"best_m": m1, "best_f": f1}

@@ -48,8 +48,9 @@ MAX_SHIFT_M = {"cut": 0.02, "volume": 0.03}
 PRIOR_SCALE_M = {"cut": 0.004, "volume": 0.006}
 #: Damping of the Gauss-Newton step (1 = the full residual).
 STEP = 0.8
-#: A step is tried again halved when it does not lower the objective, down to this.
-MIN_STEP = 0.2
+#: A step is tried again halved when it does not lower the objective, down to this (0.8, then
+#: 0.4: a minute holds a dozen evaluations on a loaded machine).
+MIN_STEP = 0.3
 #: A group's steps stop when none of its points would move this far (px).
 MIN_MOVE_PX = 0.5
 #: A cut makes the render's edge where that edge lies at most this far inside it (px): the
