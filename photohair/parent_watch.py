@@ -24,15 +24,19 @@ PARENT_POLL_S = 0.5
 ORPHAN_EXIT_STATUS = 1
 
 
-def _watch(parent_pid: int, poll_s: float) -> None:
-    while True:
-        if os.getppid() != parent_pid:
-            os._exit(ORPHAN_EXIT_STATUS)  # no cleanup to run: the parent that wanted it is gone
+def _watch(parent_pid: int, poll_s: float, on_orphan, grace_s: float) -> None:
+    while os.getppid() == parent_pid:
         time.sleep(poll_s)
+    if on_orphan is not None:
+        try:
+            on_orphan()
+        finally:
+            time.sleep(grace_s)  # the process leaves by itself meanwhile, or is ended here
+    os._exit(ORPHAN_EXIT_STATUS)  # no cleanup to run: the parent that wanted it is gone
 
 
-def die_with_parent(parent_pid: int | None = None, *,
-                    poll_s: float = PARENT_POLL_S) -> threading.Thread:
+def die_with_parent(parent_pid: int | None = None, *, poll_s: float = PARENT_POLL_S,
+                    on_orphan=None, grace_s: float = 10.0) -> threading.Thread:
     """End this process within ``poll_s`` seconds of its parent's death; returns the watch thread.
 
     Parameters
@@ -42,9 +46,16 @@ def die_with_parent(parent_pid: int | None = None, *,
         there, passed to the child); None: this process's parent now.
     poll_s : float
         Seconds between two checks.
+    on_orphan : callable, optional
+        Called (on the watch thread) when the parent is gone, e.g. to ask the app's frame loop
+        to autosave and leave; the process is then ended ``grace_s`` seconds later if it has
+        not left by itself.  Without it the process ends at once.
+    grace_s : float
+        Seconds ``on_orphan``'s process has to leave by itself.
     """
     parent = os.getppid() if parent_pid is None else int(parent_pid)
-    thread = threading.Thread(target=_watch, args=(parent, float(poll_s)), daemon=True,
-                              name="photohair-parent-watch")
+    thread = threading.Thread(target=_watch, args=(parent, float(poll_s), on_orphan,
+                                                   float(grace_s)),
+                              daemon=True, name="photohair-parent-watch")
     thread.start()
     return thread

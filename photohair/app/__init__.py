@@ -72,19 +72,36 @@ def display_problem(env=None) -> str | None:
     return None
 
 
+#: The environment variable naming the pid of a process the app must not outlive (set by
+#: a harness that starts it: photohair.app.xvfb.AppProcess for the tests and benchmarks).
+PARENT_PID_ENV = "PHOTOHAIR_APP_PARENT_PID"
+#: Seconds the app has to autosave and leave once that process is gone, before it is ended.
+ORPHAN_GRACE_S = 10.0
+
+
 def main(project_path: str | None = None) -> int:
     """Open the desktop app, on ``project_path`` if given; returns the exit status.
 
     A newer autosave of the project (or of the untitled project) is offered for recovery in the
     window.  Returns 0 when the window is closed, 1 if the window cannot open (no display or
-    OpenGL), with the reason printed.
+    OpenGL), with the reason printed.  The app leaves when its display goes away (Xlib ends
+    the process when the X connection breaks) and, autosaving first, on SIGTERM, on SIGHUP (its
+    terminal closed) and when the process named by ``PHOTOHAIR_APP_PARENT_PID`` is no longer
+    its parent (a test run killed with its virtual display still up).
     """
+    import os
     import sys
+    import threading
 
     problem = display_problem()
     if problem is not None:
         print(f"photohair gui: cannot open the window: {problem}", file=sys.stderr)
         return 1
+    orphaned = threading.Event()
+    if os.environ.get(PARENT_PID_ENV, "").strip().isdigit():
+        from photohair.parent_watch import die_with_parent
+        die_with_parent(int(os.environ[PARENT_PID_ENV]), on_orphan=orphaned.set,
+                        grace_s=ORPHAN_GRACE_S)
     controller = Controller(processes=True)
     if project_path:
         controller.open(project_path)
@@ -97,4 +114,4 @@ def main(project_path: str | None = None) -> int:
         controller.shutdown()
         print(f"photohair gui: cannot open the window: {exc}", file=sys.stderr)
         return 1
-    return run(ui)
+    return run(ui, stop=orphaned)

@@ -438,7 +438,7 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
     return ui
 
 
-def run(ui: AppUI, *, max_frames: int | None = None, on_frame=None) -> int:
+def run(ui: AppUI, *, max_frames: int | None = None, on_frame=None, stop=None) -> int:
     """The frame loop (capped at 60 fps); returns 0 when the window closes.
 
     Parameters
@@ -448,22 +448,27 @@ def run(ui: AppUI, *, max_frames: int | None = None, on_frame=None) -> int:
         Stop after this many frames (benchmarks, tests).
     on_frame : callable, optional
         ``on_frame(ui, frame_index)`` after each frame's work (benchmarks, screenshots).
+    stop : threading.Event, optional
+        Once set (the process that started the app is gone), the loop autosaves and leaves,
+        as on SIGTERM.
     """
     import signal
     import dearpygui.dearpygui as dpg
 
     def on_term(signum, frame):
-        # session ending / kill: keep the work in the autosave, then leave without asking
+        # session ending / kill / terminal closed: keep the work in the autosave, then leave
+        # without asking
         ui.terminate_requested = True
 
     try:
         signal.signal(signal.SIGTERM, on_term)
-    except ValueError:
-        pass  # not the main thread
+        signal.signal(signal.SIGHUP, on_term)
+    except (ValueError, AttributeError):
+        pass  # not the main thread; no SIGHUP (Windows)
     n = 0
     try:
         while dpg.is_dearpygui_running() and not ui.quit_requested:
-            if ui.terminate_requested:
+            if ui.terminate_requested or (stop is not None and stop.is_set()):
                 if ui.c.state.dirty:
                     ui.c.autosave_now()
                 break

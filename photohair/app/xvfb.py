@@ -25,8 +25,16 @@ def missing_tools(*tools: str) -> list:
     return [t for t in tools if shutil.which(t) is None]
 
 
+def _die_with_us() -> list:
+    """The command prefix that makes a child get SIGTERM when this thread's process dies
+    (Linux: util-linux ``setpriv --pdeathsig``), or none where it is missing: a killed test run
+    would otherwise leave its Xvfb (and the app on it) running."""
+    return ["setpriv", "--pdeathsig", "TERM"] if shutil.which("setpriv") else []
+
+
 class VirtualDisplay:
-    """``Xvfb`` on the first free display number from 90 (a context manager)."""
+    """``Xvfb`` on the first free display number from 90 (a context manager); it ends with
+    the thread that entered it (:func:`_die_with_us`)."""
 
     def __init__(self, width: int = 1600, height: int = 1000):
         self.width, self.height = width, height
@@ -37,7 +45,7 @@ class VirtualDisplay:
         for n in range(90, 200):
             if os.path.exists(f"/tmp/.X{n}-lock") or os.path.exists(f"/tmp/.X11-unix/X{n}"):
                 continue
-            proc = subprocess.Popen(["Xvfb", f":{n}", "-screen", "0",
+            proc = subprocess.Popen([*_die_with_us(), "Xvfb", f":{n}", "-screen", "0",
                                      f"{self.width}x{self.height}x24", "-nolisten", "tcp"],
                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             for _ in range(50):
@@ -79,6 +87,7 @@ class AppProcess:
         self.probe = Path(workdir) / "probe.json"
         env = display.env()
         env["PHOTOHAIR_APP_PROBE"] = str(self.probe)
+        env["PHOTOHAIR_APP_PARENT_PID"] = str(os.getpid())  # the app leaves with this process
         env["PHOTOHAIR_CONFIG_DIR"] = str(Path(workdir) / "config")
         env["PYTHONPATH"] = str(Path(__file__).resolve().parents[2]) + os.pathsep + \
             env.get("PYTHONPATH", "")

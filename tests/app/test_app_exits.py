@@ -1,0 +1,103 @@
+"""The app leaves when its display goes away or when the process that started it dies: a test
+run killed under load had left `photohair.app` processes (parent 1) rendering on their still
+running Xvfb, at 15-27 % CPU each."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from photohair.app.xvfb import AppProcess, VirtualDisplay, missing_tools
+from tests.processes import alive, children
+
+pytestmark = [pytest.mark.gui, pytest.mark.slow]
+
+ROOT = Path(__file__).resolve().parents[2]
+MISSING = missing_tools("Xvfb")
+PROJECT = ROOT / "tests" / "app" / "data" / "demo.project.json"
+
+# a test harness: a display (its own, or the one named), the app on it, the pids once the app
+# draws; then it waits to be killed
+HARNESS = r"""
+import sys, time
+from pathlib import Path
+from photohair.app.xvfb import AppProcess, VirtualDisplay
+display = VirtualDisplay()
+if sys.argv[3]:
+    display.display = sys.argv[3]
+else:
+    display.__enter__()
+app = AppProcess(display, sys.argv[1], Path(sys.argv[2]))
+app.wait_for(lambda p: True, 300, "the app's first frame")
+print(display.proc.pid if display.proc else 0, app.proc.pid, flush=True)
+time.sleep(600)
+"""
+
+
+def _gone_within(pids, limit_s: float) -> float:
+    t0 = time.monotonic()
+    while any(alive(p) for p in pids) and time.monotonic() - t0 < limit_s + 10:
+        time.sleep(0.1)
+    left = [p for p in pids if alive(p)]
+    for p in left:  # leave nothing behind, even when the test fails
+        os.kill(p, signal.SIGKILL)
+    assert not left, f"still running {time.monotonic() - t0:.1f} s later: {left}"
+    return time.monotonic() - t0
+
+
+def _kill_harness(tmp_path, display: str) -> list:
+    """Start the harness (on ``display``, or its own), kill it with SIGKILL once the app draws;
+    the pids it left: its Xvfb (if its own), the app and the app's workers."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    harness = subprocess.Popen([sys.executable, "-c", HARNESS, str(PROJECT), str(tmp_path),
+                                display], env=env, stdout=subprocess.PIPE, text=True)
+    try:
+        line = harness.stdout.readline().split()
+        assert len(line) == 2, f"the harness did not start the app (exit {harness.poll()})"
+        xvfb, app = (int(v) for v in line)
+        pids = ([] if display else [xvfb]) + [app, *children(app)]  # the app's workers too
+        os.kill(harness.pid, signal.SIGKILL)
+        harness.wait(10)
+        return pids
+    finally:
+        if harness.poll() is None:
+            harness.kill()
+
+
+@pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
+def test_the_app_and_its_display_end_with_a_killed_harness(tmp_path):
+    # the harness's Xvfb ends with it (SIGTERM on its parent's death), and so does the app
+    pids = _kill_harness(tmp_path, "")
+    assert len(pids) >= 2, pids
+    assert _gone_within(pids, 8.0) < 8.0
+
+
+@pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
+def test_the_app_ends_with_a_killed_harness_on_a_display_that_stays(tmp_path):
+    # a display the harness did not start (this test's): only the app's own watch of the
+    # process that started it can end it
+    with VirtualDisplay() as display:
+        pids = _kill_harness(tmp_path, display.display)
+        assert display.proc.poll() is None
+        assert _gone_within(pids, 8.0) < 8.0
+
+
+@pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
+def test_the_app_ends_when_its_display_goes_away(tmp_path):
+    with VirtualDisplay() as display:
+        app = AppProcess(display, PROJECT, tmp_path)
+        try:
+            app.wait_for(lambda p: True, 300, "the app's first frame")
+            pids = [app.proc.pid, *children(app.proc.pid)]
+            display.proc.kill()
+            display.proc.wait(10)
+            assert _gone_within(pids, 5.0) < 5.0
+            assert app.proc.wait(1) != 0  # it did not close its window: the display broke
+        finally:
+            app.close()
