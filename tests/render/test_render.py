@@ -212,3 +212,32 @@ def test_sample_project_strands_mask_matches_projection(which):
     ours = render_hair(sub, cam, widths_m=w, supersample=1).hair_mask
     iou = (ours & ref).sum() / (ours | ref).sum()
     assert iou > 0.95, iou
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_hair_on_the_head_at_equal_depth_wins_whatever_the_node_order(reverse, monkeypatch):
+    # pyrender draws the nodes of a scene in the order of a set (by hash: object id, which
+    # differs from process to process), and where the hair's roots meet the head at equal depth
+    # the first drawn wins: both passes draw hair, head and scalp cap from one node in that
+    # order, so the hair wins in either node order (the mask pass, drawn node by node, lost
+    # 60 of these 160 hair pixels in one of them)
+    import itertools
+
+    import pyrender
+
+    count = itertools.count()
+
+    def hashed(node):  # the nodes' set order: creation order, or its reverse
+        if "_order" not in node.__dict__:
+            node.__dict__["_order"] = next(count)
+        return 1000 - node._order if reverse else node._order
+
+    monkeypatch.setattr(pyrender.Node, "__hash__", hashed, raising=False)
+    strands = _horizontal_strand(0.010, -0.050, 0.030, 0.02)
+    head = quad_head(0.02, (0.0, 0.05), (-0.05, 0.05))  # in the ribbon's plane, facing the camera
+    res = render_hair(strands, CAM, head=head, widths_m=0.008, supersample=1, min_width_px=0.0)
+    expected = np.zeros((100, 100), bool)
+    expected[43:47, 25:65] = True  # y in [0.006, 0.014], z in [-0.05, 0.03]
+    assert np.array_equal(res.hair_mask, expected)
+    hair, skin = res.rgba[45, 55, :3].astype(int), res.rgba[30, 55, :3].astype(int)
+    assert np.abs(hair - skin).sum() > 60  # the colour pass shows the hair there too
