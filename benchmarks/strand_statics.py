@@ -7,6 +7,7 @@ and writes benchmarks/results/strand_statics.json.  Run: python benchmarks/stran
 from __future__ import annotations
 
 import json
+import os
 import platform
 import time
 from pathlib import Path
@@ -40,6 +41,7 @@ def main() -> dict:
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     roots = 0.09 * dirs
     rows = []
+    load_before = os.getloadavg()[0]
     for label, kwargs, reps in [
         ("1 strand, 30 cm curly", one, 30),
         ("1 strand, no stability check", dict(one, check_stability=False), 30),
@@ -52,13 +54,17 @@ def main() -> dict:
                      "elements": int(res.points.shape[1] - 1),
                      "converged": int(res.converged.sum()), "strands": int(res.converged.size),
                      "median_iterations": float(np.median(res.iterations))})
+    load = (load_before, os.getloadavg()[0])
+    print(f"load average (1 min) {load[0]:.1f} before, {load[1]:.1f} after; "
+          f"nice {os.nice(0)}")
     print(f"{'case':36s} {'median':>10s} {'min':>10s} {'elem':>5s} {'conv':>8s} {'iters':>6s}")
     for r in rows:
         print(f"{r['case']:36s} {r['median_s'] * 1e3:8.2f}ms {r['min_s'] * 1e3:8.2f}ms "
               f"{r['elements']:5d} {r['converged']:4d}/{r['strands']:<3d} "
               f"{r['median_iterations']:6.0f}")
     out = {"benchmark": "strand_statics", "machine": platform.machine(),
-           "python": platform.python_version(), "rows": rows}
+           "python": platform.python_version(), "load_average_1min": list(load),
+           "nice": os.nice(0), "rows": rows}
     path = Path(__file__).resolve().parent / "results" / "strand_statics.json"
     path.parent.mkdir(exist_ok=True)
     path.write_text(json.dumps(out, indent=1))
