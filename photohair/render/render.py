@@ -8,7 +8,7 @@ mesh if given, through pyrender in two passes on this thread's cached offscreen 
 1. colour: everything FLAT with baked vertex colours, at ``supersample`` times the output size
    (optionally with MSAA), downsampled with ``cv2.resize(INTER_AREA)`` using premultiplied alpha,
    which gives anti-aliased edges and a transparent background (alpha 0);
-2. mask / depth: flat vertex colours (no lighting, no multisampling) at the output size, hair
+2. mask / depth: flat colours (no lighting, no multisampling) at the output size, hair
    white and the head black, so hair hidden behind the head is not in the mask; both passes
    draw the parts from one node in one order (hair, head, scalp cap), so where the roots meet
    the head at equal depth the hair wins in every process.  An optional
@@ -266,15 +266,16 @@ def render_hair(
     if parts:
         scene.add(pyrender.Mesh([p[0] for p in parts]))
     scene.add(camera.to_pyrender(), pose=camera.pose)
-    # the mask pass too: one node, the parts in the same order, each in its mask colour (flat
-    # vertex colours: pyrender's SEG colours are per node, and nodes come in set order); a
-    # primitive binds to one mesh, so the mask pass has its own
+    # the mask pass too: one node, the parts in the same order, each drawn flat in its mask
+    # colour (pyrender's SEG colours are per node, and nodes come in set order); a primitive
+    # binds to one mesh, so the mask pass has its own
     seg_scene = pyrender.Scene(bg_color=(0.0, 0.0, 0.0, 0.0), ambient_light=(0.0, 0.0, 0.0))
     if with_mask and parts:
         seg_scene.add(pyrender.Mesh([pyrender.Primitive(
             positions=positions, indices=indices, mode=pyrender.constants.GLTF.TRIANGLES,
-            color_0=np.tile(np.array([*c, 255], np.float32) / 255.0, (len(positions), 1)),
-            material=mat) for _, c, positions, indices in parts]))
+            material=pyrender.MetallicRoughnessMaterial(
+                baseColorFactor=(*(np.asarray(c) / 255.0), 1.0), doubleSided=True))
+            for _, c, positions, indices in parts]))
     seg_scene.add(camera.to_pyrender(), pose=camera.pose)
     flags = pyrender.RenderFlags
     r = get_renderer(Wc, Hc)
