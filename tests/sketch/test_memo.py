@@ -29,6 +29,17 @@ BASE = dict(root_direction=np.array([0.0, -1.0, 0.0]), root_m=np.array([0.0, 0.1
             elements=None, model="shape")
 
 
+@pytest.fixture
+def digests(monkeypatch):
+    """The grid digests the memo takes (one entry each)."""
+    import photohair.sketch.memo as memo_module
+
+    taken = []
+    real = memo_module._grid_fingerprint
+    monkeypatch.setattr(memo_module, "_grid_fingerprint", lambda v: taken.append(1) or real(v))
+    return taken
+
+
 def _obstacles(offset=0.01, ramp=0.8, radius=0.03, grid=None):
     g = _grid() if grid is None else grid
     return [SignedDistanceObstacle(np.full(3, -0.1), 0.2 / 19, g, offset, ramp=ramp),
@@ -92,14 +103,9 @@ def test_a_failed_inference_is_not_remembered():
     assert len(calls) == 2
 
 
-def test_any_changed_grid_value_infers_again_and_a_frozen_grid_is_digested_once(monkeypatch):
-    import photohair.sketch.memo as memo_module
+def test_any_changed_grid_value_infers_again_and_a_frozen_grid_is_digested_once(digests):
     from photohair.head.distance import DistanceField
 
-    digests = []
-    real = memo_module._grid_fingerprint
-    monkeypatch.setattr(memo_module, "_grid_fingerprint",
-                        lambda v: digests.append(1) or real(v))
     f = Counting()
     memo = InferenceMemo(f)
     # a head's grid (DistanceField owns its read-only memory, even from a view of np.load's)
@@ -118,18 +124,12 @@ def test_any_changed_grid_value_infers_again_and_a_frozen_grid_is_digested_once(
 
 @pytest.mark.parametrize("as_view", [False, True])
 def test_a_writeable_grid_is_digested_once_and_a_later_write_gives_no_stale_inference(
-        monkeypatch, as_view):
+        digests, as_view):
     # a grid the caller can still write (its own array, or a read-only view of one): the
     # obstacle holds a read-only copy, so its digest is taken once (it was taken at every call,
     # 20-35 ms for a head's grid), and a write into the caller's grid afterwards changes
     # neither what the solve reads nor the memo's answer, while an obstacle made from the
     # written grid infers again
-    import photohair.sketch.memo as memo_module
-
-    digests = []
-    real = memo_module._grid_fingerprint
-    monkeypatch.setattr(memo_module, "_grid_fingerprint",
-                        lambda v: digests.append(1) or real(v))
     f = Counting()
     memo = InferenceMemo(f)
     grid = _grid()
