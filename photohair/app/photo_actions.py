@@ -138,7 +138,7 @@ class PhotoActions:
     @_guarded("landmark")
     def place_landmark(self, point_uv, name: str | None = None) -> bool:
         """Mark where a head landmark is on the photo; from 2 landmarks the photo is re-registered."""
-        from photohair.photo import register_landmarks
+        from photohair.photo import register_head_landmarks
         reg = self._need_registration()
         name = name or self.state.landmark_name
         px = reg.to_pixels(np.asarray(point_uv, dtype=np.float64).reshape(2))
@@ -149,7 +149,7 @@ class PhotoActions:
         model = self.head().landmarks
         fit = None
         if len(set(landmarks) & set(model)) >= 2:
-            fit = register_landmarks(model, landmarks, block.landmark_weights or None)
+            fit = register_head_landmarks(self.head(), landmarks, block.landmark_weights or None)
             changes["registration"] = fit.registration.to_dict()
         self.end_gesture()
         self._commit(self.state.project.with_photo(**changes), label=f"landmark {name}")

@@ -25,9 +25,12 @@ import trimesh
 
 from photohair.errors import MeshError
 
-__all__ = ["LANDMARK_NAMES", "sagittal_profile", "compute_landmarks", "main"]
+__all__ = ["LANDMARK_NAMES", "MIDLINE_LANDMARKS", "sagittal_profile", "compute_landmarks", "landmark_depths",
+           "main"]
 
 LANDMARK_NAMES = ("nose_tip", "chin", "forehead", "top", "back", "ear")
+#: The landmarks on the sagittal plane (x = 0); the others lie on the side of the head.
+MIDLINE_LANDMARKS = ("nose_tip", "chin", "forehead", "top", "back")
 
 
 def sagittal_profile(mesh: trimesh.Trimesh) -> np.ndarray:
@@ -108,3 +111,32 @@ def compute_landmarks(mesh: trimesh.Trimesh) -> dict:
         "ear": ear,
     }
     return {k: (float(p[0]), float(p[1])) for k, p in out.items()}
+
+
+def landmark_depths(mesh: trimesh.Trimesh, landmarks) -> dict:
+    """Each landmark's distance |x| from the sagittal plane, metres: what a yawed photo sees of it.
+
+    The midline landmarks (``MIDLINE_LANDMARKS``) are 0 by definition.  Any other (the ``ear``,
+    or a name of the user's landmarks file) lies on the side of the head: its |x| is the head's
+    outermost |x| among the vertices within 1 cm of its side-view (u, v) (the tragus sits on the
+    ear, which is the head's widest part at that place).
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        Centred head, metres.
+    landmarks : dict name -> (u, v)
+
+    Returns
+    -------
+    dict name -> float
+    """
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    out = {}
+    for name, uv in landmarks.items():
+        if name in MIDLINE_LANDMARKS:
+            out[name] = 0.0
+            continue
+        near = np.hypot(v[:, 2] - float(uv[0]), v[:, 1] - float(uv[1])) <= 0.01
+        out[name] = float(np.abs(v[near, 0]).max()) if near.any() else 0.0
+    return out

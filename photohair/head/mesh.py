@@ -123,6 +123,14 @@ class Head:
         """
         return distance_field(self.mesh)
 
+    @functools.cached_property
+    def landmark_depths_m(self) -> dict:
+        """name -> |x|, metres: each landmark's distance from the sagittal plane (0 on the midline;
+        :func:`photohair.head.landmarks.landmark_depths`), for registering yawed photos."""
+        from photohair.head.landmarks import landmark_depths
+
+        return landmark_depths(self.mesh, self.landmarks)
+
     @property
     def bounds_m(self) -> np.ndarray:
         """(2, 3) axis-aligned bounding box of the centred mesh, metres."""

@@ -178,6 +178,8 @@ def _need_object(value, path, problems, what):
 
 
 _REGISTRATION_KEYS = ("scale_px_per_m", "rotation_rad", "translation_px", "mirror")
+#: ``yaw_rad`` may be absent: a file from before the yaw is a profile (0).
+_REGISTRATION_OPTIONAL = ("yaw_rad",)
 _COLOUR_KEYS = ("shadow", "base", "highlight")
 
 
@@ -196,7 +198,7 @@ def _optional_object(value, path, problems, known, required):
 
 
 def _check_registration(value, path, problems):
-    value = _optional_object(value, path, problems, _REGISTRATION_KEYS, _REGISTRATION_KEYS)
+    value = _optional_object(value, path, problems, _REGISTRATION_KEYS + _REGISTRATION_OPTIONAL, _REGISTRATION_KEYS)
     if value is None or value is _BAD:
         return value
     out: dict = {}
@@ -212,7 +214,10 @@ def _check_registration(value, path, problems):
                                         *limits("photo.registration.translation_px")[:2])
     if "mirror" in value:
         out["mirror"] = _boolean(value["mirror"], f"{path}.mirror", problems)
-    if any(v is _BAD for v in out.values()) or len(out) != len(_REGISTRATION_KEYS):
+    if "yaw_rad" in value:
+        out["yaw_rad"] = _float_range(value["yaw_rad"], f"{path}.yaw_rad", problems,
+                                      *limits("photo.registration.yaw_rad"))
+    if any(v is _BAD for v in out.values()) or len(out) != len(_REGISTRATION_KEYS) + ("yaw_rad" in value):
         return _BAD
     return out
 

@@ -9,9 +9,10 @@ at integer coordinates); side-view points are metres, see docs/conventions.md.
 from photohair.photo.colour import HairColour, extract_hair_colour, hair_coloured, hair_mask, manual_colour
 from photohair.photo.load import Photo, load_photo, photo_from_array
 from photohair.photo.orientation import OrientationField, orientation_field
-from photohair.photo.registration import LandmarkFit, Registration, guess_from_profile_face, register_landmarks
+from photohair.photo.registration import (LandmarkFit, Registration, guess_from_profile_face, register_head_landmarks,
+                                         register_landmarks)
 from photohair.photo.snap import snap_stroke
 
 __all__ = ["Photo", "load_photo", "photo_from_array", "Registration", "LandmarkFit", "register_landmarks",
-           "guess_from_profile_face", "OrientationField", "orientation_field", "snap_stroke", "hair_mask", "hair_coloured",
+           "register_head_landmarks", "guess_from_profile_face", "OrientationField", "orientation_field", "snap_stroke", "hair_mask", "hair_coloured",
            "HairColour", "extract_hair_colour", "manual_colour"]

@@ -15,7 +15,7 @@ __all__ = ["head_silhouette_px", "hairline_allowed_px", "nearest_inside_px", "fa
 
 
 def head_silhouette_px(head, registration, shape) -> np.ndarray:
-    """(H, W) bool: photo pixels whose centre the head covers in the registered side view.
+    """(H, W) bool: photo pixels whose centre the head covers, seen from the registration's camera.
 
     Parameters
     ----------
@@ -25,8 +25,11 @@ def head_silhouette_px(head, registration, shape) -> np.ndarray:
     """
     mesh = getattr(head, "mesh", head)
     h, w = int(shape[0]), int(shape[1])
-    uv = np.asarray(mesh.vertices, dtype=np.float64)[:, [2, 1]]
-    px = np.asarray(registration.to_pixels(uv), dtype=np.float64)
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    if getattr(registration, "yaw_rad", 0.0) != 0.0:
+        px = np.asarray(registration.project(v), dtype=np.float64)
+    else:  # the profile: the side view's (u, v) = (z, y)
+        px = np.asarray(registration.to_pixels(v[:, [2, 1]]), dtype=np.float64)
     tri = np.round(px[np.asarray(mesh.faces)] * 16).astype(np.int32)  # (F, 3, 2), 4 fraction bits
     out = np.zeros((h, w), np.uint8)
     # one triangle at a time: a single fillPoly of overlapping polygons fills by parity

@@ -10,9 +10,9 @@ the *same* projection matrix, so what :meth:`project` says is what the render sh
   showing the side-view window ``(u, v) = (z, y)`` in metres.
 * :class:`OrbitCamera`: a perspective camera on a sphere around a target (azimuth about +Y from
   +Z, elevation above the horizontal), for free views of the result.
-* :class:`RegisteredCamera`: the orthographic camera under which a side-view point lands on the
-  photo pixel of a 2D similarity registration ``p = t + s R(theta) [m u, -v]``
-  (docs/conventions.md), so that a render overlays the photograph pixel for pixel.
+* :class:`RegisteredCamera`: the orthographic camera of a photo registration
+  ``p = t + s R(theta) [m z cos(psi) + x sin(psi), -y]`` (docs/conventions.md; a profile at yaw
+  psi = 0), so that a render overlays the photograph pixel for pixel.
 
 Coordinates: metres, +Y up, face toward +Z, camera frames as in OpenGL (the camera looks along
 its -z axis).  ``depth`` always means the distance from the camera plane along the view axis.
@@ -355,12 +355,14 @@ class OrbitCamera(_CameraBase):
 
 @dataclasses.dataclass(frozen=True)
 class RegisteredCamera(_OrthoMixin):
-    """The orthographic camera of a photo registered to the side view by a 2D similarity.
+    """The orthographic camera of a photo registration (profile or yawed).
 
-    A side-view point ``(u, v) = (z, y)`` lands on pixel ``p = t + s R(theta) [m u, -v]`` with
-    ``R(theta) = [[cos, -sin], [sin, cos]]`` and ``m = -1`` if ``mirror`` else ``+1``
-    (docs/conventions.md).  The camera looks along +X (along -X when mirrored, i.e. from the
-    other side of the head), rolled by theta.
+    A head point ``(x, y, z)`` lands on pixel ``p = t + s R(theta) [m z cos(psi) + x sin(psi), -y]``
+    with ``R(theta) = [[cos, -sin], [sin, cos]]``, ``m = -1`` if ``mirror`` else ``+1`` and the yaw
+    psi (docs/conventions.md); a side-view point ``(u, v) = (z, y)`` is the sagittal point
+    ``(0, v, u)``.  In profile (psi = 0) the camera looks along +X (along -X when mirrored, i.e.
+    from the other side of the head), rolled by theta; a yaw turns it about the vertical axis,
+    toward the face for psi > 0.
 
     Parameters
     ----------
@@ -378,6 +380,8 @@ class RegisteredCamera(_OrthoMixin):
         The camera plane is at x = -m * distance_m, so ``depth = m * x + distance_m``.
     znear_m, zfar_m : float
         Clip range along the view axis.
+    yaw_rad : float
+        psi, the turn from the profile about the vertical axis (positive toward the face).
     """
 
     scale_px_per_m: float
@@ -389,6 +393,7 @@ class RegisteredCamera(_OrthoMixin):
     distance_m: float = 1.0
     znear_m: float = 0.01
     zfar_m: float = 2.0
+    yaw_rad: float = 0.0
 
     def __post_init__(self):
         name = type(self).__name__
@@ -398,7 +403,10 @@ class RegisteredCamera(_OrthoMixin):
         if len(self.translation_px) != 2:
             raise ParameterError(f"{name}.translation_px must have 2 values, got {self.translation_px}")
         _check_finite(name, scale_px_per_m=self.scale_px_per_m, rotation_rad=self.rotation_rad,
-                      translation_px=self.translation_px, distance_m=self.distance_m)
+                      translation_px=self.translation_px, distance_m=self.distance_m, yaw_rad=self.yaw_rad)
+        object.__setattr__(self, "yaw_rad", float(self.yaw_rad))
+        if abs(self.yaw_rad) >= 0.5 * math.pi:
+            raise ParameterError(f"{name}.yaw_rad must be within +-90 deg, got {math.degrees(self.yaw_rad)} deg")
         if not self.scale_px_per_m > 0:
             raise ParameterError(f"{name}.scale_px_per_m must be > 0, got {self.scale_px_per_m}")
         if not 0 < self.znear_m < self.zfar_m:
@@ -407,7 +415,8 @@ class RegisteredCamera(_OrthoMixin):
     @classmethod
     def from_registration(cls, registration: Any, width_px: int, height_px: int,
                           **kwargs: Any) -> "RegisteredCamera":
-        """Build from any object with ``scale_px_per_m, rotation_rad, translation_px, mirror``.
+        """Build from any object with ``scale_px_per_m, rotation_rad, translation_px, mirror``
+        (and ``yaw_rad``; 0, a profile, when it has none).
 
         Parameters
         ----------
@@ -424,6 +433,7 @@ class RegisteredCamera(_OrthoMixin):
             raise ParameterError(
                 f"RegisteredCamera.from_registration: the registration lacks {', '.join(missing)}"
             )
+        kwargs.setdefault("yaw_rad", float(getattr(registration, "yaw_rad", 0.0)))
         return cls(float(registration.scale_px_per_m), float(registration.rotation_rad),
                    tuple(np.ravel(registration.translation_px)), bool(registration.mirror),
                    int(width_px), int(height_px), **kwargs)
@@ -433,24 +443,26 @@ class RegisteredCamera(_OrthoMixin):
         return -1.0 if self.mirror else 1.0
 
     def side_view_to_pixels(self, uv_m: Any) -> np.ndarray:
-        """The registration formula itself: (n, 2) side-view (u, v) metres to (n, 2) pixels."""
+        """The registration formula itself: (n, 2) side-view (u, v) metres (sagittal points) to (n, 2) pixels."""
         uv = np.asarray(uv_m, dtype=np.float64)
         c, s = math.cos(self.rotation_rad), math.sin(self.rotation_rad)
         rot = np.array([[c, -s], [s, c]])
-        q = np.stack([self._m * uv[..., 0], -uv[..., 1]], axis=-1)
+        q = np.stack([self._m * math.cos(self.yaw_rad) * uv[..., 0], -uv[..., 1]], axis=-1)
         return np.asarray(self.translation_px) + self.scale_px_per_m * q @ rot.T
 
     def _frame(self):
         m, th, s = self._m, self.rotation_rad, self.scale_px_per_m
         c, sn = math.cos(th), math.sin(th)
-        right = np.array([0.0, sn, c * m])
-        up = np.array([0.0, c, -sn * m])
-        back = np.array([-m, 0.0, 0.0])
+        cy, sy = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        r0 = np.array([sy, 0.0, m * cy])  # image right before the roll
+        u0 = np.array([0.0, 1.0, 0.0])
+        right = c * r0 + sn * u0
+        up = c * u0 - sn * r0
+        back = np.array([-m * cy, 0.0, sy])  # r0 x u0
         centre_px = np.array([(self.width_px - 1) / 2.0, (self.height_px - 1) / 2.0])
         rot2 = np.array([[c, -sn], [sn, c]])
         a, b = rot2.T @ (centre_px - np.asarray(self.translation_px)) / s
-        u, v = m * a, -b
-        eye = np.array([-m * self.distance_m, v, u])
+        eye = a * r0 - b * u0 + self.distance_m * back
         return eye, np.stack([right, up, back], axis=1)
 
     def _ndc_scales(self):

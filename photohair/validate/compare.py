@@ -170,8 +170,8 @@ def project_strands_px(strands_m, registration, width_px: int, height_px: int) -
     Parameters
     ----------
     strands_m : (S, n, 3) array, or a sequence of (n, 3) or (n, 2) arrays
-        3D strands are projected with the registered orthographic camera (which keeps only
-        ``(z, y)``); 2D ones are side-view ``(u, v)`` already.
+        3D strands are projected with the registered orthographic camera (its yaw included);
+        2D ones are side-view ``(u, v)`` already (sagittal points).
     registration : Registration
     width_px, height_px : int
         The photo's size.
@@ -185,8 +185,11 @@ def project_strands_px(strands_m, registration, width_px: int, height_px: int) -
         s = np.asarray(s, dtype=np.float64)
         if s.ndim != 2 or s.shape[1] not in (2, 3) or len(s) == 0:
             raise ReportError(f"a strand must be (n, 3) or (n, 2) points, got shape {s.shape}")
-        uv = s[:, [2, 1]] if s.shape[1] == 3 else s
-        out.append(np.asarray(registration.to_pixels(uv), dtype=np.float64).reshape(-1, 2))
+        if s.shape[1] == 3 and getattr(registration, "yaw_rad", 0.0) != 0.0:
+            px = registration.project(s)
+        else:  # a profile keeps only (z, y)
+            px = registration.to_pixels(s[:, [2, 1]] if s.shape[1] == 3 else s)
+        out.append(np.asarray(px, dtype=np.float64).reshape(-1, 2))
     return out
 
 
@@ -254,7 +257,7 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
     head : Head, trimesh.Trimesh or None
         Drawn as an occluder (hair behind it leaves the mask).
     registration : Registration
-        Side view -> photo pixels.
+        Head -> photo pixels: the render is seen from its camera, yaw included.
     width, height : int
         Photo size in pixels.
     colour : photohair.render.HairColour or photohair.photo.HairColour, optional

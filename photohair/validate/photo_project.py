@@ -166,18 +166,19 @@ def scaled_registration(reg, f: float):
     tx, ty = reg.translation_px
     c = 0.5 * (f - 1.0)
     return Registration(reg.scale_px_per_m * f, reg.rotation_rad, (tx * f + c, ty * f + c),
-                        reg.mirror)
+                        reg.mirror, reg.yaw_rad)
 
 
 def project_registration(project, head, photo_hw):
-    """``(Registration, info)`` of a photo project: its own, or fitted to its clicked landmarks."""
-    from photohair.photo import Registration, register_landmarks
+    """``(Registration, info)`` of a photo project: its own, or fitted to its clicked landmarks
+    (the head's yaw estimated: :func:`photohair.photo.register_head_landmarks`)."""
+    from photohair.photo import Registration, register_head_landmarks
 
     blk = project.photo
     if blk.registration is not None:
         return Registration.from_dict(blk.registration), {"source": "project"}
     if len(blk.landmarks_px) >= 2:
-        fit = register_landmarks(head.landmarks, blk.landmarks_px, weights=blk.landmark_weights or None)
+        fit = register_head_landmarks(head, blk.landmarks_px, weights=blk.landmark_weights or None)
         return fit.registration, {"source": "landmarks", "rms_px": fit.rms_px,
                                   "residuals_px": dict(fit.residuals_px) if isinstance(fit.residuals_px, Mapping)
                                   else _jsonable(fit.residuals_px)}

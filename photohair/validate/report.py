@@ -208,10 +208,11 @@ def write_report(project_path, out_dir, *, progress=None, settings=None,
     from photohair.photo.profile import check_profile_view
 
     rms = reg_info.get("rms_px")
-    if rms is None and len(project.photo.landmarks_px) >= 3:  # how well the clicks fit a side view at all
+    if rms is None and len(project.photo.landmarks_px) >= 3:  # how well the clicks fit this camera at all
         from photohair.photo import register_landmarks
 
-        rms = register_landmarks(head.landmarks, project.photo.landmarks_px).rms_px
+        rms = register_landmarks(head.landmarks, project.photo.landmarks_px, yaw_rad=reg.yaw_rad,
+                                 depths_m=head.landmark_depths_m).rms_px
     profile = check_profile_view(photo, landmark_rms_px=rms, registration=reg, head=head)
 
     t = stage("mask_colour", 0.15)
