@@ -395,7 +395,7 @@ def register_landmarks(model_uv: Mapping, photo_px: Mapping, weights: Mapping | 
     for mir in candidates:
         if yaw_rad is not None or len(names) < 3:
             yaw = 0.0 if yaw_rad is None else float(yaw_rad)
-            cand = _fit_at_yaw(names, q0, p, w, d, mir, yaw, outlier_threshold_px, min_points_for_outliers)
+            cand = _fit_at_yaw(names, q0, p, w, d, mir, yaw, outlier_threshold_px, min_points_for_outliers)[:2]
         else:
             cand = _fit_yaw(names, q0, p, w, d, mir, outlier_threshold_px, min_points_for_outliers)
         if best is None or cand[0] < best[0] - 1e-9 * max(1.0, cand[1].registration.scale_px_per_m):
@@ -421,7 +421,7 @@ def _fit_yaw(names, q0, p, w, d, mir, thr, min_out):
     lo = -MAX_YAW_RAD if np.any(d > 0) else 0.0
 
     def score(yaw):
-        return _fit_at_yaw(names, q0, p, w, d, mir, float(yaw), thr, min_out)[0]
+        return _fit_at_yaw(names, q0, p, w, d, mir, float(yaw), thr, min_out)[2]
 
     grid = np.linspace(lo, MAX_YAW_RAD, int(round(math.degrees(MAX_YAW_RAD - lo) / 2.0)) + 1)
     scores = [score(y) for y in grid]
@@ -431,11 +431,12 @@ def _fit_yaw(names, q0, p, w, d, mir, thr, min_out):
     yaw = float(res.x) if res.fun <= scores[k] else float(grid[k])
     if abs(yaw) < MIN_YAW_RAD:
         yaw = 0.0
-    return _fit_at_yaw(names, q0, p, w, d, mir, yaw, thr, min_out)
+    fit = _fit_at_yaw(names, q0, p, w, d, mir, yaw, thr, min_out)
+    return fit[2], fit[1]
 
 
 def _fit_at_yaw(names, q0, p, w, d, mir, yaw, outlier_threshold_px, min_points_for_outliers):
-    """``(score, LandmarkFit)``: the least-squares similarity of the landmarks seen at ``yaw``.
+    """``(score, LandmarkFit, tls)``: the least-squares similarity of the landmarks seen at ``yaw``.
 
     Seen at yaw psi a landmark (u, v) at depth |x| = d on the photographed side lies on the
     image plane at ``(u cos psi - d sin psi, v)``; the profile (psi = 0) uses ``(u, v)`` itself.
@@ -444,6 +445,7 @@ def _fit_at_yaw(names, q0, p, w, d, mir, yaw, outlier_threshold_px, min_points_f
     qu = q0[:, 0] if yaw == 0.0 else q0[:, 0] * math.cos(yaw) - d * math.sin(yaw)
     q = np.column_stack([m * qu, -q0[:, 1]])
     inl = np.ones(len(names), dtype=bool)
+    thr = math.inf
     if len(names) >= min_points_for_outliers:
         a, t = _pair_models(q, p)
         if a.size:
@@ -470,7 +472,10 @@ def _fit_at_yaw(names, q0, p, w, d, mir, yaw, outlier_threshold_px, min_points_f
     rms = float(math.sqrt(np.sum(w[inl] * res[inl] ** 2) / np.sum(w[inl])))
     # compare the mirror choices on the same footing: robust score over all landmarks
     score = float(np.median(res)) + rms if len(names) >= min_points_for_outliers else rms
-    return score, LandmarkFit(reg, dict(zip(names, map(float, res))), dict(zip(names, map(bool, inl))), rms)
+    # and the yaws by truncated least squares over all landmarks: an outlier costs its threshold,
+    # so a yaw cannot win by calling the one landmark that tells it (the ear) an outlier
+    tls = float(math.sqrt(np.sum(w * np.minimum(res, thr) ** 2) / np.sum(w)))
+    return score, LandmarkFit(reg, dict(zip(names, map(float, res))), dict(zip(names, map(bool, inl))), rms), tls
 
 
 _CASCADE = None
