@@ -15,7 +15,7 @@ from scipy.signal import savgol_filter
 from scipy.spatial.transform import Rotation
 
 from photohair.strand.inverse import inverse_rest_curvatures
-from photohair.strand.params import clip_profile, resample_profile
+from photohair.strand.params import LIMITS, clip_profile, resample_profile
 from photohair.strand.shape import chain
 from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
@@ -31,6 +31,8 @@ SHAPE_MIN_TILT_DEG = 70.0
 #: natural stiffness ended 15 % of their length away).
 GUIDE_REACH_TOLERANCE = 0.01
 REACH_STIFFENING = 4.0
+#: The stiffest a guide gets (StrandParams' upper limit of the Young modulus).
+_MAX_YOUNG_PA = LIMITS["young_modulus_pa"][1]
 REACH_ROUNDS = 2
 #: Waves and curls of the examples' shapes: what is left of a head-frame curvature profile
 #: after a quadratic Savitzky-Golay fit (applied twice) over this much arc length: curls of
@@ -232,7 +234,9 @@ def stiffen_until_held(params, held, result, targets, resolve, free=None):
 
     off = deviation(result.points[:len(params)], np.arange(len(params)))
     for _ in range(REACH_ROUNDS):
-        idx = np.nonzero((off > GUIDE_REACH_TOLERANCE)
+        # never past the stiffest modulus a strand may have (StrandParams' range)
+        gain = np.array([min(REACH_STIFFENING, _MAX_YOUNG_PA / p.young_modulus_pa) for p in params])
+        idx = np.nonzero((off > GUIDE_REACH_TOLERANCE) & (gain > 1.0 + 1e-9)
                          & (True if free is None else np.asarray(free)))[0]
         if not len(idx):
             break
@@ -241,8 +245,8 @@ def stiffen_until_held(params, held, result, targets, resolve, free=None):
             q = resample_profile(np.asarray(held[g]), len(params[g].rest_curvature))
             q0 = np.asarray(params[g].rest_curvature)
             stiffer.append(params[g].replace(
-                young_modulus_pa=REACH_STIFFENING * params[g].young_modulus_pa,
-                rest_curvature=clip_profile(q + (q0 - q) / REACH_STIFFENING)))
+                young_modulus_pa=min(gain[g] * params[g].young_modulus_pa, _MAX_YOUNG_PA),
+                rest_curvature=clip_profile(q + (q0 - q) / gain[g])))
         sub = resolve(idx, stiffer)
         new = deviation(sub.points, idx)
         better = new < off[idx]

@@ -1,0 +1,197 @@
+"""Strokes traced over a photo of a turned head, in the side view (issue 12: three-quarter photos).
+
+A side view loses the depth x of what it shows; a photo of a head turned by a yaw psi
+(:class:`~photohair.photo.registration.Registration`) mixes it into the picture: a point (x, y, z)
+lands at ``m z cos(psi) + x sin(psi)`` across the photo.  So a stroke traced on the photo needs
+a depth to become a side-view stroke, and each kind has its own, from what it stands for:
+
+* **hairline** (a curve on the scalp): each point is where its pixel's ray first meets the head
+  mesh; points whose ray misses the head take the depth of the nearest point that hits (along
+  the stroke).
+* **strand** (a strand, drawn root first, hanging in a plane along the head as a side-view
+  stroke does): its root is where the root pixel's ray meets the head (or the head's point
+  nearest that ray), and the whole stroke lies in the plane x = x_root, parallel to the
+  sagittal plane.
+* **volume** and **cut** (the hair's outline): the outline of a body turned about its vertical
+  axis is not on one plane.  The head's horizontal section is taken as an ellipse of half-width A
+  (x) and half-depth B (z) about the head's axis: its outline seen at yaw psi lies
+  ``sqrt(A^2 sin^2 psi + B^2 cos^2 psi)`` from the axis, its side-view outline B, so an outline
+  stroke's u is the photo's stretched by ``B / sqrt(A^2 sin^2 psi + B^2 cos^2 psi)`` (1 for a round
+  head, 1 / cos(psi) for a flat one).
+* anything else (parting, tie, ...): the sagittal plane (``Registration.to_side_view``).
+
+At psi = 0 every rule is ``Registration.to_side_view`` itself (the profile, unchanged).
+
+:func:`side_view_to_photo` is the way back (where a side-view stroke shows on the photo: the
+hair mask's seeds, the traced strokes of the comparison): a hairline point's depth is the head's
+surface seen from the camera's side along X at its (u, v), a strand's the root's, so that
+tracing a stroke and mapping it back gives the traced pixels (where the ray's first hit is also
+the head's outermost point along X, i.e. away from the ear's and the nose's shadows).
+
+Limits: a strand's plane is its root's, so a strand that leaves the crown and falls down the
+side of the head is placed as if it hung in the root's plane; the app's side-view canvas shows
+the photo under the strokes through the sagittal map, so over a turned head a hairline or a
+strand lands beside the hair it was traced on (the result view and the report show it from the
+photo's camera).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from photohair.errors import RegistrationError
+
+__all__ = ["stroke_to_side_view", "side_view_to_photo", "outline_registration", "outline_stretch"]
+
+#: Stroke kinds taken as the hair's outline.
+OUTLINE_KINDS = ("volume", "cut")
+
+
+def _sagittal_points(px, registration) -> np.ndarray:
+    """(n, 3) the sagittal-plane points (0, v, u) under the pixels."""
+    uv = np.asarray(registration.to_side_view(px), dtype=np.float64).reshape(-1, 2)
+    return np.column_stack([np.zeros(len(uv)), uv[:, 1], uv[:, 0]])
+
+
+def _first_hits(mesh, origins, direction) -> np.ndarray:
+    """(n, 3) where each ray (origin, direction) first meets the mesh; NaN for a miss."""
+    out = np.full((len(origins), 3), np.nan)
+    if len(origins) == 0:
+        return out
+    dirs = np.broadcast_to(direction, origins.shape).copy()
+    loc, ray, _ = mesh.ray.intersects_location(origins, dirs, multiple_hits=True)
+    if len(loc) == 0:
+        return out
+    t = np.einsum("ij,ij->i", loc - origins[ray], dirs[ray])
+    order = np.lexsort((t, ray))
+    first = np.ones(len(order), bool)
+    first[1:] = ray[order][1:] != ray[order][:-1]
+    out[ray[order][first]] = loc[order][first]
+    return out
+
+
+def _nearest_on_ray(mesh, origin, direction, reach_m: float) -> np.ndarray:
+    """The head point nearest a ray that misses it (sampled along ``+-reach_m``)."""
+    import trimesh
+
+    ts = np.linspace(-reach_m, reach_m, 81)
+    pts = origin[None] + ts[:, None] * direction[None]
+    closest, dist, _ = trimesh.proximity.closest_point(mesh, pts)
+    return closest[int(np.argmin(dist))]
+
+
+def _rays(px, registration, head):
+    mesh = getattr(head, "mesh", head)
+    f = np.asarray(registration.view_direction, dtype=np.float64)
+    reach = 2.0 * float(np.max(np.abs(np.asarray(mesh.bounds)))) + 0.1
+    on_plane = _sagittal_points(px, registration)
+    return mesh, f, reach, on_plane
+
+
+def _at_depth(on_plane, f, x) -> np.ndarray:
+    """Side-view (u, v) of the points of the pixels' rays at depth x (the rays cross x = 0 at
+    ``on_plane``; ``f`` their direction, never parallel to the sagittal plane below 90 deg yaw)."""
+    t = np.asarray(x, dtype=np.float64) / f[0]
+    p = on_plane + t[:, None] * f[None]
+    return np.column_stack([p[:, 2], p[:, 1]])
+
+
+def outline_stretch(registration, head) -> float:
+    """``B / sqrt(A^2 sin^2 psi + B^2 cos^2 psi)``: how much an outline's u is stretched from the
+    photo (see the module), A and B the head's half-width and half-depth (its bounding box)."""
+    mesh = getattr(head, "mesh", head)
+    lo, hi = np.asarray(mesh.bounds, dtype=np.float64)
+    a, b = 0.5 * (hi[0] - lo[0]), 0.5 * (hi[2] - lo[2])
+    psi = float(registration.yaw_rad)
+    return b / math.sqrt((a * math.sin(psi)) ** 2 + (b * math.cos(psi)) ** 2)
+
+
+def outline_registration(registration, head):
+    """The registration whose side-view map the outline strokes use: the same camera but the
+    yaw whose 1 / cos is :func:`outline_stretch` (the head's axis stays where it is)."""
+    from photohair.photo.registration import Registration
+
+    if registration.yaw_rad == 0.0:
+        return registration
+    k = outline_stretch(registration, head)
+    eff = math.acos(min(1.0, 1.0 / k)) if k > 1.0 else 0.0
+    return Registration(registration.scale_px_per_m, registration.rotation_rad, registration.translation_px,
+                        registration.mirror, math.copysign(eff, registration.yaw_rad))
+
+
+def stroke_to_side_view(px, kind: str, registration, head) -> np.ndarray:
+    """Side-view (u, v) metres of a stroke traced on a registered photo (the module's rules).
+
+    Parameters
+    ----------
+    px : (n, 2) array_like
+        The stroke in photo pixels, in drawing order (a strand's root first).
+    kind : str
+        The stroke kind (``hairline``, ``strand``, ``volume``, ``cut``, ...).
+    registration : Registration
+    head : Head or trimesh.Trimesh
+        The registered head (centred frame).
+
+    Returns
+    -------
+    (n, 2) float64
+    """
+    pts = np.asarray(px, dtype=np.float64).reshape(-1, 2)
+    if not np.all(np.isfinite(pts)):
+        raise RegistrationError("the stroke's photo pixels contain NaN or inf")
+    if registration.yaw_rad == 0.0 or len(pts) == 0:
+        return np.asarray(registration.to_side_view(pts), dtype=np.float64).reshape(-1, 2)
+    if kind in OUTLINE_KINDS:
+        return np.asarray(outline_registration(registration, head).to_side_view(pts), np.float64).reshape(-1, 2)
+    if kind not in ("hairline", "strand"):
+        return np.asarray(registration.to_side_view(pts), dtype=np.float64).reshape(-1, 2)
+    mesh, f, reach, on_plane = _rays(pts, registration, head)
+    if kind == "strand":
+        hit = _first_hits(mesh, on_plane[:1] - reach * f, f)[0]
+        if not np.all(np.isfinite(hit)):
+            hit = _nearest_on_ray(mesh, on_plane[0], f, reach)
+        return _at_depth(on_plane, f, np.full(len(pts), hit[0]))
+    hits = _first_hits(mesh, on_plane - reach * f, f)
+    ok = np.isfinite(hits[:, 0])
+    if not ok.any():
+        x = np.full(len(pts), _nearest_on_ray(mesh, on_plane[0], f, reach)[0])
+    else:
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        x = np.interp(s, s[ok], hits[ok, 0])
+    return _at_depth(on_plane, f, x)
+
+
+def _side_depths(mesh, uv, camera_side: float, reach: float) -> np.ndarray:
+    """x of the head's surface first met along X from the camera's side (``camera_side`` -1: the
+    camera at -X) at each side-view (u, v); NaN where the line misses the head."""
+    origins = np.column_stack([np.full(len(uv), camera_side * reach), uv[:, 1], uv[:, 0]])
+    return _first_hits(mesh, origins, np.array([-camera_side, 0.0, 0.0]))[:, 0]
+
+
+def side_view_to_photo(uv, kind: str, registration, head) -> np.ndarray:
+    """Photo pixels (n, 2) of a side-view stroke (n, 2) metres: the inverse of
+    :func:`stroke_to_side_view` (see the module)."""
+    pts = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
+    if registration.yaw_rad == 0.0 or len(pts) == 0:
+        return np.asarray(registration.to_pixels(pts), dtype=np.float64).reshape(-1, 2)
+    if kind in OUTLINE_KINDS:
+        return np.asarray(outline_registration(registration, head).to_pixels(pts), np.float64).reshape(-1, 2)
+    if kind not in ("hairline", "strand"):
+        return np.asarray(registration.to_pixels(pts), dtype=np.float64).reshape(-1, 2)
+    mesh = getattr(head, "mesh", head)
+    reach = 2.0 * float(np.max(np.abs(np.asarray(mesh.bounds)))) + 0.1
+    side = -1.0 if not registration.mirror else 1.0
+    if kind == "strand":
+        x0 = _side_depths(mesh, pts[:1], side, reach)[0]
+        if not np.isfinite(x0):
+            origin = np.array([0.0, pts[0, 1], pts[0, 0]])
+            x0 = _nearest_on_ray(mesh, origin, np.array([1.0, 0.0, 0.0]), reach)[0]
+        x = np.full(len(pts), x0)
+    else:
+        xs = _side_depths(mesh, pts, side, reach)
+        ok = np.isfinite(xs)
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        x = np.interp(s, s[ok], xs[ok]) if ok.any() else np.zeros(len(pts))
+    return np.asarray(registration.project(np.column_stack([x, pts[:, 1], pts[:, 0]])), np.float64)
