@@ -48,7 +48,9 @@ class StrokeActions:
             from photohair.photo.headmask import hairline_allowed_px
             allowed = hairline_allowed_px(mesh, reg, self.state.photo.rgb.shape)
         snapped = snap_stroke(self.state.photo, px, kind, allowed_mask=allowed)
-        return reg.to_side_view(snapped)
+        # over a turned head's photo each kind takes its own depth (photohair.photo.turned)
+        from photohair.photo.turned import stroke_to_side_view
+        return stroke_to_side_view(snapped, kind, reg, self.head())
 
     def _can_snap(self, kind: str) -> bool:
         return (kind in ("strand", "hairline", "volume") and self.state.photo is not None

@@ -11,7 +11,13 @@ side view, in side-view coordinates (u, v) = (z, y), metres, in the centred head
 - ``top`` (vertex): the highest point of the profile;
 - ``back`` (opisthocranion): the rearmost profile point above the nose tip's height;
 - ``ear`` (tragus, approximate): the ear is taken as the vertices whose |x| is at least 90 % of
-  the head's half-width; the landmark is its front edge (largest z) at its median height.
+  the head's half-width; the landmark is its front edge (largest z) at its median height;
+- ``eye_near`` and ``eye_far`` (the pupils, approximate; for three-quarter photos, where both eyes
+  show): ``EYE_HALF_SPAN_M`` (half the mean adult interpupillary distance, 63 mm) from the
+  sagittal plane at the nasion's height, as far forward as the rim of its orbit (the median depth
+  of the face seen from the front on a 12 mm circle around it: a mesh with open eye sockets has no
+  eyeball to hit); one side-view point for both, the eye nearer the camera and the other one
+  (their depths differ: :func:`landmark_depths`).
 
 The midline landmarks come from the sagittal section (the mesh cut by the plane x = 0), whose
 front/back envelope is the side-view profile.  ``python docs/scripts/make_head_landmarks.py``
@@ -28,9 +34,11 @@ from photohair.errors import MeshError
 __all__ = ["LANDMARK_NAMES", "MIDLINE_LANDMARKS", "sagittal_profile", "compute_landmarks", "landmark_depths",
            "main"]
 
-LANDMARK_NAMES = ("nose_tip", "chin", "forehead", "top", "back", "ear")
+LANDMARK_NAMES = ("nose_tip", "chin", "forehead", "top", "back", "ear", "eye_near", "eye_far")
 #: The landmarks on the sagittal plane (x = 0); the others lie on the side of the head.
 MIDLINE_LANDMARKS = ("nose_tip", "chin", "forehead", "top", "back")
+#: Half the mean adult interpupillary distance (63 mm; Dodgson 2004), metres.
+EYE_HALF_SPAN_M = 0.0315
 
 
 def sagittal_profile(mesh: trimesh.Trimesh) -> np.ndarray:
@@ -92,6 +100,7 @@ def compute_landmarks(mesh: trimesh.Trimesh) -> dict:
         forehead = fore[np.argmax(fore[:, 0])] if len(fore) else nasion
     else:
         forehead = top
+        nasion = np.array([nose[0], nose[1] + 0.02])
     high = prof[v > nose[1]]
     back = high[np.argmin(high[:, 0])] if len(high) else prof[np.argmin(u)]
     verts = np.asarray(mesh.vertices)
@@ -102,6 +111,7 @@ def compute_landmarks(mesh: trimesh.Trimesh) -> dict:
     if len(near) == 0:
         near = ear_v
     ear = (float(near[:, 2].max()), float(vy))
+    eye = _eye(mesh, float(nasion[1]), float(nasion[0]))
     out = {
         "nose_tip": nose,
         "chin": chin,
@@ -109,17 +119,38 @@ def compute_landmarks(mesh: trimesh.Trimesh) -> dict:
         "top": top,
         "back": back,
         "ear": ear,
+        "eye_near": eye,
+        "eye_far": eye,
     }
     return {k: (float(p[0]), float(p[1])) for k, p in out.items()}
 
 
-def landmark_depths(mesh: trimesh.Trimesh, landmarks) -> dict:
-    """Each landmark's distance |x| from the sagittal plane, metres: what a yawed photo sees of it.
+def _eye(mesh: trimesh.Trimesh, height_m: float, fallback_z: float) -> tuple:
+    """Side-view (u, v) of the pupil: at x = EYE_HALF_SPAN_M and the nasion's height, as far
+    forward as the orbit's rim (the median depth of the face's front surface on a 12 mm circle
+    around it, each ray's first hit from the front)."""
+    hi = np.asarray(mesh.bounds)[1]
+    a = np.linspace(0.0, 2.0 * np.pi, 16, endpoint=False)
+    origins = np.column_stack([EYE_HALF_SPAN_M + 0.012 * np.cos(a), height_m + 0.012 * np.sin(a),
+                               np.full(len(a), hi[2] + 0.1)])
+    loc, ray, _ = mesh.ray.intersects_location(origins, np.tile([0.0, 0.0, -1.0], (len(a), 1)),
+                                               multiple_hits=True)
+    if len(loc) == 0:
+        return fallback_z, height_m
+    front = np.full(len(a), -np.inf)
+    np.maximum.at(front, ray, loc[:, 2])
+    return float(np.median(front[np.isfinite(front)])), height_m
 
-    The midline landmarks (``MIDLINE_LANDMARKS``) are 0 by definition.  Any other (the ``ear``,
-    or a name of the user's landmarks file) lies on the side of the head: its |x| is the head's
-    outermost |x| among the vertices within 1 cm of its side-view (u, v) (the tragus sits on the
-    ear, which is the head's widest part at that place).
+
+def landmark_depths(mesh: trimesh.Trimesh, landmarks) -> dict:
+    """Each landmark's distance from the sagittal plane toward the camera, metres: what a yawed
+    photo sees of it (positive: on the photographed side of the head, negative: the far side).
+
+    The midline landmarks (``MIDLINE_LANDMARKS``) are 0 by definition; ``eye_near`` is
+    ``EYE_HALF_SPAN_M``, ``eye_far`` minus that.  Any other (the ``ear``, or a name of the user's
+    landmarks file) lies on the photographed side of the head: the head's outermost |x| among the
+    vertices within 1 cm of its side-view (u, v) (the tragus sits on the ear, which is the head's
+    widest part at that place).
 
     Parameters
     ----------
@@ -136,6 +167,9 @@ def landmark_depths(mesh: trimesh.Trimesh, landmarks) -> dict:
     for name, uv in landmarks.items():
         if name in MIDLINE_LANDMARKS:
             out[name] = 0.0
+            continue
+        if name in ("eye_near", "eye_far"):
+            out[name] = EYE_HALF_SPAN_M if name == "eye_near" else -EYE_HALF_SPAN_M
             continue
         near = np.hypot(v[:, 2] - float(uv[0]), v[:, 1] - float(uv[1])) <= 0.01
         out[name] = float(np.abs(v[near, 0]).max()) if near.any() else 0.0

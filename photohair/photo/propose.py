@@ -16,7 +16,9 @@ From a registered photo's hair mask and the head's silhouette in the photo,
   project has none and only if it gives a scalp.
 
 And the face sphere from the head's landmarks when the project has none.
-All geometry is done in photo pixels and returned in side-view metres.
+All geometry is done in photo pixels and returned in side-view metres (over a photo of a turned
+head by the rules of :mod:`photohair.photo.turned`: the volume and cut strokes as outlines, the
+hairline on the head).
 """
 
 from __future__ import annotations
@@ -164,6 +166,7 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     Proposal
     """
     from photohair.photo.headmask import face_sphere_from_landmarks, head_silhouette_px
+    from photohair.photo.turned import outline_registration, stroke_to_side_view
     from photohair.validate.metrics import closed_silhouette
 
     m = np.asarray(mask, bool)
@@ -185,9 +188,10 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     px_ok = np.clip(probe, 0, [W - 1, H - 1])
     on_skin = inside_img & headm[px_ok[:, 1], px_ok[:, 0]]
     on_border = (c[:, 0] < 2) | (c[:, 0] > W - 3) | (c[:, 1] < 2) | (c[:, 1] > H - 3)
-    uv = np.asarray(registration.to_side_view(c), dtype=np.float64)
+    outline = outline_registration(registration, head)
+    uv = np.asarray(outline.to_side_view(c), dtype=np.float64)
     # outward normal in the side view (v up): map a short step and compare
-    uv_out = np.asarray(registration.to_side_view(c + out_n), dtype=np.float64) - uv
+    uv_out = np.asarray(outline.to_side_view(c + out_n), dtype=np.float64) - uv
     uv_out /= np.maximum(np.linalg.norm(uv_out, axis=1, keepdims=True), 1e-12)
 
     # cuts: wherever strands leave the hair (its whole outline but the image's border); the
@@ -201,7 +205,7 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
     runs = _runs(~on_skin & ~on_border & ~lower_end)
     if runs and _length(c[runs[0]]) >= MIN_RUN_PX:
         vol_px = _resample_px(c[runs[0]], STEP_PX)
-        volume = np.asarray(registration.to_side_view(vol_px), dtype=np.float64)
+        volume = np.asarray(outline.to_side_view(vol_px), dtype=np.float64)
         if volume[0, 0] < volume[-1, 0]:  # front (larger u) first
             volume = volume[::-1]
         notes.append(f"volume stroke: {len(volume)} points along {_length(vol_px):.0f} px of outline")
@@ -214,7 +218,7 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
         if _length(seg_px) < MIN_RUN_PX:
             break
         seg_px = _extend(_resample_px(seg_px, STEP_PX), CUT_EXTEND_PX)
-        cuts.append(np.asarray(registration.to_side_view(seg_px), dtype=np.float64))
+        cuts.append(np.asarray(outline.to_side_view(seg_px), dtype=np.float64))
     notes.append(f"{len(cuts)} cut stroke(s) along the hair's outline")
 
     # hairline: hair against skin on the head, when the project has none
@@ -223,7 +227,7 @@ def propose_strokes(mask, head, registration, *, scalp_low_v: float | None = Non
         runs = _runs(on_skin & ~on_border)
         if runs and _length(c[runs[0]]) >= 2 * MIN_RUN_PX:
             hl_px = _resample_px(c[runs[0]], STEP_PX)
-            cand = np.asarray(registration.to_side_view(hl_px), dtype=np.float64)
+            cand = stroke_to_side_view(hl_px, "hairline", registration, head)
             try:
                 from photohair.head import scalp_from_hairline
 

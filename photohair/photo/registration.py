@@ -354,9 +354,9 @@ def register_landmarks(model_uv: Mapping, photo_px: Mapping, weights: Mapping | 
         midline landmarks only (all ``depths_m`` 0), +psi and -psi fit alike and the yaw
         toward the face (psi >= 0) is taken: the clicked nose, chin and forehead show.
     depths_m : dict name -> float, optional
-        Each landmark's distance |x| from the sagittal plane, metres (``Head.landmark_depths_m``:
-        0 for the midline ones, the head's half-width at the ear); missing names are 0.  The
-        landmark is taken on the photographed side of the head.
+        Each landmark's distance from the sagittal plane toward the camera, metres
+        (``Head.landmark_depths_m``: 0 for the midline ones, the head's half-width at the ear,
+        negative for the far eye); missing names are 0.
     outlier_threshold_px : float, optional
         Residual above which a landmark is an outlier.  Default: 2.5 robust standard deviations
         of the least-median-of-squares fit, at least 1 px.
@@ -386,8 +386,8 @@ def register_landmarks(model_uv: Mapping, photo_px: Mapping, weights: Mapping | 
         if not np.all(np.isfinite(w)) or np.any(w <= 0):
             raise RegistrationError(f"landmark weights must be finite and > 0, got {dict(zip(names, w))}")
     d = np.array([float((depths_m or {}).get(n, 0.0)) for n in names])
-    if not np.all(np.isfinite(d)) or np.any(d < 0):
-        raise RegistrationError(f"landmark depths must be finite and >= 0 (|x| in metres), got {dict(zip(names, d))}")
+    if not np.all(np.isfinite(d)):
+        raise RegistrationError(f"landmark depths must be finite (metres), got {dict(zip(names, d))}")
     if yaw_rad is not None and not (math.isfinite(float(yaw_rad)) and abs(float(yaw_rad)) <= MAX_YAW_RAD):
         raise RegistrationError(f"yaw_rad must be within +-{math.degrees(MAX_YAW_RAD):.0f} deg, got {yaw_rad}")
     candidates = [False, True] if mirror is None else [bool(mirror)]
@@ -418,7 +418,7 @@ def _fit_yaw(names, q0, p, w, d, mir, thr, min_out):
     """``(score, LandmarkFit)`` with the yaw that fits best (see :func:`register_landmarks`)."""
     from scipy.optimize import minimize_scalar
 
-    lo = -MAX_YAW_RAD if np.any(d > 0) else 0.0
+    lo = -MAX_YAW_RAD if np.any(d != 0) else 0.0
 
     def score(yaw):
         return _fit_at_yaw(names, q0, p, w, d, mir, float(yaw), thr, min_out)[2]
@@ -438,7 +438,7 @@ def _fit_yaw(names, q0, p, w, d, mir, thr, min_out):
 def _fit_at_yaw(names, q0, p, w, d, mir, yaw, outlier_threshold_px, min_points_for_outliers):
     """``(score, LandmarkFit, tls)``: the least-squares similarity of the landmarks seen at ``yaw``.
 
-    Seen at yaw psi a landmark (u, v) at depth |x| = d on the photographed side lies on the
+    Seen at yaw psi a landmark (u, v) at the depth d toward the camera (x = -m d) lies on the
     image plane at ``(u cos psi - d sin psi, v)``; the profile (psi = 0) uses ``(u, v)`` itself.
     """
     m = -1.0 if mir else 1.0

@@ -333,7 +333,7 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
                      photo_mask=None, *, boundary_tolerance_px: float = 2.0,
                      boundary_closing_px: int = 3, orientation_method: str = ORIENTATION_METHOD,
                      orientation_sigma_px: float = ORIENTATION_SIGMA_PX,
-                     min_coherence: float = 0.0) -> Comparison:
+                     min_coherence: float = 0.0, head=None) -> Comparison:
     """Compare a render with the photograph it was traced from.
 
     Parameters
@@ -364,6 +364,10 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
         strands of known direction (docs/validate.md).
     min_coherence : float
         Orientation agreement only where both coherences reach this.
+    head : Head, optional
+        The registered head: over a turned head's photo the traced strokes are placed on the
+        photo by :func:`photohair.photo.turned.side_view_to_photo` (without it, by the sagittal
+        map ``registration.to_pixels``; the same in profile).
 
     Returns
     -------
@@ -381,8 +385,13 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
     if rgba.shape[:2] != (h, w) or rmask.shape != (h, w):
         raise PhotoError(f"render is {rgba.shape[1]}x{rgba.shape[0]} but the photo is {w}x{h}; "
                          "render at the photo's resolution (render_for_photo)")
-    traced_px = [np.asarray(registration.to_pixels(np.asarray(s, np.float64)), np.float64).reshape(-1, 2)
-                 for s in traced_strokes_uv]
+    if head is not None:
+        from photohair.photo.turned import side_view_to_photo
+
+        traced_px = [side_view_to_photo(s, "strand", registration, head) for s in traced_strokes_uv]
+    else:
+        traced_px = [np.asarray(registration.to_pixels(np.asarray(s, np.float64)), np.float64).reshape(-1, 2)
+                     for s in traced_strokes_uv]
     if photo_mask is None:
         if not traced_px:
             raise PhotoError("without a photo_mask the comparison needs traced strand strokes to seed the hair mask")

@@ -158,7 +158,7 @@ class _Problem:
             infer = InferenceMemo(maxsize=256)
         self.infer = infer
         self.names, self.kinds = [], []
-        self.hairline_to = _hairline_targets(p, ctx.registration, ctx.mask)
+        self.hairline_to = _hairline_targets(p, ctx.registration, ctx.mask, ctx.head)
         # the strongest levers first: the search's first steps go along them in this order (on
         # the benchmark's views: the hairline off the skin, the cuts onto the outline, then
         # the volume, the face sphere and the lengths)
@@ -257,7 +257,7 @@ class _Problem:
         return value, m
 
 
-def _hairline_targets(project, registration, mask):
+def _hairline_targets(project, registration, mask, head=None):
     """Where the "hairline" lever moves the hairline's points at x = 1 (side-view metres), or
     None when every point already lies well inside the photo's hair.
 
@@ -267,11 +267,13 @@ def _hairline_targets(project, registration, mask):
     over the forehead, the temple or the neck, outside every cut.  Each point less than
     ``HAIRLINE_INSET_PX`` inside the hair mask (or outside it) goes to the nearest pixel that
     far inside; points deeper in the hair (a hairline the hair covers) and the two ends (on the
-    head's outline, where the scalp's contour closes through the midline) stay.
+    head's outline, where the scalp's contour closes through the midline) stay.  Over a turned
+    head's photo the points go to and from the photo on the head (photohair.photo.turned).
     """
     import cv2
 
     from photohair.photo.headmask import nearest_inside_px
+    from photohair.photo.turned import side_view_to_photo, stroke_to_side_view
 
     if project.hairline is None or mask is None or not np.any(mask):
         return None
@@ -283,7 +285,7 @@ def _hairline_targets(project, registration, mask):
     if not deep.any():
         return None
     uv = np.asarray(project.hairline.points, np.float64)
-    px = np.asarray(registration.to_pixels(uv), np.float64).reshape(-1, 2)
+    px = side_view_to_photo(uv, "hairline", registration, head)
     inside = (px[:, 0] >= 0) & (px[:, 0] < w) & (px[:, 1] >= 0) & (px[:, 1] < h)
     ij = np.clip(np.round(px).astype(int), 0, [w - 1, h - 1])
     move = inside & ~deep[ij[:, 1], ij[:, 0]]
@@ -291,7 +293,7 @@ def _hairline_targets(project, registration, mask):
     if not move.any():
         return None
     target = np.where(move[:, None], nearest_inside_px(deep, px), px)
-    moved = np.asarray(registration.to_side_view(target), np.float64).reshape(-1, 2)
+    moved = stroke_to_side_view(target, "hairline", registration, head)
     return np.where(move[:, None], moved, uv)
 
 

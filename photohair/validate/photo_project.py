@@ -80,8 +80,9 @@ def load_photo_context(project, *, mask=None) -> PhotoContext:
         if not project.strand_strokes:
             raise ReportError("the project has no strand stroke to seed the photo's hair mask: trace one "
                               "strand over the hair first")
-        strand_px = [np.asarray(reg.to_pixels(np.asarray(s.points, np.float64)), np.float64).reshape(-1, 2)
-                     for s in project.strand_strokes]
+        from photohair.photo.turned import side_view_to_photo
+
+        strand_px = [side_view_to_photo(s.points, "strand", reg, head) for s in project.strand_strokes]
         try:
             mask = hair_mask(photo, strand_px)
         except PhotohairError as exc:

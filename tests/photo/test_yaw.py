@@ -245,3 +245,117 @@ def test_render_from_the_recovered_camera_gives_the_photo_mask(head, hairstyle, 
     px = project_strands_px(np.asarray(hairstyle.strands_m)[:5], truth, W, H)
     ref = [profile(truth).to_pixels(s[:, [2, 1]]) for s in scene.strands_m[:5]]
     np.testing.assert_allclose(np.stack(px), np.stack(ref), atol=1e-8)
+
+
+# --- strokes traced over a turned head's photo (photohair.photo.turned) -------------------------
+
+from photohair.photo.turned import outline_stretch, side_view_to_photo, stroke_to_side_view  # noqa: E402
+
+
+def visible_head_points(head, reg: Registration, n: int = 12) -> np.ndarray:
+    """Head points the camera sees: the first hits of rays cast here (trimesh, camera side)."""
+    f = reg.view_direction
+    rng = np.random.default_rng(5)
+    uv = np.column_stack([rng.uniform(-0.06, 0.08, 4 * n), rng.uniform(-0.02, 0.11, 4 * n)])
+    origins = np.column_stack([np.zeros(len(uv)), uv[:, 1], uv[:, 0]]) - 1.0 * f
+    loc, ray, _ = head.mesh.ray.intersects_location(origins, np.tile(f, (len(uv), 1)), multiple_hits=True)
+    first = {}
+    for p, r in zip(loc, ray):
+        if r not in first or (p - origins[r]) @ f < (first[r] - origins[r]) @ f:
+            first[r] = p
+    pts = np.array([first[r] for r in sorted(first)])
+    # keep those that are also the outermost along X on the camera's side (the way back's rule)
+    side = 1.0 if reg.mirror else -1.0
+    keep = [_outermost_x(head, p, side) == pytest.approx(p[0], abs=1e-9) for p in pts]
+    return pts[np.asarray(keep)][:n]
+
+
+def _outermost_x(head, p, side):
+    """x of the head's outermost surface along X on the camera's side, at p's (y, z)."""
+    o = np.array([[side * 1.0, p[1], p[2]]])
+    loc, _, _ = head.mesh.ray.intersects_location(o, np.array([[-side, 0.0, 0.0]]), multiple_hits=True)
+    return loc[np.argmax(side * loc[:, 0]), 0]
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_a_hairline_traced_on_the_photo_lies_on_the_head(head, mirror):
+    reg = Registration(1500.0, 0.1, (200.0, 260.0), mirror, math.radians(40.0))
+    pts = visible_head_points(head, reg)
+    assert len(pts) >= 6
+    px = profile(reg).to_pixels(turn(pts, reg.yaw_rad, mirror)[:, [2, 1]])  # the photo, independently
+    uv = stroke_to_side_view(px, "hairline", reg, head)
+    np.testing.assert_allclose(uv, pts[:, [2, 1]], atol=1e-9)  # the very head points, in the side view
+    np.testing.assert_allclose(side_view_to_photo(uv, "hairline", reg, head), px, atol=1e-6)
+    # the sagittal map alone would put them |x| tan(yaw) off
+    assert np.abs(reg.to_side_view(px)[:, 0] - pts[:, 2]).max() > 0.03
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_a_strand_traced_on_the_photo_hangs_in_its_roots_plane(head, mirror):
+    reg = Registration(1500.0, -0.05, (200.0, 260.0), mirror, math.radians(35.0))
+    root = visible_head_points(head, reg, 3)[0]
+    strand = root + np.column_stack([np.zeros(8), -np.linspace(0, 0.3, 8), -np.linspace(0, 0.06, 8)])
+    px = profile(reg).to_pixels(turn(strand, reg.yaw_rad, mirror)[:, [2, 1]])
+    uv = stroke_to_side_view(px, "strand", reg, head)
+    np.testing.assert_allclose(uv, strand[:, [2, 1]], atol=1e-9)
+    np.testing.assert_allclose(side_view_to_photo(uv, "strand", reg, head), px, atol=1e-6)
+
+
+def test_outline_strokes_take_the_heads_section():
+    """An ellipsoid head's outline seen at a yaw maps onto its side-view outline (the photo's
+    silhouette measured by rasterising the turned ellipsoid); a round head is not stretched, a
+    flat one by 1 / cos(yaw)."""
+    from photohair.photo.headmask import head_silhouette_px
+
+    a_m, b_m = 0.075, 0.1
+    ell = trimesh.creation.icosphere(subdivisions=4)
+    ell.vertices *= [a_m, 0.12, b_m]
+    reg = Registration(1200.0, 0.0, (300.0, 240.0), False, math.radians(50.0))
+    sil = head_silhouette_px(ell, reg, (480, 600))
+    row = sil[240]
+    xs = np.nonzero(row)[0]
+    edges = np.array([[xs.min() - 0.5, 240.0], [xs.max() + 0.5, 240.0]])
+    uv = stroke_to_side_view(edges, "volume", reg, ell)
+    np.testing.assert_allclose(uv[:, 0], [-b_m, b_m], atol=2.0 / 1200.0)  # within 2 px
+    ball = trimesh.creation.icosphere(subdivisions=3)
+    assert outline_stretch(reg, ball) == pytest.approx(1.0, abs=1e-3)
+    disc = trimesh.creation.box((1e-4, 0.2, 0.2))
+    assert outline_stretch(reg, disc) == pytest.approx(1.0 / math.cos(reg.yaw_rad), rel=1e-3)
+
+
+def test_in_profile_every_stroke_maps_as_before(head):
+    reg = Registration(1500.0, 0.1, (200.0, 260.0), True)
+    px = np.random.default_rng(2).uniform(100, 400, (9, 2))
+    for kind in ("hairline", "strand", "volume", "cut", "parting"):
+        np.testing.assert_array_equal(stroke_to_side_view(px, kind, reg, head), reg.to_side_view(px))
+        np.testing.assert_array_equal(side_view_to_photo(reg.to_side_view(px), kind, reg, head),
+                                      reg.to_pixels(reg.to_side_view(px)))
+
+
+# --- the eyes and the warning ---------------------------------------------------------------------
+
+def test_the_eyes_lie_on_either_side_and_give_the_yaw(head):
+    d = head.landmark_depths_m
+    assert d["eye_near"] == -d["eye_far"] > 0.02 and d["ear"] > d["eye_near"]
+    assert head.landmarks["eye_near"] == head.landmarks["eye_far"]
+    # the pupils sit behind the forehead and above the nose tip, in front of the ear
+    lm = head.landmarks
+    assert lm["ear"][0] < lm["eye_near"][0] < lm["forehead"][0]
+    assert lm["nose_tip"][1] < lm["eye_near"][1] < lm["forehead"][1]
+    truth = Registration(1400.0, 0.1, (190.0, 230.0), False, math.radians(55.0))
+    lm_px = {k: v for k, v in synthetic_landmarks(head, truth, 1.0, 3).items()
+             if k in ("nose_tip", "chin", "eye_near", "eye_far")}
+    fit = register_head_landmarks(head, lm_px, mirror=False)
+    assert math.degrees(fit.registration.yaw_rad) == pytest.approx(55.0, abs=4.0)
+
+
+def test_the_profile_check_names_a_large_yaw(head):
+    from photohair.photo import load_photo
+    from photohair.photo.profile import check_profile_view
+
+    photo = load_photo(SAMPLES / "photos" / "synthetic_bob01_side.png")
+    base = Registration(1700.0, 0.0, (250.0, 250.0), True)
+    far = check_profile_view(photo, registration=base.with_yaw(math.radians(55.0)), head=head)
+    assert far.far_from_profile and "turned 55 deg" in far.message and far.yaw_deg == pytest.approx(55.0)
+    near = check_profile_view(photo, registration=base.with_yaw(math.radians(25.0)), head=head)
+    assert not near.far_from_profile, near.message
