@@ -2,9 +2,10 @@
 
 photohair draws strokes over a side view of the head.  A photo of a head turned from the profile
 is registered with a yaw (photohair.photo.registration) and the comparison is rendered from that
-camera, but the strokes traced over it are taken on the sagittal plane, so hair at the side of the
-head lands |x| tan(yaw) off in the side view.  Three independent signs that the photo is far from
-what the registration can stand for:
+camera; the strokes traced over it take their depth from the head (photohair.photo.turned), but a
+strand is placed in its root's plane and an outline as the head's section's, which the more the
+head is turned the less they are.  Three independent signs that the photo is far from what the
+registration can stand for:
 
 * the landmark fit: the registration (its yaw included) leaves an rms residual on the clicked
   landmarks; above ``MAX_LANDMARK_RMS_FRACTION`` of the head's height in pixels (top to chin) the
@@ -98,9 +99,9 @@ def check_profile_view(photo, *, landmark_rms_px: float | None = None, registrat
     if abs(yaw) > WARN_YAW_RAD:
         off = SIDE_HAIR_DEPTH_M * math.tan(abs(yaw))
         reasons.append(f"the head is turned {math.degrees(abs(yaw)):.0f} deg from the profile (more than "
-                       f"{math.degrees(WARN_YAW_RAD):.0f}): strokes are taken on the sagittal plane, so hair traced "
-                       f"at the side of the head, {100 * SIDE_HAIR_DEPTH_M:.0f} cm off it, lands {100 * off:.0f} cm "
-                       f"off in the side view")
+                       f"{math.degrees(WARN_YAW_RAD):.0f}): a strand traced over the side of the head, "
+                       f"{100 * SIDE_HAIR_DEPTH_M:.0f} cm off its root's plane, lands {100 * off:.0f} cm off in the "
+                       f"side view, and the far side of the head, which no stroke shows, takes much of the photo")
     far = bool(reasons)
     msg = ("the photo looks far from a profile view: " + "; ".join(reasons)
            + ". photohair draws strokes over a side view of the head, so the registration and the metrics are "

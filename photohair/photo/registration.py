@@ -17,14 +17,15 @@ A side-view point (u, v) = (z, y) is the sagittal-plane point (0, v, u), so the 
 
     p = t + s * R(theta) @ [m * cos(psi) * u, -v]
 
-(at psi = 0 the 2D similarity of the profile registration, bit for bit): **a stroke traced over a
-yawed photo lies on the sagittal plane seen at that yaw**, its side-view u stretched by
-1 / cos(psi) about the head's vertical axis.  That is exact for the midline (the parting, a fringe's
-profile, the landmarks nose tip, chin, forehead, top, back); a point at a distance |x| from the
-sagittal plane (hair at the side of the head) lands |x| tan(psi) off in u.  Hence the limits:
-``MAX_YAW_RAD`` (75 deg, a stretch of 3.9) is refused, and above ``WARN_YAW_RAD`` (45 deg) the
-report warns (photohair.photo.profile).  The head's nod in a yawed photo is taken as the roll
-theta (exact in profile).
+(at psi = 0 the 2D similarity of the profile registration, bit for bit): the sagittal plane seen at
+that yaw, its side-view u stretched by 1 / cos(psi) about the head's vertical axis.  That is exact
+for the midline (the parting, the landmarks nose tip, chin, forehead, top, back) and is what the
+app's canvas shows under the strokes; a point at a distance |x| from the sagittal plane lands
+|x| tan(psi) off in u, so strokes traced over a yawed photo take their depth from the head by kind
+(:mod:`photohair.photo.turned`: a hairline on the head, a strand in its root's plane, the outline
+as the head's section's).  Limits: ``MAX_YAW_RAD`` (75 deg, a stretch of 3.9) is refused, and above
+``WARN_YAW_RAD`` (45 deg) the report warns (photohair.photo.profile).  The head's nod in a yawed
+photo is taken as the roll theta (exact in profile); there is no pitch.
 
 Manual edits (drag, scale, rotate, mirror, yaw) are pure functions returning a new
 :class:`Registration`; :func:`register_landmarks` fits one to clicked landmarks by weighted least
