@@ -12,6 +12,7 @@ Run from the repository root: ``python samples/photo_projects/make_photo_project
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +20,7 @@ import numpy as np
 from photohair.errors import StrokeError
 from photohair.head import default_head, scalp_from_hairline
 from photohair.io import FaceSphere, PhotoBlock, Project, Stroke, save_project
-from photohair.photo import Registration, load_photo, register_landmarks, snap_stroke
+from photohair.photo import Registration, load_photo, register_head_landmarks, snap_stroke
 
 SAMPLES = Path(__file__).resolve().parents[1]
 HEAD_MESH = SAMPLES / "heads" / "makehuman" / "makehuman_head_m.obj"
@@ -81,8 +82,10 @@ TRACES = {
     "photo_long_wavy": {
         "photo": "flickr_acani_08.jpg",
         "registration": None,
-        # clicked on the photo (the head is turned 3/4, so the side-view fit is approximate)
-        "landmarks_px": {"nose_tip": (388, 290), "chin": (342, 396), "forehead": (365, 212), "top": (292, 40)},
+        # clicked on the photo (the head is turned 3/4: the registration fits its yaw)
+        "landmarks_px": {"nose_tip": (388, 290), "chin": (342, 396), "forehead": (365, 212), "top": (292, 40),
+                         # both pupils show: they give the yaw
+                         "eye_near": (315, 223), "eye_far": (399.5, 226.5)},
         "hairline": [(352, 118), (300, 138), (262, 185), (242, 255), (240, 330), (236, 385)],
         "strand": [
             [(240, 40), (205, 100), (180, 170), (160, 250), (140, 330), (115, 420), (95, 500), (80, 580)],
@@ -126,7 +129,10 @@ def _root_on_scalp(head, scalp, uv: np.ndarray, name: str) -> np.ndarray:
 
 def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tuple:
     """The strokes of a trace (photo pixels: ``hairline``, ``strand`` list, optional ``volume``),
-    snapped to the photo, in side-view metres, strand roots moved onto the scalp."""
+    snapped to the photo, in side-view metres (a turned head's by the rules of
+    :mod:`photohair.photo.turned`), strand roots moved onto the scalp."""
+    from photohair.photo.turned import stroke_to_side_view
+
     strokes = []
     scalp = None
     for kind in ("hairline", "strand", "volume"):
@@ -135,12 +141,12 @@ def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tu
         items = trace[kind] if kind == "strand" else [trace[kind]]
         for raw in items:
             raw = np.asarray(raw, np.float64)
-            snapped = reg.to_side_view(snap_stroke(photo, raw, kind, mode="quality"))
+            snapped = stroke_to_side_view(snap_stroke(photo, raw, kind, mode="quality"), kind, reg, head)
             if kind == "hairline":
                 scalp = scalp_from_hairline(head, snapped)
             if kind == "strand":
                 snapped = _root_on_scalp(head, scalp, snapped, name)
-            strokes.append(Stroke(kind, snapped, raw_points=reg.to_side_view(raw)))
+            strokes.append(Stroke(kind, snapped, raw_points=stroke_to_side_view(raw, kind, reg, head)))
     return tuple(strokes)
 
 
@@ -152,9 +158,9 @@ def build(name: str, trace: dict) -> Path:
     if trace["registration"] is not None:
         reg = trace["registration"]()
     else:
-        fit = register_landmarks(head.landmarks, trace["landmarks_px"])
+        fit = register_head_landmarks(head, trace["landmarks_px"])
         reg = fit.registration
-        print(f"{name}: landmark fit rms {fit.rms_px:.1f} px, residuals "
+        print(f"{name}: landmark fit yaw {math.degrees(fit.registration.yaw_rad):.1f} deg, rms {fit.rms_px:.1f} px, residuals "
               + ", ".join(f"{k} {v:.1f}" for k, v in fit.residuals_px.items()))
     strokes = list(traced_strokes(trace, photo, reg, head, name))
     tie = trace.get("tie")
