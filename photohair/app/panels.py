@@ -136,6 +136,9 @@ class Panels:
         dpg.set_value(self.ids["errors"], "\n".join(f"{e.action}: {e.message}" for e in errs))
         dpg.configure_item(self.ids["errors_group"], show=bool(errs))
         dpg.configure_item(self.ids["photo_controls"], show=st.photo is not None)
+        reg = st.registration
+        if reg is not None and not dpg.is_item_active(self.ids["yaw"]):  # landmarks may have fitted it
+            dpg.set_value(self.ids["yaw"], float(np.degrees(reg.yaw_rad)))
         dpg.configure_item(self.ids["undo"], enabled=self.c.can_undo)
         dpg.configure_item(self.ids["redo"], enabled=self.c.can_redo)
         dpg.configure_item(self.ids["recovery"], show=st.recovery_path is not None)

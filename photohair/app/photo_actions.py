@@ -120,6 +120,15 @@ class PhotoActions:
         self._set_registration(reg.mirrored((0.0, 0.0)), "mirrored photo")
         return True
 
+    @_guarded("align photo")
+    def photo_yaw(self, yaw_deg: float) -> bool:
+        """Turn the head of the photo to ``yaw_deg`` from the profile (positive toward the face; a
+        three-quarter photo), the head's centre kept in place (``Registration.with_yaw``)."""
+        import math
+        reg = self._need_registration()
+        self._set_registration(reg.with_yaw(math.radians(float(yaw_deg))), "head yaw", gesture="photo_yaw")
+        return True
+
     def landmark_names(self) -> list:
         """The head's landmark names (the order ``next_landmark`` cycles through)."""
         try:

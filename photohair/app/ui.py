@@ -391,6 +391,9 @@ def build_ui(controller: Controller, *, use_renderer: bool = True, width: int = 
                                                       max_value=1.0, default_value=0.6,
                                                       width=140)
                 dpg.add_button(label="Mirror photo (M)", callback=lambda *_: c.photo_mirror())
+                ids["yaw"] = dpg.add_slider_float(label="head yaw (deg)", min_value=-75.0, max_value=75.0,
+                                                  default_value=0.0, width=120,
+                                                  callback=lambda s, a, u: c.photo_yaw(a))
                 dpg.add_button(label="Next landmark (N)", callback=lambda *_: c.next_landmark())
                 dpg.add_button(label="Propose from photo", callback=lambda *_: ui.tools.propose())
                 ids["fit"] = dpg.add_button(label="Fit to photo", callback=lambda *_: ui.toggle_fit())

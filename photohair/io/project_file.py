@@ -235,6 +235,11 @@ def _migrate(data: dict) -> tuple:
             s.setdefault("params", {})
             new.append(s)
         out["strokes"] = new
+    photo = data.get("photo")
+    reg = photo.get("registration") if isinstance(photo, dict) else None
+    if isinstance(reg, dict) and "yaw_rad" in reg:
+        problems.append(("$.photo.registration.yaw_rad", "\"yaw_rad\" (a three-quarter photo's head yaw) is a key "
+                         "of format version 2, in a version 1 file; write \"version\": 2 if the file is meant as one"))
     out["version"] = 2
     return out, problems
 

@@ -163,6 +163,27 @@ def test_override_is_undone_and_resolves_the_example(make_controller, fakes):
     assert "must be in" in c.state.errors[-1].message
 
 
+def test_head_yaw_is_set_by_hand_and_undone(make_controller):
+    """The head-yaw slider (a three-quarter photo): the registration turns about the head's
+    centre, which keeps its pixel; one undo step per drag; beyond 75 deg an error names it."""
+    c = make_controller()
+    assert c.open_photo("samples/photos/skimage_camera.png")
+    before = c.state.registration
+    n = len(c.state.undo_stack)
+    for deg in (10.0, 25.0, 40.0):
+        assert c.photo_yaw(deg)
+    c.end_gesture()
+    reg = c.state.registration
+    assert reg.yaw_rad == pytest.approx(np.radians(40.0))
+    np.testing.assert_allclose(reg.to_pixels([0.0, 0.0]), before.to_pixels([0.0, 0.0]), atol=1e-9)
+    assert len(c.state.undo_stack) == n + 1
+    assert not c.photo_yaw(80.0)
+    assert "yaw_rad must be within" in c.state.errors[-1].message
+    assert c.state.registration == reg
+    c.undo()
+    assert c.state.registration == before
+
+
 def test_photo_gestures_are_one_undo_step_each(make_controller, tmp_path):
     from photohair.app.transform import CanvasTransform
     c = make_controller()

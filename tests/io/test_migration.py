@@ -32,19 +32,21 @@ V1_KINDS = {"hairline", "strand", "volume", "cut"}
 
 
 def _v1_expressible(path: Path) -> bool:
-    strokes = json.loads(path.read_text())["strokes"]
-    return all(s["kind"] in V1_KINDS and s["params"] == param_defaults(s["kind"])
-               for s in strokes)
+    data = json.loads(path.read_text())
+    reg = (data.get("photo") or {}).get("registration") or {}
+    return "yaw_rad" not in reg and all(s["kind"] in V1_KINDS and s["params"] == param_defaults(s["kind"])
+                                        for s in data["strokes"])
 
 
 def test_the_v1_fixtures_are_the_bundled_samples():
     # every bundled sample that version 1 can express has its version-1 fixture
     samples = sorted(SAMPLES.glob("*.project.json"))
     assert V1_NAMES == [p.name for p in samples if _v1_expressible(p)]
-    assert len(V1_NAMES) >= 5
-    # and the others use what only version 2 has (the issue-16 samples: a tie, a braid)
+    assert len(V1_NAMES) >= 4
+    # and the others use what only version 2 has (the issue-16 samples: a tie, a braid; issue 12:
+    # photo_long_wavy's registration has a yaw)
     assert {p.name for p in samples if not _v1_expressible(p)} >= {
-        "braid.project.json", "photo_ponytail_synthetic.project.json"}
+        "braid.project.json", "photo_ponytail_synthetic.project.json", "photo_long_wavy.project.json"}
 
 
 @pytest.mark.parametrize("name", V1_NAMES)
@@ -107,6 +109,14 @@ def test_a_v1_file_with_v2_content_is_refused_with_a_message(change, path, words
     assert words in dict(e.value.problems)[path]
     with pytest.raises(ProjectFileError):
         migrate_v1(v1)
+
+
+def test_a_v1_file_with_a_yaw_is_refused_with_a_message():
+    v1 = json.loads((V1 / "photo_bob_synthetic.project.json").read_text())
+    v1["photo"]["registration"]["yaw_rad"] = 0.5
+    with pytest.raises(ProjectFileError) as e:
+        project_from_dict(v1, base_dir=SAMPLES)
+    assert "key of format version 2" in dict(e.value.problems)["$.photo.registration.yaw_rad"]
 
 
 def test_migrate_v1_refuses_other_versions():
