@@ -141,26 +141,40 @@ def stroke_to_side_view(px, kind: str, registration, head) -> np.ndarray:
     pts = np.asarray(px, dtype=np.float64).reshape(-1, 2)
     if not np.all(np.isfinite(pts)):
         raise RegistrationError("the stroke's photo pixels contain NaN or inf")
-    if registration.yaw_rad == 0.0 or len(pts) == 0:
-        return np.asarray(registration.to_side_view(pts), dtype=np.float64).reshape(-1, 2)
-    if kind in OUTLINE_KINDS:
-        return np.asarray(outline_registration(registration, head).to_side_view(pts), np.float64).reshape(-1, 2)
-    if kind not in ("hairline", "strand"):
-        return np.asarray(registration.to_side_view(pts), dtype=np.float64).reshape(-1, 2)
+    planar = _without_depth(pts, kind, registration, head, to_side_view=True)
+    if planar is not None:
+        return planar
     mesh, f, reach, on_plane = _rays(pts, registration, head)
     if kind == "strand":
         hit = _first_hits(mesh, on_plane[:1] - reach * f, f)[0]
         if not np.all(np.isfinite(hit)):
             hit = _nearest_on_ray(mesh, on_plane[0], f, reach)
         return _at_depth(on_plane, f, np.full(len(pts), hit[0]))
-    hits = _first_hits(mesh, on_plane - reach * f, f)
-    ok = np.isfinite(hits[:, 0])
-    if not ok.any():
+    x = _filled_along(pts, _first_hits(mesh, on_plane - reach * f, f)[:, 0])
+    if x is None:
         x = np.full(len(pts), _nearest_on_ray(mesh, on_plane[0], f, reach)[0])
-    else:
-        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-        x = np.interp(s, s[ok], hits[ok, 0])
     return _at_depth(on_plane, f, x)
+
+
+def _without_depth(pts, kind, registration, head, *, to_side_view: bool):
+    """The map of the strokes that need no depth (any stroke in profile, the outlines, the
+    midline kinds): side-view (n, 2) or pixels (n, 2); None for a hairline or strand over a
+    turned head."""
+    if registration.yaw_rad != 0.0 and len(pts) and kind in ("hairline", "strand"):
+        return None
+    reg = outline_registration(registration, head) if kind in OUTLINE_KINDS else registration
+    out = reg.to_side_view(pts) if to_side_view else reg.to_pixels(pts)
+    return np.asarray(out, dtype=np.float64).reshape(-1, 2)
+
+
+def _filled_along(pts, x):
+    """Depths x (n,) with their NaN (misses) filled from the nearest hits along the stroke
+    (linear in arc length, held at the ends); None when every point missed."""
+    ok = np.isfinite(x)
+    if not ok.any():
+        return None
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    return np.interp(s, s[ok], x[ok])
 
 
 def _side_depths(mesh, uv, camera_side: float, reach: float) -> np.ndarray:
@@ -174,12 +188,9 @@ def side_view_to_photo(uv, kind: str, registration, head) -> np.ndarray:
     """Photo pixels (n, 2) of a side-view stroke (n, 2) metres: the inverse of
     :func:`stroke_to_side_view` (see the module)."""
     pts = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
-    if registration.yaw_rad == 0.0 or len(pts) == 0:
-        return np.asarray(registration.to_pixels(pts), dtype=np.float64).reshape(-1, 2)
-    if kind in OUTLINE_KINDS:
-        return np.asarray(outline_registration(registration, head).to_pixels(pts), np.float64).reshape(-1, 2)
-    if kind not in ("hairline", "strand"):
-        return np.asarray(registration.to_pixels(pts), dtype=np.float64).reshape(-1, 2)
+    planar = _without_depth(pts, kind, registration, head, to_side_view=False)
+    if planar is not None:
+        return planar
     mesh = getattr(head, "mesh", head)
     reach = 2.0 * float(np.max(np.abs(np.asarray(mesh.bounds)))) + 0.1
     side = -1.0 if not registration.mirror else 1.0
@@ -190,8 +201,7 @@ def side_view_to_photo(uv, kind: str, registration, head) -> np.ndarray:
             x0 = _nearest_on_ray(mesh, origin, np.array([1.0, 0.0, 0.0]), reach)[0]
         x = np.full(len(pts), x0)
     else:
-        xs = _side_depths(mesh, pts, side, reach)
-        ok = np.isfinite(xs)
-        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
-        x = np.interp(s, s[ok], xs[ok]) if ok.any() else np.zeros(len(pts))
+        x = _filled_along(pts, _side_depths(mesh, pts, side, reach))
+        if x is None:
+            x = np.zeros(len(pts))
     return np.asarray(registration.project(np.column_stack([x, pts[:, 1], pts[:, 0]])), np.float64)
