@@ -120,6 +120,15 @@ class PhotoActions:
         self._set_registration(reg.mirrored((0.0, 0.0)), "mirrored photo")
         return True
 
+    @_guarded("align photo")
+    def photo_yaw(self, yaw_deg: float) -> bool:
+        """Turn the head of the photo to ``yaw_deg`` from the profile (positive toward the face; a
+        three-quarter photo), the head's centre kept in place (``Registration.with_yaw``)."""
+        import math
+        reg = self._need_registration()
+        self._set_registration(reg.with_yaw(math.radians(float(yaw_deg))), "head yaw", gesture="photo_yaw")
+        return True
+
     def landmark_names(self) -> list:
         """The head's landmark names (the order ``next_landmark`` cycles through)."""
         try:
@@ -138,7 +147,7 @@ class PhotoActions:
     @_guarded("landmark")
     def place_landmark(self, point_uv, name: str | None = None) -> bool:
         """Mark where a head landmark is on the photo; from 2 landmarks the photo is re-registered."""
-        from photohair.photo import register_landmarks
+        from photohair.photo import register_head_landmarks
         reg = self._need_registration()
         name = name or self.state.landmark_name
         px = reg.to_pixels(np.asarray(point_uv, dtype=np.float64).reshape(2))
@@ -149,7 +158,7 @@ class PhotoActions:
         model = self.head().landmarks
         fit = None
         if len(set(landmarks) & set(model)) >= 2:
-            fit = register_landmarks(model, landmarks, block.landmark_weights or None)
+            fit = register_head_landmarks(self.head(), landmarks, block.landmark_weights or None)
             changes["registration"] = fit.registration.to_dict()
         self.end_gesture()
         self._commit(self.state.project.with_photo(**changes), label=f"landmark {name}")
@@ -193,7 +202,8 @@ class PhotoActions:
         reg = self._need_registration()
         if self.state.photo is None:
             raise RegistrationError("the photo file could not be loaded")
-        strokes = [reg.to_pixels(s.points) for s in self.state.project.strand_strokes]
+        from photohair.photo.turned import side_view_to_photo
+        strokes = [side_view_to_photo(s.points, "strand", reg, self.head()) for s in self.state.project.strand_strokes]
         if not strokes:
             raise StrokeError("trace at least one strand stroke over the photo's hair first")
         mask = hair_mask(self.state.photo, strokes)

@@ -170,8 +170,8 @@ def project_strands_px(strands_m, registration, width_px: int, height_px: int) -
     Parameters
     ----------
     strands_m : (S, n, 3) array, or a sequence of (n, 3) or (n, 2) arrays
-        3D strands are projected with the registered orthographic camera (which keeps only
-        ``(z, y)``); 2D ones are side-view ``(u, v)`` already.
+        3D strands are projected with the registered orthographic camera (its yaw included);
+        2D ones are side-view ``(u, v)`` already (sagittal points).
     registration : Registration
     width_px, height_px : int
         The photo's size.
@@ -185,8 +185,11 @@ def project_strands_px(strands_m, registration, width_px: int, height_px: int) -
         s = np.asarray(s, dtype=np.float64)
         if s.ndim != 2 or s.shape[1] not in (2, 3) or len(s) == 0:
             raise ReportError(f"a strand must be (n, 3) or (n, 2) points, got shape {s.shape}")
-        uv = s[:, [2, 1]] if s.shape[1] == 3 else s
-        out.append(np.asarray(registration.to_pixels(uv), dtype=np.float64).reshape(-1, 2))
+        if s.shape[1] == 3 and getattr(registration, "yaw_rad", 0.0) != 0.0:
+            px = registration.project(s)
+        else:  # a profile keeps only (z, y)
+            px = registration.to_pixels(s[:, [2, 1]] if s.shape[1] == 3 else s)
+        out.append(np.asarray(px, dtype=np.float64).reshape(-1, 2))
     return out
 
 
@@ -254,7 +257,7 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
     head : Head, trimesh.Trimesh or None
         Drawn as an occluder (hair behind it leaves the mask).
     registration : Registration
-        Side view -> photo pixels.
+        Head -> photo pixels: the render is seen from its camera, yaw included.
     width, height : int
         Photo size in pixels.
     colour : photohair.render.HairColour or photohair.photo.HairColour, optional
@@ -330,7 +333,7 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
                      photo_mask=None, *, boundary_tolerance_px: float = 2.0,
                      boundary_closing_px: int = 3, orientation_method: str = ORIENTATION_METHOD,
                      orientation_sigma_px: float = ORIENTATION_SIGMA_PX,
-                     min_coherence: float = 0.0) -> Comparison:
+                     min_coherence: float = 0.0, head=None) -> Comparison:
     """Compare a render with the photograph it was traced from.
 
     Parameters
@@ -361,6 +364,10 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
         strands of known direction (docs/validate.md).
     min_coherence : float
         Orientation agreement only where both coherences reach this.
+    head : Head, optional
+        The registered head: over a turned head's photo the traced strokes are placed on the
+        photo by :func:`photohair.photo.turned.side_view_to_photo` (without it, by the sagittal
+        map ``registration.to_pixels``; the same in profile).
 
     Returns
     -------
@@ -378,8 +385,13 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
     if rgba.shape[:2] != (h, w) or rmask.shape != (h, w):
         raise PhotoError(f"render is {rgba.shape[1]}x{rgba.shape[0]} but the photo is {w}x{h}; "
                          "render at the photo's resolution (render_for_photo)")
-    traced_px = [np.asarray(registration.to_pixels(np.asarray(s, np.float64)), np.float64).reshape(-1, 2)
-                 for s in traced_strokes_uv]
+    if head is not None:
+        from photohair.photo.turned import side_view_to_photo
+
+        traced_px = [side_view_to_photo(s, "strand", registration, head) for s in traced_strokes_uv]
+    else:
+        traced_px = [np.asarray(registration.to_pixels(np.asarray(s, np.float64)), np.float64).reshape(-1, 2)
+                     for s in traced_strokes_uv]
     if photo_mask is None:
         if not traced_px:
             raise PhotoError("without a photo_mask the comparison needs traced strand strokes to seed the hair mask")
