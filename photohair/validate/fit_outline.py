@@ -121,7 +121,8 @@ def outline_tracks(project, registration, photo_silhouette, *, spacing_px: float
     out = []
     strokes = list(project.cut_strokes) + ([project.volume] if project.volume is not None else [])
     for s in strokes:
-        px = _resample(np.asarray(registration.to_pixels(np.asarray(s.points, np.float64)), np.float64), spacing_px)
+        px = np.asarray(registration.to_pixels(np.asarray(s.points, np.float64)), np.float64)
+        px = _resample(px, spacing_px)
         side = 1.0
         if s.kind == "cut":  # which side is outside the photo's hair: where its distance falls
             n = _normals(px)
@@ -279,11 +280,11 @@ def correct_outline(problem, measured, value, before_evaluation, after_evaluatio
     -------
     (project, prior, value, measured, info)
         The best state (the base itself when no step lowered the objective), its prior (the
-        base's ``local_prior`` and the correction's), objective and measurement, and ``info``: RMS shifts (m) by kind, steps kept.
+        base's ``local_prior`` and the correction's), objective and measurement, and ``info``:
+        RMS shifts (m) by kind, steps kept.
     """
-    from photohair.validate.metrics import closed_silhouette
-
     from photohair.photo.turned import outline_registration
+    from photohair.validate.metrics import closed_silhouette
 
     ctx = problem.ctx
     reg = outline_registration(ctx.registration, ctx.head)  # cut and volume strokes are outlines (photo.turned)

@@ -1,12 +1,13 @@
 """The fit's local outline correction (issue 12, item 2; validate/fit_outline.py): cut strokes moved
 point by point onto the photo's outline.
 
-The "photo" here is a render of the bundled bob (without its volume stroke) with a known cut
-(a slanted line across its lower hair), so that an exact answer exists; the user's cut is that line drawn 8 px lower with a
-wave of 4.5 px (a 40 px period).  A global cut offset can take out the 8 px but not the wave
-(|4.5 sin| > 2 px over two thirds of the edge), so only a point-by-point correction brings the
-hair's lower edge within 2 px of the photo's along it.  The searches are bounded by a number of
-evaluations, not by the clock."""
+The "photo" here is a render of the bundled bob (without its volume stroke) with a known cut (a
+slanted line across its lower hair), so that an exact answer exists; the user's cut is that line
+drawn 8 px lower with a wave of 4.5 px (a 40 px period).  A global cut offset can take out the
+8 px but not the wave (|4.5 sin| > 2 px over two thirds of the edge), so only a point-by-point
+correction brings the hair's lower edge within 2 px of the photo's along it (main's fit of global
+levers kept the start in 6 and in 12 evaluations here: 0.29 of the edge within 2 px).  The
+searches are bounded by a number of evaluations, not by the clock."""
 
 import hashlib
 from pathlib import Path
