@@ -72,6 +72,10 @@ class TiePlacement:
         the whole scalp (shared with the other region-less ties by nearest tie).
     view : str
         "side" or "top".
+    tail_width_m : tuple of float or None
+        The tail's side-view width (m) at even fractions of its length from the tie to its
+        end (the tie stroke's ``tail_width_m``: e.g. measured on a photo by ``fit``); None:
+        the drawn tail strokes' spread (:mod:`photohair.style.tail_outline`).
     """
 
     stroke_id: str
@@ -79,6 +83,7 @@ class TiePlacement:
     radius_m: float
     region_uv: np.ndarray | None
     view: str = "side"
+    tail_width_m: tuple | None = None
 
 
 def _params(stroke) -> dict:
@@ -130,7 +135,9 @@ def place_tie(stroke, head) -> TiePlacement:
                           f"the hair, outside the skin)")
     region = p.get("region")
     region = None if region is None else np.asarray(region, dtype=np.float64).reshape(-1, 2)
-    return TiePlacement(stroke.id, centre, radius, region, view)
+    width = p.get("tail_width_m")
+    width = None if width is None else tuple(float(w) for w in width)
+    return TiePlacement(stroke.id, centre, radius, region, view, width)
 
 
 def tie_holding(project, point_uv, view: str = "side", slack: float = 1.5) -> str | None:

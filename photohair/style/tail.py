@@ -27,6 +27,8 @@ from photohair.strand.params import resample_profile
 from photohair.style.examples import ExampleStrand, apply_overrides
 from photohair.style.interpolate import blend_params
 from photohair.style.strands import push_out_of_head
+from photohair.style.tail_outline import (WIDTH_FADE_RADII, fill_outline, normalised_across,
+                                          tail_axis, target_half_widths)
 
 #: Hull offset (m) of the tail's guides against the head and neck.
 TAIL_OFFSET_M = 0.004
@@ -38,9 +40,10 @@ TAIL_SPLAY_RAD = np.deg2rad(12.0)
 ROOT_FADE = 0.25
 #: Samples of the examples' shapes blended by the shape model.
 SHAPE_SAMPLES = 64
-#: Render strands fill the tie's disc to this fraction of its radius (inside the tail guides'
-#: triangulation, whose rim is the outermost sunflower points).
-RENDER_DISC_FRACTION = 0.95
+#: Render strands fill the tie's disc to this fraction of its radius (those beyond the tail
+#: guides' rim, the outermost sunflower points, follow the rim's blend: the render strands'
+#: outline is the guides', the tail's side-view outline).
+RENDER_DISC_FRACTION = 1.0
 #: The tie's band (the elastic, wrapped in hair): its width (m), the turns of each of its
 #: strands, its radius over the tie's (the gathered hair fills the tie's disc), and its share of
 #: the project's render strands (within the bounds).
@@ -204,9 +207,13 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
     rim = np.abs(disc[:, 1:])
     targets = None
     if model == "shape":
-        params, dirs, curls, targets = _hold_blended_curves(params, W, ex_shapes, ex_roots, roots,
-                                                            rim * TAIL_SPLAY_RAD, radial,
-                                                            dist, obstacles)
+        outline = tail_axis([st.points for st in strokes], frame[[2, 1], 0])
+        half = target_half_widths(outline, tie.radius_m, getattr(tie, "tail_width_m", None))
+        W_edge = rank_weights(ex_across, normalised_across(disc[:, 0]))
+        params, dirs, curls, targets = _hold_blended_curves(
+            params, W, ex_shapes, ex_roots, roots, rim * TAIL_SPLAY_RAD, radial, dist, obstacles,
+            lambda c: fill_outline(c, W_edge, disc[:, 0], outline, half,
+                                   WIDTH_FADE_RADII * tie.radius_m))
     else:
         dirs = _unit(W @ ex_dirs)
         dirs = _unit(np.cos(rim * TAIL_SPLAY_RAD) * dirs + np.sin(rim * TAIL_SPLAY_RAD) * radial)
@@ -237,14 +244,17 @@ def build_tail(tie, strokes, head, *, guides: int, model: str, elements: int, se
 
 
 def _hold_blended_curves(params, W, ex_shapes, ex_roots, roots, splay_rad, radial,
-                         distance_field, obstacles):
+                         distance_field, obstacles, outline):
     """The shape model's tail guides: the examples' solved (= drawn) 3-D shapes, relative to
     their roots over normalised arc length, blended with the weights in world space (the tail
     strokes leave the tie in different directions, so their material-frame curvatures do not
-    blend), fanned by ``splay_rad`` toward ``radial``, each made its guide's equilibrium by
-    inverse statics.  Returns (params, clamp directions, curl normals, target curvatures
+    blend), fanned by ``splay_rad`` toward ``radial``, moved across the tail by ``outline``
+    ((T, n, 3) curves -> the same, filling the tail's side-view outline:
+    :func:`photohair.style.tail_outline.fill_outline`), each made its guide's stable
+    equilibrium by inverse statics (stiffened where natural hair cannot hold it).  Returns (params, clamp directions, curl normals, target curvatures
     (T, m, 3)) (the solve starts there: the held equilibrium, not another one grown from
     the natural shape)."""
+    from photohair.sketch.inverse import MAX_STIFFNESS_FACTOR, STIFFNESS_MARGIN
     from photohair.strand.inverse import inverse_rest_curvature
     from photohair.strand.params import clip_profile
     from photohair.strand.shape import fit_curve
@@ -252,13 +262,15 @@ def _hold_blended_curves(params, W, ex_shapes, ex_roots, roots, splay_rad, radia
     blended = np.einsum("ge,end->gnd", W, np.stack(ex_shapes))  # (T, n, 3)
     n = blended.shape[1]
     u = np.linspace(0.0, 1.0, n)[None, :, None]
-    out_p, dirs, curls, targets = [], [], [], []
+    curves = []
     for g, p in enumerate(params):
         arc = np.linalg.norm(np.diff(blended[g], axis=0), axis=1).sum()
         curve = blended[g] * (p.length_m / max(arc, 1e-9))
         curve = curve + np.sin(splay_rad[g]) * p.length_m * u[0] * radial[g]
         start = W[g] @ ex_roots
-        curve = start + curve + (roots[g] - start) * np.clip(1.0 - u[0] / ROOT_FADE, 0.0, 1.0)
+        curves.append(start + curve + (roots[g] - start) * np.clip(1.0 - u[0] / ROOT_FADE, 0.0, 1.0))
+    out_p, dirs, curls, targets = [], [], [], []
+    for g, (p, curve) in enumerate(zip(params, outline(np.stack(curves)))):
         curve[1:] = push_out_of_head(curve[1:], distance_field, TAIL_OFFSET_M)  # a blend may cut the neck
         d = _unit(curve[1] - curve[0])
         side = np.cross(d, [1.0, 0.0, 0.0])
@@ -266,12 +278,16 @@ def _hold_blended_curves(params, W, ex_shapes, ex_roots, roots, splay_rad, radia
         normal = _unit(np.cross(side, d))
         m = len(p.rest_curvature) if p.rest_curvature is not None else 40
         q = fit_curve(curve, d, normal, m).curvatures
-        inv = inverse_rest_curvature(p.replace(length_m=float(np.linalg.norm(
-            np.diff(curve, axis=0), axis=1).sum())), roots[g], d, q, normal,
-            obstacles=obstacles, check_stability=False)
-        out_p.append(p.replace(length_m=float(np.linalg.norm(np.diff(curve, axis=0),
-                                                             axis=1).sum()),
-                               rest_curvature=clip_profile(inv.rest_curvature)))
+        p = p.replace(length_m=float(np.linalg.norm(np.diff(curve, axis=0), axis=1).sum()))
+        inv = inverse_rest_curvature(p, roots[g], d, q, normal, obstacles=obstacles)
+        # a shape natural hair cannot hold (a bulge held out, a lock splayed sideways) would
+        # fall to another equilibrium in the solve: the least stiffer hair holds it, as for
+        # the examples (photohair.sketch.inverse.fit_shape; q0 - q* scales as 1 / stiffness)
+        scale = 1.0
+        if inv.stiffness_factor > 1.0:
+            scale = min(STIFFNESS_MARGIN * inv.stiffness_factor, MAX_STIFFNESS_FACTOR)
+        out_p.append(p.replace(young_modulus_pa=p.young_modulus_pa * scale,
+                               rest_curvature=clip_profile(q + (inv.rest_curvature - q) / scale)))
         dirs.append(d)
         curls.append(normal)
         targets.append(q)
@@ -280,7 +296,9 @@ def _hold_blended_curves(params, W, ex_shapes, ex_roots, roots, splay_rad, radia
 
 def _barycentric(tri: Delaunay, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (n, 3) and weights (n, 3) of points q (n, 2) in a triangulation; points
-    outside its hull take the nearest of its vertices."""
+    outside its hull take the weights of their nearest point on the hull (so a render strand
+    rooted a little outside the tail guides' rim follows the rim's blend there, not one
+    guide, which would carry its root's offset from that guide down the whole tail)."""
     s = tri.find_simplex(q)
     verts = np.zeros((len(q), 3), dtype=np.int64)
     w = np.zeros((len(q), 3))
@@ -291,10 +309,16 @@ def _barycentric(tri: Delaunay, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     verts[inside] = tri.simplices[s[inside]]
     out = ~inside
     if np.any(out):
-        d = np.linalg.norm(q[out, None, :] - tri.points[None], axis=2)
-        near = np.argmin(d, axis=1)
-        verts[out] = near[:, None]
-        w[out, 0] = 1.0
+        e = tri.convex_hull  # (h, 2) vertex ids of the hull's edges
+        a, b = tri.points[e[:, 0]], tri.points[e[:, 1]]
+        ab = b - a
+        f = np.clip(np.einsum("nhd,hd->nh", q[out, None, :] - a[None], ab)
+                    / np.maximum(np.einsum("hd,hd->h", ab, ab), 1e-18), 0.0, 1.0)
+        d = np.linalg.norm(q[out, None, :] - (a[None] + f[..., None] * ab[None]), axis=2)
+        k = np.argmin(d, axis=1)
+        fk = f[np.arange(len(k)), k]
+        verts[out] = np.stack([e[k, 0], e[k, 1], e[k, 0]], axis=1)
+        w[out] = np.stack([1.0 - fk, fk, np.zeros_like(fk)], axis=1)
     return verts, w
 
 
@@ -343,17 +367,23 @@ def tail_shapes(tail: Tail, arrival_m: np.ndarray, points: int, *, seed: int = 0
     (n, 3).  The tie packs the hair it gathers into its disc: the arrival points (all on the
     side the hair comes from, within the held radius) are spread over the whole disc in their
     order (:func:`fill_disc`), so the render strands fill the bundle the tail guides span, as
-    the tail strokes drew it; each is rooted at its place on the disc, shaped by the
-    barycentric blend of the tail guides there, with a small lateral wander to the tip."""
+    the tail strokes drew it; each is rooted at its place on the disc and follows the
+    barycentric blend of the tail guides there (a root beyond the guides' rim joins the rim's
+    blend as the bundle fans out below the tie), with a small lateral wander to the tip."""
     guides = resample_by_length(np.stack([cut_polyline(g, p.length_m) for g, p in
                                           zip(tail.guides, tail.params)]), points)
-    rel_shapes = guides - tail.roots_m[:, None, :]
     c = tail.tie.center_m
     rel = RENDER_DISC_FRACTION * fill_disc((np.asarray(arrival_m) - c) @ tail.frame[:, :2])
     tri = Delaunay(tail.disc_uv)
     verts, w = _barycentric(tri, rel)
     root = c + tail.tie.radius_m * (rel[:, :1] * tail.frame[:, 0] + rel[:, 1:] * tail.frame[:, 1])
-    shape = root[:, None, :] + np.einsum("nk,nkmd->nmd", w, rel_shapes[verts])
+    # the root's offset from the blend of the guides' roots (0 inside the rim) fades out
+    off = root - np.einsum("nk,nkd->nd", w, tail.roots_m[verts])
+    length = float(np.mean([p.length_m for p in tail.params]))
+    x = np.clip(np.linspace(0.0, length, points) / (WIDTH_FADE_RADII * tail.tie.radius_m),
+                0.0, 1.0)
+    keep = (1.0 - x * x * (3.0 - 2.0 * x))[None, :, None]
+    shape = np.einsum("nk,nkmd->nmd", w, guides[verts]) + keep * off[:, None, :]
     if variation > 0:
         rng = np.random.default_rng(seed)
         u = np.linspace(0.0, 1.0, points)[None, :, None]
