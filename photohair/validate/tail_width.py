@@ -1,0 +1,185 @@
+"""A ponytail's tail width measured on a photo's hair mask (issue 12: fit to the photo).
+
+The tail's outline is a width along its axis (:mod:`photohair.style.tail_outline`: the drawn
+tail strokes' spread, or the tie's ``tail_width_m`` profile).  The photo shows that width
+directly: across the drawn tail's axis, at even fractions of its length, the run of hair
+(closed as the boundary F-score closes it) that holds the axis, from its edge on one side to
+its edge on the other.  A measurement, not a search: a few dozen rays per tie.
+
+An edge counts only where the hair meets the background: a run that reaches the head's
+silhouette (just below the tie, where the tail's hair joins the head's), the image's border or
+the ray's end does not show the tail's edge there; such places take the width of their
+measured neighbours.  Where the axis finds no hair (the photo's tail ends before the drawn
+one), the tail is ``MIN_WIDTH_M`` wide there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["photo_tail_widths", "tail_widths_px", "project_tail_widths", "with_tail_widths", "TailLever",
+           "PROFILE_SAMPLES"]
+
+#: Widths measured per tail (the tie's ``tail_width_m`` profile), at even fractions of its length.
+PROFILE_SAMPLES = 16
+#: Step along a ray (px).
+STEP_PX = 0.25
+#: A ray goes at most this far from the axis (m), or this many times the drawn half-width
+#: plus the tie's radius, whichever is larger.
+MAX_REACH_M = 0.05
+REACH_FACTOR = 2.0
+#: The hair found nearest the axis along its normal counts when within this (m) of it.
+SEARCH_M = 0.01
+#: Width (m) of the tail where the photo shows no hair at its axis.
+MIN_WIDTH_M = 0.002
+#: Closing radius (px) of the photo's hair mask: the boundary F-score's.
+CLOSING_PX = 3
+
+
+def tail_widths_px(hair: np.ndarray, blocked: np.ndarray, centres_px: np.ndarray, normals_px: np.ndarray,
+                   reach_px: np.ndarray, search_px: float) -> np.ndarray:
+    """(k, 2) distances (px) from each centre (k, 2) along -normal and +normal (k, 2, unit) to
+    the edge of the hair (H, W bool) run that holds it (or that the nearest hair along the
+    normal within ``search_px`` begins): nan on a side where the run reaches ``blocked``
+    (H, W bool), the image's border or ``reach_px`` (k,) first; 0 on both sides where no hair
+    is found."""
+    H, W = hair.shape
+    out = np.full((len(centres_px), 2), np.nan)
+    for i, (c, n) in enumerate(zip(np.asarray(centres_px, float), np.asarray(normals_px, float))):
+        t = np.arange(-reach_px[i], reach_px[i] + STEP_PX, STEP_PX)
+        q = np.round(c[None] + t[:, None] * n[None]).astype(int)
+        inside = (q[:, 0] >= 0) & (q[:, 0] < W) & (q[:, 1] >= 0) & (q[:, 1] < H)
+        qc = np.clip(q, 0, [W - 1, H - 1])
+        h = inside & hair[qc[:, 1], qc[:, 0]]
+        b = ~inside | blocked[qc[:, 1], qc[:, 0]]
+        near = np.nonzero(h & (np.abs(t) <= search_px))[0]
+        if not len(near):
+            out[i] = 0.0
+            continue
+        j = near[np.argmin(np.abs(t[near]))]
+        lo, hi = j, j
+        while lo > 0 and h[lo - 1]:
+            lo -= 1
+        while hi < len(t) - 1 and h[hi + 1]:
+            hi += 1
+        # an edge is where hair meets background: the next step is neither hair nor blocked
+        ok_lo = lo > 0 and not b[lo - 1] and not b[lo:j + 1].any()
+        ok_hi = hi < len(t) - 1 and not b[hi + 1] and not b[j:hi + 1].any()
+        out[i, 0] = (0.5 * STEP_PX - t[lo]) if ok_lo else np.nan
+        out[i, 1] = (t[hi] + 0.5 * STEP_PX) if ok_hi else np.nan
+    return out
+
+
+def _tail_axes(project):
+    """{tie id: (TieStroke, TailAxis)} of the project's ties with tail strokes."""
+    from photohair.style.tail_outline import tail_axis
+
+    tails: dict = {}
+    for s in project.strand_strokes:
+        tid = (s.params or {}).get("tie_id")
+        if tid is not None:
+            tails.setdefault(tid, []).append(np.asarray(s.points, np.float64))
+    out = {}
+    for t in project.ties:
+        if t.id in tails and (getattr(t, "view", "side") or "side") == "side":
+            out[t.id] = (t, tail_axis(tails[t.id]))
+    return out
+
+
+def _radius(tie_stroke) -> float:
+    return float((tie_stroke.params or {}).get("radius_m") or 0.015)
+
+
+def photo_tail_widths(project, mask: np.ndarray, registration, head_px: np.ndarray,
+                      samples: int = PROFILE_SAMPLES) -> dict:
+    """{tie id: (samples,) widths (m)} of the tails of ``project`` (side-view ties with tail
+    strokes) in a photo's hair ``mask`` (H, W bool), registered by ``registration``, with the
+    head's silhouette ``head_px`` (H, W bool, :func:`photohair.photo.headmask.head_silhouette_px`);
+    a tail none of whose places shows both its edges is left out."""
+    from photohair.validate.metrics import closed_silhouette
+
+    hair = closed_silhouette(np.asarray(mask, bool), CLOSING_PX) & ~head_px
+    s = float(registration.scale_px_per_m)
+    out = {}
+    for tid, (tie, axis) in _tail_axes(project).items():
+        u = np.linspace(0.0, 1.0, samples)
+        c_uv = np.stack([np.interp(u, axis.fractions, axis.points_uv[:, k]) for k in range(2)], axis=1)
+        n_uv = np.stack([np.interp(u, axis.fractions, axis.normals_uv[:, k]) for k in range(2)], axis=1)
+        half = np.interp(u, axis.fractions, axis.half_width_m)
+        c_px = np.asarray(registration.to_pixels(c_uv), np.float64)
+        n_px = np.asarray(registration.to_pixels(c_uv + 1e-3 * n_uv), np.float64) - c_px
+        n_px /= np.maximum(np.linalg.norm(n_px, axis=1, keepdims=True), 1e-12)
+        reach = s * np.maximum(MAX_REACH_M, REACH_FACTOR * half + _radius(tie))
+        d = tail_widths_px(hair, head_px, c_px, n_px, reach, s * SEARCH_M)
+        w = d.sum(axis=1) / s
+        good = np.isfinite(w)
+        if not good.any() or not (good & (w > 0)).any():
+            continue
+        w = np.interp(u, u[good], w[good])
+        out[tid] = np.maximum(w, MIN_WIDTH_M)
+    return out
+
+
+def project_tail_widths(project, samples: int = PROFILE_SAMPLES) -> dict:
+    """{tie id: (samples,) widths (m)} the project's tails take as it stands: each tie's
+    ``tail_width_m`` profile, else its drawn strokes' (:mod:`photohair.style.tail_outline`)."""
+    from photohair.style.tail_outline import target_half_widths
+
+    out = {}
+    u = np.linspace(0.0, 1.0, samples)
+    for tid, (tie, axis) in _tail_axes(project).items():
+        given = (tie.params or {}).get("tail_width_m")
+        if given is not None:
+            w = np.asarray(given, np.float64)
+            out[tid] = np.interp(u, np.linspace(0.0, 1.0, len(w)), w)
+        else:
+            out[tid] = np.interp(u, axis.fractions, 2.0 * target_half_widths(axis, _radius(tie)))
+    return out
+
+
+def with_tail_widths(project, widths: dict):
+    """The project with each tie of ``widths`` ({tie id: (k,) m}) given that profile."""
+    import dataclasses
+
+    p = project
+    for tid, w in widths.items():
+        tie = next(t for t in p.ties if t.id == tid)
+        params = {**dict(tie.params or {}), "tail_width_m": [float(x) for x in np.asarray(w).reshape(-1)]}
+        p = p.replace_stroke(tid, dataclasses.replace(tie, params=params))
+    return p
+
+
+class TailLever:
+    """The fit's "tail" lever: for each tie with a tail the photo shows, ``x`` in 0..1 moves the
+    tail's width from the project's own (``x = 0``, :func:`project_tail_widths`) to the
+    photo's (``x = 1``), measured across the candidate's own tail axis (so after its example
+    lengths changed) less one comparison-render strand's width (the outline's outermost
+    strands lie half their width inside its edges:
+    :func:`photohair.validate.compare.coverage_widths_m`, at the project's strand count).
+
+    Parameters
+    ----------
+    ctx : photohair.validate.photo_project.PhotoContext
+    strands : int
+        Render strands of the builds the fit scores.
+    """
+
+    def __init__(self, ctx, strands: int):
+        from photohair.photo.headmask import head_silhouette_px
+        from photohair.validate.compare import coverage_widths_m
+
+        self.ctx = ctx
+        self.head_px = head_silhouette_px(ctx.head, ctx.registration, ctx.mask.shape)
+        self.inset_m = float(coverage_widths_m(ctx.project.settings.strand_width_m, int(strands)))
+        self.ties = tuple(photo_tail_widths(ctx.project, ctx.mask, ctx.registration, self.head_px))
+
+    def apply(self, project, x: dict):
+        """``project`` with each tie ``x`` names ({tie id: fraction}) given its moved width."""
+        if not x:
+            return project
+        own = project_tail_widths(project)
+        photo = photo_tail_widths(project, self.ctx.mask, self.ctx.registration, self.head_px)
+        widths = {tid: np.maximum(own[tid] + f * (np.maximum(photo[tid] - self.inset_m, MIN_WIDTH_M) - own[tid]),
+                                  MIN_WIDTH_M)
+                  for tid, f in x.items() if tid in photo and tid in own and f != 0.0}
+        return with_tail_widths(project, widths)
