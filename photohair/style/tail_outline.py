@@ -65,7 +65,8 @@ class TailAxis:
         return float(np.linalg.norm(np.diff(self.points_uv, axis=0), axis=1).sum())
 
 
-def _resample(points: np.ndarray, n: int) -> np.ndarray:
+def resample_polyline(points: np.ndarray, n: int) -> np.ndarray:
+    """(n, d): a polyline (k, d) resampled at ``n`` points evenly spaced in arc length."""
     seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     s = np.linspace(0.0, cum[-1], n)
@@ -85,7 +86,7 @@ def tail_axis(strokes_uv, across_uv=(1.0, 0.0), samples: int = AXIS_SAMPLES) -> 
 
     The normals point to the side of ``across_uv`` (the tie disc's across direction in the
     side view)."""
-    lines = np.stack([_resample(np.asarray(s, np.float64).reshape(-1, 2), samples)
+    lines = np.stack([resample_polyline(np.asarray(s, np.float64).reshape(-1, 2), samples)
                       for s in strokes_uv])
     mean = lines.mean(axis=0)
     nrm = _normals(mean)
@@ -171,4 +172,4 @@ def fill_outline(curves_m: np.ndarray, W: np.ndarray, disc_across: np.ndarray, a
 
 
 __all__ = ["TailAxis", "tail_axis", "target_half_widths", "axis_coordinates", "fill_outline",
-           "normalised_across", "AXIS_SAMPLES", "WIDTH_FADE_RADII"]
+           "normalised_across", "resample_polyline", "AXIS_SAMPLES", "WIDTH_FADE_RADII"]

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["photo_tail_widths", "tail_widths_px", "project_tail_widths", "with_tail_widths", "TailLever",
+__all__ = ["photo_tail_edges", "photo_tail_widths", "tail_widths_px", "project_tail_widths", "with_tail_widths", "TailLever",
            "PROFILE_SAMPLES"]
 
 #: Widths measured per tail (the tie's ``tail_width_m`` profile), at even fractions of its length.
@@ -34,6 +34,8 @@ SEARCH_M = 0.01
 MIN_WIDTH_M = 0.002
 #: Closing radius (px) of the photo's hair mask: the boundary F-score's.
 CLOSING_PX = 3
+#: Point spacing (m) of a tail stroke the lever moves (the move varies along it).
+SHIFT_STEP_M = 0.01
 
 
 def tail_widths_px(hair: np.ndarray, blocked: np.ndarray, centres_px: np.ndarray, normals_px: np.ndarray,
@@ -90,12 +92,15 @@ def _radius(tie_stroke) -> float:
     return float((tie_stroke.params or {}).get("radius_m") or 0.015)
 
 
-def photo_tail_widths(project, mask: np.ndarray, registration, head_px: np.ndarray,
-                      samples: int = PROFILE_SAMPLES) -> dict:
-    """{tie id: (samples,) widths (m)} of the tails of ``project`` (side-view ties with tail
-    strokes) in a photo's hair ``mask`` (H, W bool), registered by ``registration``, with the
-    head's silhouette ``head_px`` (H, W bool, :func:`photohair.photo.headmask.head_silhouette_px`);
-    a tail none of whose places shows both its edges is left out."""
+def photo_tail_edges(project, mask: np.ndarray, registration, head_px: np.ndarray,
+                     samples: int = PROFILE_SAMPLES) -> dict:
+    """{tie id: (samples, 2) distances (m)} from the drawn axis of each tail of ``project``
+    (side-view ties with tail strokes; :func:`photohair.style.tail_outline.tail_axis`) to the
+    tail's edges in a photo's hair ``mask`` (H, W bool), registered by ``registration``, along
+    the axis' normal (-normal, +normal), at ``samples`` even fractions of its length; the head's
+    silhouette ``head_px`` (H, W bool, :func:`photohair.photo.headmask.head_silhouette_px`)
+    blocks.  A side not seen at a place takes its measured neighbours' distance; a tail none of
+    whose places shows an edge with hair at the axis is left out."""
     from photohair.validate.metrics import closed_silhouette
 
     hair = closed_silhouette(np.asarray(mask, bool), CLOSING_PX) & ~head_px
@@ -110,14 +115,23 @@ def photo_tail_widths(project, mask: np.ndarray, registration, head_px: np.ndarr
         n_px = np.asarray(registration.to_pixels(c_uv + 1e-3 * n_uv), np.float64) - c_px
         n_px /= np.maximum(np.linalg.norm(n_px, axis=1, keepdims=True), 1e-12)
         reach = s * np.maximum(MAX_REACH_M, REACH_FACTOR * half + _radius(tie))
-        d = tail_widths_px(hair, head_px, c_px, n_px, reach, s * SEARCH_M)
-        w = d.sum(axis=1) / s
-        good = np.isfinite(w)
-        if not good.any() or not (good & (w > 0)).any():
+        d = tail_widths_px(hair, head_px, c_px, n_px, reach, s * SEARCH_M) / s
+        seen = np.isfinite(d) & (d > 0)
+        if not seen.any(axis=0).all():
             continue
-        w = np.interp(u, u[good], w[good])
-        out[tid] = np.maximum(w, MIN_WIDTH_M)
+        for k in range(2):
+            good = np.isfinite(d[:, k])
+            d[:, k] = np.interp(u, u[good], d[good, k])
+        out[tid] = d
     return out
+
+
+def photo_tail_widths(project, mask: np.ndarray, registration, head_px: np.ndarray,
+                      samples: int = PROFILE_SAMPLES) -> dict:
+    """{tie id: (samples,) widths (m)}: the tails' widths in the photo
+    (:func:`photo_tail_edges`), at least ``MIN_WIDTH_M``."""
+    return {tid: np.maximum(d.sum(axis=1), MIN_WIDTH_M)
+            for tid, d in photo_tail_edges(project, mask, registration, head_px, samples).items()}
 
 
 def project_tail_widths(project, samples: int = PROFILE_SAMPLES) -> dict:
@@ -151,11 +165,16 @@ def with_tail_widths(project, widths: dict):
 
 class TailLever:
     """The fit's "tail" lever: for each tie with a tail the photo shows, ``x`` in 0..1 moves the
-    tail's width from the project's own (``x = 0``, :func:`project_tail_widths`) to the
-    photo's (``x = 1``), measured across the candidate's own tail axis (so after its example
-    lengths changed) less one comparison-render strand's width (the outline's outermost
-    strands lie half their width inside its edges:
-    :func:`photohair.validate.compare.coverage_widths_m`, at the project's strand count).
+    tail's side-view outline from the project's own (``x = 0``) to the photo's (``x = 1``),
+    measured across the candidate's own tail axis (so after its example lengths changed):
+
+    * its width (the tie's ``tail_width_m``) from :func:`project_tail_widths` to the photo's
+      less one comparison-render strand's width (the outermost strands lie half their width
+      inside the outline's edges: :func:`photohair.validate.compare.coverage_widths_m` at the
+      scored strand count);
+    * its middle: the tail strokes are moved across the axis the fraction ``x`` of the way to
+      the photo's middle (not at the tie: the move grows over the outline's fan-out below it),
+      so the user sees where the fit put the tail.
 
     Parameters
     ----------
@@ -171,15 +190,48 @@ class TailLever:
         self.ctx = ctx
         self.head_px = head_silhouette_px(ctx.head, ctx.registration, ctx.mask.shape)
         self.inset_m = float(coverage_widths_m(ctx.project.settings.strand_width_m, int(strands)))
-        self.ties = tuple(photo_tail_widths(ctx.project, ctx.mask, ctx.registration, self.head_px))
+        self.ties = tuple(photo_tail_edges(ctx.project, ctx.mask, ctx.registration, self.head_px))
 
     def apply(self, project, x: dict):
-        """``project`` with each tie ``x`` names ({tie id: fraction}) given its moved width."""
+        """``project`` with each tie ``x`` names ({tie id: fraction}) given its moved outline."""
+        x = {tid: float(f) for tid, f in x.items() if f != 0.0}
         if not x:
             return project
         own = project_tail_widths(project)
-        photo = photo_tail_widths(project, self.ctx.mask, self.ctx.registration, self.head_px)
-        widths = {tid: np.maximum(own[tid] + f * (np.maximum(photo[tid] - self.inset_m, MIN_WIDTH_M) - own[tid]),
-                                  MIN_WIDTH_M)
-                  for tid, f in x.items() if tid in photo and tid in own and f != 0.0}
+        edges = photo_tail_edges(project, self.ctx.mask, self.ctx.registration, self.head_px)
+        axes = _tail_axes(project)
+        widths = {}
+        for tid, f in x.items():
+            if tid not in edges or tid not in own:
+                continue
+            photo = np.maximum(edges[tid].sum(axis=1) - self.inset_m, MIN_WIDTH_M)
+            widths[tid] = np.maximum(own[tid] + f * (photo - own[tid]), MIN_WIDTH_M)
+            shift = 0.5 * (edges[tid][:, 1] - edges[tid][:, 0])  # along +normal
+            project = _shift_tail_strokes(project, tid, axes[tid][1], f * shift)
         return with_tail_widths(project, widths)
+
+
+def _shift_tail_strokes(project, tie_id, axis, shift_m):
+    """The project with the tail strokes of ``tie_id`` moved across ``axis`` by ``shift_m``
+    (k,) at even fractions of it, faded in from 0 at the tie over the outline's fan-out."""
+    import dataclasses
+
+    from photohair.style.tail_outline import WIDTH_FADE_RADII, axis_coordinates, resample_polyline
+
+    tie = next(t for t in project.ties if t.id == tie_id)
+    fade_m = WIDTH_FADE_RADII * _radius(tie)
+    k = np.linspace(0.0, 1.0, len(shift_m))
+    p = project
+    for st in [s for s in project.strand_strokes if (s.params or {}).get("tie_id") == tie_id]:
+        pts = np.asarray(st.points, np.float64)
+        # the same curve with a point every SHIFT_STEP_M, so the move follows the photo
+        n = max(len(pts), int(np.ceil(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum() / SHIFT_STEP_M)) + 1)
+        pts = resample_polyline(pts, n)
+        t, _ = axis_coordinates(pts, axis)
+        nrm = np.stack([np.interp(t, axis.fractions, axis.normals_uv[:, j]) for j in range(2)], axis=1)
+        nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+        arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        f = np.clip(arc / max(fade_m, 1e-9), 0.0, 1.0)
+        move = np.interp(t, k, shift_m) * f * f * (3.0 - 2.0 * f)
+        p = p.replace_stroke(st.id, dataclasses.replace(st, points=pts + move[:, None] * nrm))
+    return p

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from photohair.photo.registration import Registration
-from photohair.validate.tail_width import MIN_WIDTH_M, PROFILE_SAMPLES, photo_tail_widths
+from photohair.validate.tail_width import MIN_WIDTH_M, PROFILE_SAMPLES, photo_tail_edges, photo_tail_widths
 
 REG = Registration(1000.0, 0.1, (180.0, 80.0), mirror=True)  # 1 px = 1 mm
 TIE = np.array([-0.10, 0.05])
@@ -98,3 +98,15 @@ def test_tail_lever_moves_the_tail_width_toward_the_photo():
     np.testing.assert_allclose(w5, 0.5 * (own + w1))
     # the photo's tail (exact mask: 45-96 px at 1258 px/m) is wider than the tie's disc
     assert 0.03 < w1.max() < 0.09 and w1.max() > 2 * 0.012
+    # and its middle: the tail strokes move there (not at the tie)
+    before = photo_tail_edges(ctx.project, ctx.mask, ctx.registration, lever.head_px)["tie1"]
+    after = photo_tail_edges(full, ctx.mask, ctx.registration, lever.head_px)["tie1"]
+    off0, off1 = (0.5 * np.abs(e[:, 1] - e[:, 0]) for e in (before, after))
+    body = slice(3, 13)
+    # the trace's middle is off the photo's by 2-4 px over most of the tail; after: within a
+    # fraction of a pixel but where the photo's front edge is wisps (two places of 16)
+    assert np.median(off0[body]) > 0.0015
+    assert np.median(off1[body]) < 0.0005
+    for st in (s for s in ctx.project.strand_strokes if s.params.get("tie_id") == "tie1"):
+        moved = next(s for s in full.strand_strokes if s.id == st.id)
+        np.testing.assert_allclose(moved.points[0], st.points[0], atol=1e-4)  # at the tie
