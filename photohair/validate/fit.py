@@ -5,14 +5,16 @@ the head and where it ends.  :func:`fit_project` runs three stages on the photo'
 
 1. **the hairline off the skin** (a hairline traced on the edge of the photo's hair roots
    strands on the skin beyond it, where no cut reaches them): its points on the edge moved into
-   the hair (:func:`photohair.validate.fit_levers.hairline_targets`), all the way or half;
+   the hair (:func:`photohair.validate.fit_levers.hairline_targets`), all the way or half; then
+   each ponytail's tail to the outline the photo shows across its axis, all the way or half
+   (:class:`photohair.validate.tail_width.TailLever`);
 2. **the outline, point by point** (:mod:`photohair.validate.fit_outline`): after each build the
    coverage-true render's outline is compared with the photo's along each cut-stroke point's
    normal and each volume-stroke point's distance gradient, and the points move by the local
    residual (Gauss-Newton with the identity Jacobian: damped, smoothed, bounded, the user's
    strokes as the prior), a step kept only when it lowers the objective;
 3. **the global levers** (:mod:`photohair.validate.fit_levers`: the example lengths, the face
-   sphere, what is left of the hairline lever) on what the first stages left, searched by a
+   sphere, what is left of the hairline and tail levers) on what the first stages left, searched by a
    derivative-free optimiser (scipy's COBYLA, Powell's trust region on linear models, on a
    normalised parameter vector).
 
@@ -222,17 +224,18 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
                        f"(best IoU {best_m['silhouette_iou']:.3f})")
 
     # stage 1: the hairline off the skin (its roots hang strands outside every cut, where the
-    # outline's residuals cannot reach them), tried whole, then half way
-    f1, m1, hairline_step = f0, m0, 0.0
-    if "hairline" in prob.names:
+    # outline's residuals cannot reach them), then each ponytail's tail to the width the photo
+    # shows, each tried whole, then half way
+    f1, m1, steps = f0, m0, {}
+    for direct in [n for n in prob.names if n == "hairline" or n.startswith("tail:")]:
         for a in (1.0, 0.5):
             if not may_evaluate():
                 break
-            x = np.where(np.asarray(prob.kinds) == "hairline", a, 0.0)
+            x = np.where(np.asarray(prob.names) == direct, a, 0.0)
             val, m = prob.objective(x)
             evaluated(val, m, m1 if val >= f1 else m)
             if val < f1:
-                f1, m1, hairline_step = val, m, a
+                f1, m1, steps[direct] = val, m, a
                 prob.rebase(prob.project_for(x), prob.local_prior + float(np.sum((x / prob.scale) ** 2)))
                 break
 
@@ -291,7 +294,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
              "search_boundary_f_score": best["m"]["boundary_f_score"],
              "search_orientation_deg": best["m"]["orientation_deg"], "kept_start": bool(kept_start)}
     params = {name: float(v) for name, v in zip(prob.names, best["x"])}
-    params.update(outline_info, hairline_step=hairline_step)
+    params.update(outline_info, hairline_step=steps.pop("hairline", 0.0), **{f"{k}_step": a for k, a in steps.items()})
     if kept_start:
         params = {k: 0.0 for k in params}
     progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m_saved['silhouette_iou']:.3f} in "

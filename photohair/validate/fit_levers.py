@@ -8,7 +8,9 @@ will be saved and scores it against the photo.  Its levers are global, one numbe
   end or continued along its last direction),
 * the hairline, where it lies on the edge of the photo's hair or outside it (each such point
   moved the fraction ``x`` of its way to ``HAIRLINE_INSET_PX`` inside the hair: a hairline
-  traced on the skin roots strands there).
+  traced on the skin roots strands there),
+* each ponytail's tail, the fraction ``x`` of the way from its own side-view outline to the
+  photo's, measured across its axis (:class:`photohair.validate.tail_width.TailLever`).
 
 The cut and volume strokes are corrected point by point before these levers are searched
 (:mod:`photohair.validate.fit_outline`); the problem's ``base`` is the project they left.
@@ -25,6 +27,7 @@ import dataclasses
 import numpy as np
 
 from photohair.errors import PhotohairError
+from photohair.validate.tail_width import TailLever
 
 __all__ = ["FitProblem", "PRIOR_SCALE", "BOUNDS", "W_BOUNDARY", "BOUNDARY_TOLERANCE_PX", "HAIRLINE_INSET_PX",
            "FIT_GUIDES", "FIT_STRANDS", "hairline_targets", "stretch"]
@@ -41,9 +44,9 @@ FIT_STRANDS = None
 #: moves only points the photo shows on the skin or on the hair's edge, so moving them all the
 #: way in costs a quarter unit (at 1.0 the prior outweighed the first step's gain on the bob:
 #: IoU 0.874 -> 0.877, boundary F 0.34 -> 0.36).
-PRIOR_SCALE = {"length": 0.4, "sphere": 0.4, "hairline": 2.0}
+PRIOR_SCALE = {"length": 0.4, "sphere": 0.4, "hairline": 2.0, "tail": 2.0}
 #: Bounds of each kind (in its own units).
-BOUNDS = {"length": (-1.2, 1.0), "sphere": (-0.7, 0.5), "hairline": (0.0, 1.0)}
+BOUNDS = {"length": (-1.2, 1.0), "sphere": (-0.7, 0.5), "hairline": (0.0, 1.0), "tail": (0.0, 1.0)}
 #: Weight of the boundary term (1 - boundary F) in the objective.
 W_BOUNDARY = 0.5
 #: Tolerance (px) of the boundary F-score in the objective: the acceptance's 2 px.
@@ -74,6 +77,7 @@ class FitProblem:
             from photohair.sketch.memo import InferenceMemo
             infer = InferenceMemo(maxsize=256)
         self.infer = infer
+        self.tail = TailLever(ctx, self.settings["strands"])
         self._levers()
         self.dist = ctx.head.distance_field
         self.roi = _bbox(ctx.mask, 8)
@@ -92,6 +96,9 @@ class FitProblem:
         if self.hairline_to is not None:
             self.names.append("hairline")
             self.kinds.append("hairline")
+        for tid in self.tail.ties:
+            self.names.append(f"tail:{tid}")
+            self.kinds.append("tail")
         if p.face_sphere is not None and p.face_sphere.enabled:
             self.names.append("sphere")
             self.kinds.append("sphere")
@@ -112,11 +119,14 @@ class FitProblem:
         from photohair.io import FaceSphere
 
         p = self.base
+        tails = {}
         for xi, name, kind in zip(x, self.names, self.kinds):
             xi = float(xi)
             if xi == 0.0:
                 continue
-            if kind == "length":
+            if kind == "tail":  # measured on the candidate's strokes: after the lengths
+                tails[name.split(":", 1)[1]] = xi
+            elif kind == "length":
                 sid = name.split(":", 1)[1]
                 s = next(s for s in p.strand_strokes if s.id == sid)
                 p = p.replace_stroke(sid, dataclasses.replace(
@@ -128,7 +138,7 @@ class FitProblem:
                 h = p.hairline
                 pts = np.asarray(h.points, np.float64)
                 p = p.replace_stroke(h.id, dataclasses.replace(h, points=pts + xi * (self.hairline_to - pts)))
-        return p
+        return self.tail.apply(p, tails)
 
     def build_project(self, project):
         from photohair.style import build_hairstyle

@@ -4,6 +4,7 @@ known width, traced with strokes inside it, off its middle."""
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from photohair.photo.registration import Registration
 from photohair.validate.tail_width import MIN_WIDTH_M, PROFILE_SAMPLES, photo_tail_edges, photo_tail_widths
@@ -110,3 +111,43 @@ def test_tail_lever_moves_the_tail_width_toward_the_photo():
     for st in (s for s in ctx.project.strand_strokes if s.params.get("tie_id") == "tie1"):
         moved = next(s for s in full.strand_strokes if s.id == st.id)
         np.testing.assert_allclose(moved.points[0], st.points[0], atol=1e-4)  # at the tie
+
+
+@pytest.mark.slow
+def test_fit_gives_the_ponytail_the_photos_tail(tmp_path):
+    """``fit`` on the bundled ponytail photo sample: its first steps move the tail to the outline
+    the photo shows (measured, not searched), and the fitted project scores better against the
+    photo's exact mask than the traced one (boundary F at 2 px: the tail's edges)."""
+    from pathlib import Path
+
+    import cv2
+
+    from photohair.io import load_project
+    from photohair.validate.fit import fit_project, write_fit
+    from photohair.validate.metrics import boundary_f_score
+    from photohair.validate.compare import render_for_photo
+    from photohair.validate.photo_project import load_photo_context
+    from photohair.style import build_hairstyle
+
+    samples = Path(__file__).resolve().parents[2] / "samples"
+    for sub in ("heads", "photos"):
+        (tmp_path / sub).symlink_to(samples / sub)
+    src = tmp_path / "ponytail.project.json"
+    src.write_text((samples / "photo_ponytail_synthetic.project.json").read_text())
+    res = fit_project(src, max_evaluations=4, budget_s=1e6)  # the hairline whole and half, then the tail
+    assert res.parameters.get("tail:tie1_step") in (0.5, 1.0)
+    out = tmp_path / "fitted.project.json"
+    write_fit(res, src, out, source_path=src)
+    fitted = load_project(out)
+    tie = next(t for t in fitted.ties if t.id == "tie1")
+    assert tie.params["tail_width_m"] is not None
+    truth = cv2.imread(str(samples / "photos" / "synthetic_ponytail01_side_hairmask.png"), 0) > 127
+
+    def f_score(path):
+        ctx = load_photo_context(path, mask=truth)
+        hs = build_hairstyle(ctx.project, head=ctx.head)
+        w, h = ctx.size
+        r = render_for_photo(hs, ctx.head, ctx.registration, w, h, colour=ctx.colour)
+        return boundary_f_score(r.hair_mask, truth, tolerance_px=2.0).f_score
+
+    assert f_score(out) > f_score(src) + 0.05
