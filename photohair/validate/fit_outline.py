@@ -282,8 +282,10 @@ def correct_outline(problem, measured, value, before_evaluation, after_evaluatio
     """
     from photohair.validate.metrics import closed_silhouette
 
+    from photohair.photo.turned import outline_registration
+
     ctx = problem.ctx
-    reg = ctx.registration
+    reg = outline_registration(ctx.registration, ctx.head)  # cut and volume strokes are outlines (photo.turned)
     photo_sil = closed_silhouette(ctx.mask, CLOSING_PX)
     tracks = outline_tracks(problem.base, reg, photo_sil)
     zero = {t.stroke_id: np.zeros_like(t.base_px) for t in tracks}
