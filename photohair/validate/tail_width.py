@@ -104,7 +104,6 @@ def photo_tail_edges(project, mask: np.ndarray, registration, head_px: np.ndarra
     from photohair.validate.metrics import closed_silhouette
 
     hair = closed_silhouette(np.asarray(mask, bool), CLOSING_PX) & ~head_px
-    s = float(registration.scale_px_per_m)
     out = {}
     for tid, (tie, axis) in _tail_axes(project).items():
         u = np.linspace(0.0, 1.0, samples)
@@ -113,9 +112,10 @@ def photo_tail_edges(project, mask: np.ndarray, registration, head_px: np.ndarra
         half = np.interp(u, axis.fractions, axis.half_width_m)
         c_px = np.asarray(registration.to_pixels(c_uv), np.float64)
         n_px = np.asarray(registration.to_pixels(c_uv + 1e-3 * n_uv), np.float64) - c_px
-        n_px /= np.maximum(np.linalg.norm(n_px, axis=1, keepdims=True), 1e-12)
+        s = np.linalg.norm(n_px, axis=1) / 1e-3  # px per metre across the axis
+        n_px /= np.maximum(s[:, None] * 1e-3, 1e-12)
         reach = s * np.maximum(MAX_REACH_M, REACH_FACTOR * half + _radius(tie))
-        d = tail_widths_px(hair, head_px, c_px, n_px, reach, s * SEARCH_M) / s
+        d = tail_widths_px(hair, head_px, c_px, n_px, reach, float(s.mean()) * SEARCH_M) / s[:, None]
         seen = np.isfinite(d) & (d > 0)
         if not seen.any(axis=0).all():
             continue
@@ -176,6 +176,9 @@ class TailLever:
       the photo's middle (not at the tie: the move grows over the outline's fan-out below it),
       so the user sees where the fit put the tail.
 
+    Only over a profile photo (``Registration.yaw_rad == 0``): a turned head's photo shows the
+    tail's lateral fan mixed into its width.
+
     Parameters
     ----------
     ctx : photohair.validate.photo_project.PhotoContext
@@ -190,7 +193,9 @@ class TailLever:
         self.ctx = ctx
         self.head_px = head_silhouette_px(ctx.head, ctx.registration, ctx.mask.shape)
         self.inset_m = float(coverage_widths_m(ctx.project.settings.strand_width_m, int(strands)))
-        self.ties = tuple(photo_tail_edges(ctx.project, ctx.mask, ctx.registration, self.head_px))
+        # a turned head's photo mixes the tail's lateral fan into its width: profiles only
+        profile = float(getattr(ctx.registration, "yaw_rad", 0.0)) == 0.0
+        self.ties = tuple(photo_tail_edges(ctx.project, ctx.mask, ctx.registration, self.head_px)) if profile else ()
 
     def apply(self, project, x: dict):
         """``project`` with each tie ``x`` names ({tie id: fraction}) given its moved outline."""
