@@ -2,6 +2,7 @@
 snapping that keeps a hairline on the head, a warning for photos far from a profile view, and the
 face sphere from the head's landmarks."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -146,3 +147,7 @@ def test_report_warns_about_a_three_quarter_photo(tmp_path):
     res = make_report(path, tmp_path / "out")
     assert res.data["warnings"] and "profile view" in res.data["warnings"][0]
     assert 'data-warning="profile"' in res.html_path.read_text()
+    # the sample is registered with its yaw, the report renders from that camera and says so
+    assert res.data["registration"]["yaw_rad"] == pytest.approx(math.radians(47.8), abs=math.radians(0.1))
+    assert res.data["profile_view"]["yaw_deg"] == pytest.approx(47.8, abs=0.1)
+    assert "turned 48 deg" in res.data["warnings"][0]
