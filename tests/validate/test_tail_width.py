@@ -134,8 +134,8 @@ def test_fit_gives_the_ponytail_the_photos_tail(tmp_path):
         (tmp_path / sub).symlink_to(samples / sub)
     src = tmp_path / "ponytail.project.json"
     src.write_text((samples / "photo_ponytail_synthetic.project.json").read_text())
-    res = fit_project(src, max_evaluations=4, budget_s=1e6)  # the hairline whole and half, then the tail
-    assert res.parameters.get("tail:tie1_step") in (0.5, 1.0)
+    res = fit_project(src, max_evaluations=4, budget_s=1e6)  # the hairline, the tail, then the outline
+    assert res.parameters.get("tail:tie1_step") == 1.0
     out = tmp_path / "fitted.project.json"
     write_fit(res, src, out, source_path=src)
     fitted = load_project(out)
