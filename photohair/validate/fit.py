@@ -68,9 +68,10 @@ class FitResult:
         project as saved (rebuilt from its own strokes), at the fit's settings.
     parameters : dict
         The fitted values by name: the global levers (``length:<stroke id>``, ``sphere``,
-        ``hairline``) and the outline correction's RMS shifts (``outline_cut_rms_m``,
-        ``outline_volume_rms_m``, metres) and steps kept (``outline_steps_kept``); all 0 when the
-        start was kept.
+        ``hairline``, ``tail:<tie id>``), the first stage's whole steps (``hairline_step``,
+        ``tail:<tie id>_step``: 1 when taken) and the outline correction's RMS shifts
+        (``outline_cut_rms_m``, ``outline_volume_rms_m``, metres) and steps kept
+        (``outline_steps_kept``); all 0 when the start was kept.
     evaluations : int
     elapsed_s : float
     stopped : str
@@ -292,7 +293,8 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
              "search_boundary_f_score": best["m"]["boundary_f_score"],
              "search_orientation_deg": best["m"]["orientation_deg"], "kept_start": bool(kept_start)}
     params = {name: float(v) for name, v in zip(prob.names, best["x"])}
-    params.update(outline_info, hairline_step=steps.pop("hairline", 0.0), **{f"{k}_step": a for k, a in steps.items()})
+    params.update(outline_info, hairline_step=steps.pop("hairline", 0.0),
+                  **{f"{k}_step": a for k, a in steps.items()})
     if kept_start:
         params = {k: 0.0 for k in params}
     progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m_saved['silhouette_iou']:.3f} in "
