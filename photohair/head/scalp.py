@@ -42,6 +42,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from photohair.errors import ScalpError
+from photohair.polyline import resample_spacing
 from photohair.head.sideview import project_to_mesh
 
 __all__ = ["Scalp", "scalp_from_hairline", "MIN_HAIRLINE_LENGTH_M"]
@@ -198,14 +199,6 @@ class _Walker:
 # --------------------------------------------------------------------------- stroke handling
 
 
-def _resample(stroke: np.ndarray, spacing: float) -> np.ndarray:
-    seg = np.linalg.norm(np.diff(stroke, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(int(np.ceil(s[-1] / spacing)) + 1, 2)
-    t = np.linspace(0.0, s[-1], n)
-    return np.stack([np.interp(t, s, stroke[:, 0]), np.interp(t, s, stroke[:, 1])], axis=1)
-
-
 def _placed(exc, point_uv, nearest_uv):
     """Attach the bad side-view point and the nearest valid one (the app and the photo tools
     show them in photo pixels)."""
@@ -295,7 +288,7 @@ def scalp_from_hairline(
         raise ScalpError(f"inside must be 'auto' or 'gesture', got {inside!r}")
     mesh = head if isinstance(head, trimesh.Trimesh) else head.mesh
     drawn = _check_stroke(stroke_uv)
-    uv = _resample(drawn, float(sample_spacing_m))
+    uv = resample_spacing(drawn, float(sample_spacing_m))
 
     # 1. projection along the view direction, trimming overshooting ends
     pts, fids, hit = project_to_mesh(mesh, uv, side=-1)

@@ -29,6 +29,7 @@ import cv2
 import numpy as np
 
 from photohair.errors import PhotoError, PhotohairError
+from photohair.polyline import resample_spacing
 
 __all__ = ["Proposal", "propose_strokes", "apply_proposal", "PROPOSED_PREFIX"]
 
@@ -119,13 +120,7 @@ def _runs(flags: np.ndarray) -> list:
 
 
 def _resample_px(p: np.ndarray, step: float) -> np.ndarray:
-    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    if s[-1] <= 0:
-        return p[:1]
-    n = max(int(np.ceil(s[-1] / step)) + 1, 2)
-    si = np.linspace(0.0, s[-1], n)
-    return np.column_stack([np.interp(si, s, p[:, 0]), np.interp(si, s, p[:, 1])])
+    return p[:1] if _length(p) <= 0 else resample_spacing(p, step)
 
 
 def _length(p: np.ndarray) -> float:

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.optimize import nnls
 from scipy.spatial import cKDTree
 
+from photohair.polyline import resample_spacing
 from photohair.sketch.lift import (CHAMFER_STEP_M, clamp_transition, curliness_by_quarter,
                                    side_view, target_curve)
 from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
@@ -129,9 +130,7 @@ class SideViewError:
 
 
 def _densified(uv: np.ndarray) -> np.ndarray:
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(uv, axis=0), axis=1))])
-    t = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1] / CHAMFER_STEP_M)) + 1))
-    return np.stack([np.interp(t, s, uv[:, a]) for a in range(2)], axis=1)
+    return resample_spacing(uv, CHAMFER_STEP_M)
 
 
 def chain_error(fit, curve, error: SideViewError | None = None) -> tuple[float, float]:

@@ -24,6 +24,7 @@ from numba import njit
 from scipy.signal import savgol_filter
 from scipy.spatial import cKDTree
 
+from photohair.polyline import arc_lengths, resample_spacing
 from photohair.strand import _kernel
 from photohair.strand.obstacles import SignedDistanceObstacle
 
@@ -241,21 +242,11 @@ def side_view(points_m: np.ndarray) -> np.ndarray:
     return np.stack([p[..., 2], p[..., 1]], axis=-1)
 
 
-def _arc(p: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-
-
-def _dense(p: np.ndarray, step: float) -> np.ndarray:
-    s = _arc(p)
-    t = np.linspace(0.0, s[-1], max(2, int(np.ceil(s[-1] / step)) + 1))
-    return np.stack([np.interp(t, s, p[:, a]) for a in range(p.shape[1])], axis=1)
-
-
 def chamfer_over_length(uv_a: np.ndarray, uv_b: np.ndarray, length_m: float) -> float:
     """Symmetric mean closest distance between two 2-D polylines (densified to CHAMFER_STEP_M),
     divided by ``length_m``."""
-    a = _dense(np.asarray(uv_a, dtype=np.float64), CHAMFER_STEP_M)
-    b = _dense(np.asarray(uv_b, dtype=np.float64), CHAMFER_STEP_M)
+    a = resample_spacing(np.asarray(uv_a, dtype=np.float64), CHAMFER_STEP_M)
+    b = resample_spacing(np.asarray(uv_b, dtype=np.float64), CHAMFER_STEP_M)
     da = cKDTree(b).query(a)[0].mean()
     db = cKDTree(a).query(b)[0].mean()
     return float(0.5 * (da + db) / length_m)
@@ -264,12 +255,12 @@ def chamfer_over_length(uv_a: np.ndarray, uv_b: np.ndarray, length_m: float) -> 
 def curliness_by_quarter(uv: np.ndarray) -> np.ndarray:
     """(4,) 1 - chord / arc of each quarter (by arc length) of a 2-D polyline."""
     uv = np.asarray(uv, dtype=np.float64)
-    length = _arc(uv)[-1]
+    length = arc_lengths(uv)[-1]
     out = np.zeros(4)
     if length <= 0:
         return out
-    p = _dense(uv, min(2.5e-4, length / 64))  # at least 16 steps a quarter on short curves
-    s = _arc(p)
+    p = resample_spacing(uv, min(2.5e-4, length / 64))  # at least 16 steps a quarter on short curves
+    s = arc_lengths(p)
     # the quarter boundaries are points of the polyline too, so that every quarter has its two
     # end points however short the curve is (a sub-millimetre curve has fewer dense points
     # than quarters)

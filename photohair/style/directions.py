@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from photohair.errors import StrokeError
 from photohair.head.views import project_to_head
-from photohair.style.partings import _resample_line as _resample
+from photohair.polyline import resample_spacing
 from photohair.style.partings import _unit
 from photohair.style.partings import _vertex_normals_at as _normals_at
 from photohair.style.partings import check_length
@@ -93,7 +93,7 @@ def direction_samples(head, strokes) -> DirectionSamples:
     pos, tan, tilt, idx = [], [], [], []
     for i, st in enumerate(strokes):
         label = f"direction stroke {i + 1} (id {st.id}, {st.view} view)"
-        uv = _resample(np.asarray(st.points, dtype=np.float64), DIRECTION_SAMPLE_SPACING_M / 4)
+        uv = resample_spacing(np.asarray(st.points, dtype=np.float64), DIRECTION_SAMPLE_SPACING_M / 4)
         pts, faces, hit = project_to_head(head, uv, st.view)
         if not hit.all():
             k = int(np.argmin(hit))

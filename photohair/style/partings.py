@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from photohair.errors import StrokeError
+from photohair.polyline import resample_spacing
 from photohair.head.views import project_to_head
 
 __all__ = ["PartingLine", "Partings", "parting_lines", "slerp", "PARTING_SAMPLE_SPACING_M",
@@ -232,14 +233,6 @@ class Partings:
         return w, keep
 
 
-def _resample_line(points: np.ndarray, spacing: float) -> np.ndarray:
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(2, int(np.ceil(cum[-1] / spacing)) + 1)
-    s = np.linspace(0.0, cum[-1], n)
-    return np.stack([np.interp(s, cum, points[:, k]) for k in range(points.shape[1])], axis=1)
-
-
 def check_length(points_m: np.ndarray, min_m: float, what: str) -> float:
     """The length (m) of a stroke lifted onto the head; StrokeError saying ``what`` (and the
     length) when it is shorter than ``min_m``."""
@@ -278,7 +271,7 @@ def parting_lines(head, scalp, strokes) -> Partings:
     scalp_centres = mesh.triangles_center[scalp.face_ids]
     for i, st in enumerate(strokes):
         label = f"parting stroke {i + 1} (id {st.id}, {st.view} view)"
-        uv = _resample_line(np.asarray(st.points, dtype=np.float64), PARTING_SAMPLE_SPACING_M / 2)
+        uv = resample_spacing(np.asarray(st.points, dtype=np.float64), PARTING_SAMPLE_SPACING_M / 2)
         pts, faces, hit = project_to_head(head, uv, st.view)
         off = np.zeros(len(uv), dtype=bool)  # on the head but away from the scalp
         far_m = np.zeros(len(uv))
@@ -299,7 +292,7 @@ def parting_lines(head, scalp, strokes) -> Partings:
                               f"from it: draw partings inside the hairline")
         check_length(pts, 0.01, f"{label}: a parting needs at least 1 cm")
         normals = _vertex_normals_at(mesh, faces, pts)
-        line_pts = _resample_line(pts, PARTING_SAMPLE_SPACING_M)
+        line_pts = resample_spacing(pts, PARTING_SAMPLE_SPACING_M)
         # normals at the resampled points: those of the nearest projected sample
         near = np.argmin(np.linalg.norm(line_pts[:, None] - pts[None], axis=2), axis=1)
         p = st.params

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import gaussian_filter1d
 
+from photohair.polyline import resample_count
+
 #: Samples of the axis along the tail.
 AXIS_SAMPLES = 64
 #: Smoothing (samples) of the drawn strokes' offsets from the axis (a hand's wobble).
@@ -65,14 +67,6 @@ class TailAxis:
         return float(np.linalg.norm(np.diff(self.points_uv, axis=0), axis=1).sum())
 
 
-def resample_polyline(points: np.ndarray, n: int) -> np.ndarray:
-    """(n, d): a polyline (k, d) resampled at ``n`` points evenly spaced in arc length."""
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    s = np.linspace(0.0, cum[-1], n)
-    return np.stack([np.interp(s, cum, points[:, k]) for k in range(points.shape[1])], axis=1)
-
-
 def _normals(points: np.ndarray) -> np.ndarray:
     t = np.gradient(points, axis=0)
     t = gaussian_filter1d(t, 2.0, axis=0, mode="nearest")
@@ -86,7 +80,7 @@ def tail_axis(strokes_uv, across_uv=(1.0, 0.0), samples: int = AXIS_SAMPLES) -> 
 
     The normals point to the side of ``across_uv`` (the tie disc's across direction in the
     side view)."""
-    lines = np.stack([resample_polyline(np.asarray(s, np.float64).reshape(-1, 2), samples)
+    lines = np.stack([resample_count(np.asarray(s, np.float64).reshape(-1, 2), samples)
                       for s in strokes_uv])
     mean = lines.mean(axis=0)
     nrm = _normals(mean)
@@ -172,4 +166,4 @@ def fill_outline(curves_m: np.ndarray, W: np.ndarray, disc_across: np.ndarray, a
 
 
 __all__ = ["TailAxis", "tail_axis", "target_half_widths", "axis_coordinates", "fill_outline",
-           "normalised_across", "resample_polyline", "AXIS_SAMPLES", "WIDTH_FADE_RADII"]
+           "normalised_across", "AXIS_SAMPLES", "WIDTH_FADE_RADII"]

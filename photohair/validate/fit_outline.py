@@ -32,6 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from photohair.polyline import resample_spacing
+
 __all__ = ["OutlineTrack", "outline_tracks", "edge_offsets_px", "outline_step", "apply_shifts", "shift_prior",
            "correct_outline", "REACH_PX", "SPACING_PX", "MAX_SHIFT_M", "STEP"]
 
@@ -89,14 +91,6 @@ class OutlineTrack:
     outward: float = 1.0
 
 
-def _resample(px: np.ndarray, spacing: float) -> np.ndarray:
-    seg = np.linalg.norm(np.diff(px, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(int(np.ceil(cum[-1] / spacing)) + 1, len(px) if cum[-1] == 0 else 2)
-    s = np.linspace(0.0, cum[-1], n)
-    return np.column_stack([np.interp(s, cum, px[:, 0]), np.interp(s, cum, px[:, 1])])
-
-
 def _normals(px: np.ndarray) -> np.ndarray:
     """Unit left normals (n, 2) of a polyline in pixels (central differences)."""
     t = np.gradient(px, axis=0)
@@ -122,7 +116,7 @@ def outline_tracks(project, registration, photo_silhouette, *, spacing_px: float
     strokes = list(project.cut_strokes) + ([project.volume] if project.volume is not None else [])
     for s in strokes:
         px = np.asarray(registration.to_pixels(np.asarray(s.points, np.float64)), np.float64)
-        px = _resample(px, spacing_px)
+        px = resample_spacing(px, spacing_px)
         side = 1.0
         if s.kind == "cut":  # which side is outside the photo's hair: where its distance falls
             n = _normals(px)

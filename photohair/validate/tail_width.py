@@ -221,7 +221,8 @@ def _shift_tail_strokes(project, tie_id, axis, shift_m):
     (k,) at even fractions of it, faded in from 0 at the tie over the outline's fan-out."""
     import dataclasses
 
-    from photohair.style.tail_outline import WIDTH_FADE_RADII, axis_coordinates, resample_polyline
+    from photohair.polyline import resample_count
+    from photohair.style.tail_outline import WIDTH_FADE_RADII, axis_coordinates
 
     tie = next(t for t in project.ties if t.id == tie_id)
     fade_m = WIDTH_FADE_RADII * _radius(tie)
@@ -231,7 +232,7 @@ def _shift_tail_strokes(project, tie_id, axis, shift_m):
         pts = np.asarray(st.points, np.float64)
         # the same curve with a point every SHIFT_STEP_M, so the move follows the photo
         n = max(len(pts), int(np.ceil(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum() / SHIFT_STEP_M)) + 1)
-        pts = resample_polyline(pts, n)
+        pts = resample_count(pts, n)
         t, _ = axis_coordinates(pts, axis)
         nrm = np.stack([np.interp(t, axis.fractions, axis.normals_uv[:, j]) for j in range(2)], axis=1)
         nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
