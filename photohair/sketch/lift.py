@@ -125,7 +125,10 @@ def push_out_of_hull(curve: np.ndarray, obstacles, depth_sign: float = -1.0
         if not isinstance(ob, SignedDistanceObstacle):
             continue
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(out, axis=0), axis=1))])
-        hull = np.minimum(float(np.max(ob.offset_m)), ob.ramp * s) + HULL_CLEARANCE_M
+        off = float(np.max(ob.offset_m))
+        hull = np.minimum(off, ob.ramped(s)) if ob.envelope is None else \
+            ob.envelope.hull(off, out, ob.ramped(s))  # the envelope's layer at each point
+        hull = hull + HULL_CLEARANCE_M
         args = (ob.values, np.asarray(ob.origin, dtype=np.float64), 1.0 / ob.spacing_m)
         base = out.copy()
         inside = _push(*args, out, hull, float(depth_sign))

@@ -43,8 +43,8 @@ def _grid_fingerprint(values: np.ndarray) -> str:
 
 def obstacle_key(o, grid_digest: Callable = _grid_fingerprint) -> tuple:
     """What makes an obstacle, for :class:`InferenceMemo` (exact numbers, no rounding):
-    its type, every field (hull offsets, ramp, penalty stiffness, sphere, grid placement) and
-    ``grid_digest(values)`` of a distance grid."""
+    its type, every field (hull offsets, ramp, penalty stiffness, sphere, grid placement, the
+    hull's envelope, field by field) and ``grid_digest(values)`` of a distance grid."""
     key: tuple = (type(o).__name__,)
     names = ([f.name for f in dataclasses.fields(o)] if dataclasses.is_dataclass(o) else
              ["offset_m", "ramp", "stiffness_n_m", "center_m", "radius_m", "origin",
@@ -52,7 +52,8 @@ def obstacle_key(o, grid_digest: Callable = _grid_fingerprint) -> tuple:
     for a in names:
         if a != "values" and hasattr(o, a):
             v = getattr(o, a)
-            key += (a, None if v is None else _bytes(v))
+            key += (a, None if v is None else obstacle_key(v, grid_digest)
+                    if dataclasses.is_dataclass(v) else _bytes(v))  # (a hull's envelope)
     values = getattr(o, "values", None)
     if values is not None:
         key += (grid_digest(values),)

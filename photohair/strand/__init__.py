@@ -6,8 +6,8 @@ gravity against the head.  ``solve_statics`` finds the stable rest shape of many
 """
 
 from photohair.strand.params import StrandParams
-from photohair.strand.obstacles import SignedDistanceObstacle, SphereObstacle
+from photohair.strand.obstacles import HullEnvelope, SignedDistanceObstacle, SphereObstacle
 from photohair.strand.statics import StaticsResult, helix_points, solve_statics, strand_energies
 
 __all__ = ["StrandParams", "solve_statics", "StaticsResult", "SignedDistanceObstacle",
-           "SphereObstacle", "helix_points", "strand_energies"]
+           "HullEnvelope", "SphereObstacle", "helix_points", "strand_energies"]

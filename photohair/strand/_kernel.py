@@ -14,9 +14,13 @@ The clamp and inextensibility hold by construction.  Energy (joules):
 
     E = sum_k l/2 (Omega_k - Omega0_k)^T K (Omega_k - Omega0_k)    K = diag(EI1, EI2, GJ)
         - sum_j m_j g . x_j                                          gravity, lumped at the nodes
-        + sum_j kp/2 max(0, h_j - phi(x_j))^2                        head hull (signed distance)
+        + sum_j kp/2 max(0, H_j(x_j) - phi(x_j))^2                   head hull (signed distance)
         + sum_j sum_sph kp/2 max(0, r - |x_j - c|)^2                 spheres
         + ka/2 max(0, |x_a - c_a| - r_a)^2                           a tie holding node a
+
+with H_j the hull node j meets: h_j = ``hull[j]``, the strand's layer offset ramped up from the
+root, or, with a volume envelope, that layer of the envelope at the node's place (``hull_at``;
+``hull[0]``, at the clamped root that never meets the hull, holds the unramped layer offset).
 
 The gradient is one O(N) backward sweep (the discrete moment balance): with F_j the force on node
 j, Fs the sum of the forces beyond element k and M their moment about x_{k+1},
@@ -44,6 +48,8 @@ PRECOND_REFRESH = 15  # iterations between preconditioner refreshes when contact
 #: enters the preconditioner exactly (``contact_precond``); softer ones change its spectrum by
 #: less than (1 + this), and cost more than they save.
 STIFF_CONTACT = 1.0
+#: Width (m) over which a volume envelope's hull blends into the ramped hull (``hull_at``).
+HULL_BLEND_M = 1e-3
 
 
 @njit(cache=True, inline="always")
@@ -138,6 +144,111 @@ def _sdf_lookup(sdf, origin, inv_h, p0, p1, p2, reach):
         gy += wx[a] * dby
         gz += wx[a] * bz
     return val, gx * inv_h, gy * inv_h, gz * inv_h
+
+
+@njit(cache=True, inline="always")
+def _smooth_min(a, b, k):
+    """A C1 minimum of a and b, blended over a width k: (value, its derivative along a; along
+    b it is 1 minus that).  Never above min(a, b), at most k / 4 below it, equal to it where
+    |a - b| >= k."""
+    t = 0.5 + 0.5 * (b - a) / k
+    if t >= 1.0:
+        return a, 1.0
+    if t <= 0.0:
+        return b, 0.0
+    return b + t * (a - b) - k * t * (1.0 - t), t
+
+
+@njit(cache=True)
+def hull_at(origin, h, off, p1, p2):
+    """The hull offset (m) a node at side-view (u, v) = (p2, p1) meets, and its derivatives
+    along y and z, for a strand of layer offset ``off`` whose hull has ramped up to ``h``
+    (<= off) at that node: ``h`` itself without an envelope (``origin`` of 3 numbers); with
+    one, the layer follows the volume stroke (Section 3.5.1, after Lee & Ko): the smaller of
+    ``h`` and ``base + (off - base) w`` for ``off`` above the base offset, ``w = (T - base) /
+    (T_max - base)`` with T the envelope's thickness around the head at the node's side-view
+    angle (the ramp near the root is not slowed: it is what keeps the root clear of its hull).
+
+    Both the minimum and the floor of T at the base are smooth (``_smooth_min`` over
+    HULL_BLEND_M): the hull is C1 in space, as the distance's interpolation, so the penalty's
+    force is continuous (a kink where the envelope takes over from the ramp made equilibria
+    the Hessian check could not confirm).  It is never above ``h``: a node at a distance of
+    ``h`` or more meets no hull, and callers evaluate it only for the nodes within ``h``.
+
+    ``origin`` is the distance grid's origin (3,), then the envelope packed by
+    :meth:`photohair.strand.obstacles.HullEnvelope.packed`: centre (u, v), base and maximum
+    offsets (m), the side-view distances (m) from the centre within which T is the table's
+    mean and beyond which it is the table's (smoothstep between), that mean, then the
+    thickness T (m) at m angles ``-pi + 2 pi k / m`` about the centre (circular Catmull-Rom
+    interpolation: C1, as the distance's)."""
+    if origin.shape[0] <= 3:
+        return h, 0.0, 0.0
+    base = origin[5]
+    if off <= base:
+        return h, 0.0, 0.0
+    du = p2 - origin[3]
+    dv = p1 - origin[4]
+    r = math.sqrt(du * du + dv * dv)
+    inner = origin[7]
+    outer = origin[8]
+    mean = origin[9]
+    val = mean  # T and its derivatives along u and v
+    tu = 0.0
+    tv = 0.0
+    if r > inner:
+        m = origin.shape[0] - 10
+        theta = math.atan2(dv, du)
+        step = 2.0 * math.pi / m
+        f = (theta + math.pi) / step
+        k = int(math.floor(f))
+        t = f - k
+        w = _cr_weights(t)
+        tab = 0.0
+        der = 0.0  # d T / d theta
+        for a in range(4):
+            v = origin[10 + (k - 1 + a) % m]
+            tab += w[a] * v
+            der += w[a + 4] * v
+        der /= step
+        b = 1.0  # the table's weight, smoothstep in r over (inner, outer)
+        db = 0.0  # d b / d r
+        if r < outer:
+            x = (r - inner) / (outer - inner)
+            b = x * x * (3.0 - 2.0 * x)
+            db = 6.0 * x * (1.0 - x) / (outer - inner)
+        val = mean + b * (tab - mean)
+        # d theta / du = -dv / r^2, d theta / dv = du / r^2; d r / du = du / r, ...
+        tu = (b * der * -dv / r + db * (tab - mean) * du) / r
+        tv = (b * der * du / r + db * (tab - mean) * dv) / r
+    # T floored at the base (its interpolation may dip below the table's values), smoothly
+    neg, dfloor = _smooth_min(-val, -base, HULL_BLEND_M)
+    span = origin[6] - base
+    cap = base + (off - base) * (-neg - base) / span
+    hull, dcap = _smooth_min(cap, h, HULL_BLEND_M)
+    if dcap == 0.0:
+        return h, 0.0, 0.0
+    dc = dcap * (off - base) * dfloor / span
+    return hull, dc * tv, dc * tu
+
+
+@njit(cache=True)
+def hulls_at(origin, h, off, P, out):
+    """``hull_at`` of ramped offsets h (n,) and layer offsets off (n,) at points P (n, 3) into
+    out (n, 3): the hull and its derivatives along y and z."""
+    for i in range(P.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = hull_at(origin, h[i], off[i], P[i, 1], P[i, 2])
+
+@njit(cache=True)
+def deepest_inside(X, sdf, origin, inv_h, out):
+    """out[s] = how deep (m) the deepest node (but the root) of chain X[s] (S, n, 3) lies inside
+    the head of signed distance ``sdf`` (0 when none is inside)."""
+    for s in range(X.shape[0]):
+        deep = 0.0
+        for j in range(1, X.shape[1]):
+            phi = _sdf_lookup(sdf, origin, inv_h, X[s, j, 0], X[s, j, 1], X[s, j, 2], 0.0)[0]
+            if -phi > deep:
+                deep = -phi
+        out[s] = deep
 
 
 @njit(cache=True)
@@ -247,15 +358,18 @@ def strand_energy_grad(om, om0, kdiag, l, R0, x0, mass, gvec, sdf, sdf_origin, s
         f2 = m * gvec[2]
         if has_sdf:
             phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, p0, p1, p2, hull[j])
-            pen = hull[j] - phi
-            on = pen > 0.0
             if contacts is not None:
                 on = contacts[j, 0] and math.isfinite(phi)
+            else:
+                on = phi < hull[j]  # (the envelope's hull is never above the ramped one)
             if on:
-                e_ext += 0.5 * kpen * pen * pen
-                f0 += kpen * pen * g0
-                f1 += kpen * pen * g1
-                f2 += kpen * pen * g2
+                hj, hy, hz = hull_at(sdf_origin, hull[j], hull[0], p1, p2)
+                pen = hj - phi
+                if pen > 0.0 or contacts is not None:
+                    e_ext += 0.5 * kpen * pen * pen
+                    f0 += kpen * pen * g0
+                    f1 += kpen * pen * (g1 - hy)
+                    f2 += kpen * pen * (g2 - hz)
         for q in range(n_sph):
             v0 = p0 - spheres[q, 0]
             v1 = p1 - spheres[q, 1]
@@ -422,7 +536,8 @@ def contact_precond(X, R, DH, AM, sdf, sdf_origin, sdf_inv_h, hull, kpen, sphere
                 if has_sdf:
                     phi = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2],
                                       hull[j])[0]
-                    on = hull[j] - phi > 0.0
+                    on = phi < hull[j] and \
+                        hull_at(sdf_origin, hull[j], hull[0], X[j, 1], X[j, 2])[0] - phi > 0.0
             elif t == 1:
                 if j == ja:
                     v0 = X[j, 0] - anchor[1]
@@ -459,9 +574,12 @@ def contact_precond(X, R, DH, AM, sdf, sdf_origin, sdf_inv_h, hull, kpen, sphere
                     continue
                 phi, g0, g1, g2 = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1],
                                               X[j, 2], hull[j])
-                if not hull[j] - phi > 0.0:
+                if not phi < hull[j]:
                     continue
-                kk, f0, f1, f2 = kpen, g0, g1, g2
+                hj, hy, hz = hull_at(sdf_origin, hull[j], hull[0], X[j, 1], X[j, 2])
+                if not hj - phi > 0.0:
+                    continue
+                kk, f0, f1, f2 = kpen, g0, g1 - hy, g2 - hz
             elif t == 1:
                 if j != ja:
                     continue
@@ -714,7 +832,8 @@ def contact_set(X, sdf, sdf_origin, sdf_inv_h, hull, spheres, anchor, out):
     for j in range(1, X.shape[0]):
         if has_sdf:
             phi = _sdf_lookup(sdf, sdf_origin, sdf_inv_h, X[j, 0], X[j, 1], X[j, 2], hull[j])[0]
-            out[j, 0] = hull[j] - phi > 0.0
+            out[j, 0] = phi < hull[j] and \
+                hull_at(sdf_origin, hull[j], hull[0], X[j, 1], X[j, 2])[0] - phi > 0.0
         for q in range(spheres.shape[0]):
             v0 = X[j, 0] - spheres[q, 0]
             v1 = X[j, 1] - spheres[q, 1]

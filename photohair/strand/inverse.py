@@ -195,8 +195,11 @@ def _contact_candidates(X: np.ndarray, pb, obstacles, s: int = 0
             grad = np.zeros((len(X), 3))
             _near_field(pb.sdf, pb.sdf_origin, pb.sdf_inv_h, X, pb.hull[s], CONTACT_GAP_M, phi,
                         grad)
+            hull = np.zeros((len(X), 3))  # the hull each node meets (an envelope's layer)
+            _kernel.hulls_at(pb.sdf_origin, pb.hull[s], np.full(len(X), pb.hull[s][0]), X, hull)
+            grad[:, 1:] -= hull[:, 1:]  # the push: along the gradient of phi - hull
             gn = np.linalg.norm(grad, axis=1)
-            near = np.nonzero(np.isfinite(phi) & (phi - pb.hull[s] < CONTACT_GAP_M)
+            near = np.nonzero(np.isfinite(phi) & (phi - hull[:, 0] < CONTACT_GAP_M)
                               & (gn > 1e-9))[0]
             nodes.append(near)
             normals.append(grad[near] / gn[near, None])

@@ -30,6 +30,11 @@ GRADIENT_TOL = 1e-7
 #: load estimate is pessimistic: strands lying on the head sink about 1 mm; stiffer
 #: penalties condition the solve badly: 1 mm costs twice the iterations).
 PENALTY_DEPTH_M = 3e-3
+#: A strand with a node deeper than this inside the head (m) after its solve, past the
+#: penalty's sag under the strand's load, is solved again from its clamp line.
+TRAPPED_DEPTH_M = PENALTY_DEPTH_M
+#: Fractions of the rest curvature of those solves' stages (the last is the strand's own).
+CURVATURE_STAGES = (0.25, 0.5, 0.75, 1.0)
 #: Below this many strands the serial kernel is faster than the threaded one.
 PARALLEL_MIN_STRANDS = 4
 MIN_ELEMENTS = 30
@@ -283,7 +288,7 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
     sdf_origin = np.zeros(3)
     sdf_inv_h = 1.0
     offsets = np.zeros(S)
-    ramp_h = HULL_RAMP
+    ramped = None  # the hull's ramp (the obstacle's), HULL_RAMP without one
     spheres = []
     kpen_user = None
     kpen_floor = np.zeros(S)
@@ -293,10 +298,10 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
             n_sdf += 1
             if n_sdf > 1:
                 raise ParameterError("obstacles: at most one SignedDistanceObstacle")
-            sdf, sdf_origin, sdf_inv_h = ob.values, ob.origin, 1.0 / ob.spacing_m
+            sdf, sdf_origin, sdf_inv_h = ob.values, ob.kernel_origin(), 1.0 / ob.spacing_m
             off = np.broadcast_to(np.asarray(ob.offset_m, dtype=np.float64), (S,))
             offsets = np.array(off)
-            ramp_h = float(ob.ramp)
+            ramped = ob.ramped
             kpen_floor = np.broadcast_to(np.asarray(ob.min_stiffness_n_m, dtype=np.float64),
                                          (S,))
             kpen_user = ob.stiffness_n_m if ob.stiffness_n_m is not None else kpen_user
@@ -309,7 +314,9 @@ def _prepare(params, roots, directions, normals, gravity, elements, obstacles,
                 f"SignedDistanceObstacle or SphereObstacle")
     spheres = np.array(spheres, dtype=np.float64).reshape(-1, 4)
     s_nodes = np.arange(n_el + 1)[None, :] * lengths[:, None]
-    hull = np.minimum(offsets[:, None], ramp_h * s_nodes)
+    hull = np.minimum(offsets[:, None], HULL_RAMP * s_nodes if ramped is None
+                      else ramped(s_nodes))
+    hull[:, 0] = offsets  # (the kernel reads a strand's layer offset there: _kernel.hull_at)
     total_len = lengths * n_el
     load = lin_mass * float(np.linalg.norm(gvec)) * total_len
     load += kdiag[:, 1] * (k0max + 1.0 / total_len) / total_len
@@ -403,25 +410,68 @@ def solve_statics(params, roots, directions, normals=None, *, gravity=(0.0, -9.8
         if not np.all(np.isfinite(start)):
             raise ParameterError("initial contains NaN or inf")
         ramp = np.ones(1)
-    om_init = np.ascontiguousarray(start + perturbation * kscale[:, None, None] * wiggle)
-
-    out_X = np.zeros((S, n_el + 1, 3))
-    out_R = np.zeros((S, n_el + 1, 3, 3))
-    out_e = np.zeros(S)
-    out_it = np.zeros(S, dtype=np.int64)
-    out_conv = np.zeros(S, dtype=np.bool_)
-    out_min = np.zeros(S)
-    out_om = np.zeros_like(om_init)
-    seeds = np.ascontiguousarray(seeds % (2 ** 31 - 1))
-    solver = _kernel.solve_batch_parallel if S >= PARALLEL_MIN_STRANDS else _kernel.solve_batch_serial
-    solver(om_init, om0, pb.kdiag, pb.lengths, pb.R0, pb.roots, pb.mass, pb.gvec, pb.sdf,
-           pb.sdf_origin, pb.sdf_inv_h, pb.hull, pb.kpen, pb.spheres, pb.anchors, ramp,
-           GRADIENT_TOL if tolerance is None else tolerance, max_iterations,
-           bool(check_stability), 24, seeds, out_X, out_R, out_e, out_it, out_conv, out_min,
-           out_om)
+    nudge = perturbation * kscale[:, None, None] * wiggle
+    out = _run(pb, np.ascontiguousarray(start + nudge), pb.om0, ramp, tolerance,
+               max_iterations, check_stability, seeds)
+    if pb.sdf.shape[0] > 1:
+        # a strand whose start passes through a thin part of the head (an eye socket's floor,
+        # an ear) may settle across it: the penalty pushes each node toward its nearest
+        # surface, the far side past the part's middle.  It is solved again from its clamp
+        # line (outside the head), its rest curvature ramped in, and keeps the shallower
+        # of the two equilibria
+        depth = np.zeros(S)
+        _kernel.deepest_inside(out[0], pb.sdf, pb.sdf_origin, pb.sdf_inv_h, depth)
+        trapped = np.nonzero(depth > TRAPPED_DEPTH_M)[0]
+        if len(trapped):
+            again = _from_clamp_line(pb, trapped, nudge[trapped], tolerance, max_iterations,
+                                     check_stability, seeds[trapped])
+            redone = np.zeros(len(trapped))
+            _kernel.deepest_inside(again[0], pb.sdf, pb.sdf_origin, pb.sdf_inv_h, redone)
+            better = trapped[(redone < depth[trapped]) & again[4]]
+            for field, new in zip(out, again):
+                field[better] = new[np.searchsorted(trapped, better)]
+    out_X, out_R, out_e, out_it, out_conv, out_min, out_om = out
     return StaticsResult(points=out_X, frames=out_R, converged=out_conv, energy=out_e,
                          iterations=out_it, min_curvature=out_min, curvatures=out_om,
                          element_length_m=pb.lengths)
+
+
+def _run(pb: _Problem, om_init, om0, ramp, tolerance, max_iterations, check_stability, seeds,
+         rows=None):
+    """The kernel's solve of the strands ``rows`` (default all) of ``pb`` from ``om_init``
+    with rest curvatures ``om0`` and gravity stages ``ramp``: (points, frames, energy,
+    iterations, converged, min_curvature, curvatures)."""
+    rows = np.arange(pb.S) if rows is None else rows
+    S = len(rows)
+    out = (np.zeros((S, pb.n_el + 1, 3)), np.zeros((S, pb.n_el + 1, 3, 3)), np.zeros(S),
+           np.zeros(S, dtype=np.int64), np.zeros(S, dtype=np.bool_), np.zeros(S),
+           np.zeros_like(om_init))
+    solver = _kernel.solve_batch_parallel if S >= PARALLEL_MIN_STRANDS else _kernel.solve_batch_serial
+    c = np.ascontiguousarray
+    solver(c(om_init), c(om0), pb.kdiag[rows], pb.lengths[rows], c(pb.R0[rows]),
+           c(pb.roots[rows]), c(pb.mass[rows]), pb.gvec, pb.sdf, pb.sdf_origin, pb.sdf_inv_h,
+           c(pb.hull[rows]), pb.kpen[rows], pb.spheres, c(pb.anchors[rows]), ramp,
+           GRADIENT_TOL if tolerance is None else tolerance, max_iterations,
+           bool(check_stability), 24, np.ascontiguousarray(seeds % (2 ** 31 - 1)), *out)
+    return out
+
+
+def _from_clamp_line(pb: _Problem, rows, nudge, tolerance, max_iterations, check_stability,
+                     seeds):
+    """:func:`_run` of the strands ``rows`` from their clamp lines (straight, which leave the
+    head), with their rest curvatures ramped in over CURVATURE_STAGES, gravity ramped in at
+    the first; the iterations of every stage are counted."""
+    om = nudge
+    its = np.zeros(len(rows), dtype=np.int64)
+    for k, f in enumerate(CURVATURE_STAGES):
+        last = k == len(CURVATURE_STAGES) - 1
+        ramp = gravity_ramp([pb.plist[i] for i in rows], pb.gvec) if k == 0 else np.ones(1)
+        out = _run(pb, om, f * pb.om0[rows], ramp, tolerance, max_iterations,
+                   check_stability and last, seeds, rows)
+        its += out[3]
+        om = out[6]
+    out[3][:] = its
+    return out
 
 
 def strand_energies(params, roots, directions, curvatures, normals=None, *,

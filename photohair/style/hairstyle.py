@@ -29,6 +29,7 @@ from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_point
 from photohair.strand.params import resample_profile
 from photohair.style.clamps import curl_normals, drawn_direction
 from photohair.style.directions import clamp_directions
+from photohair.style.envelope import head_side_view, volume_envelope
 from photohair.style.examples import ExampleStrand, apply_overrides, locate_root
 from photohair.style.project_head import hair_colour, load_project_head, project_scalp
 from photohair.style.shape_model import (SHAPE_MIN_TILT_DEG, cut_params, example_points,
@@ -51,6 +52,11 @@ SHAPE_POINTS_PER_STRAND = 64
 GUIDE_TOLERANCE = 1e-5
 #: Rounds of cut-and-re-solve before what still crosses a cut is trimmed geometrically.
 CUT_ROUNDS = 3
+#: Arc length (m) from a root over which the hull's ramp only keeps the root clear of its
+#: hull (the shape model's roots leave nearly along the scalp: 0.3 mm per mm); beyond it the
+#: hull rises at the default ramp to the strand's layer.  With the slow ramp all along, the
+#: crown of a bob lay along the scalp, 5-10 mm inside its volume stroke.
+ROOT_ZONE_M = 0.03
 
 Progress = Callable[[str, float], None]
 
@@ -206,6 +212,14 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     volume = project.volume
     max_offset = (DEFAULT_MAX_OFFSET_M if volume is None else
                   max_offset_from_volume(dist, volume.points, scalp_low_v))
+    # a volume traced over a photo is the hair's measured outline: the layers lie at their
+    # fractions of its thickness around the head (photohair.style.envelope).  In a sketch the
+    # examples' drawings say where the hair lies (their clearances cap its layers, below) and
+    # the stroke's farthest point sets the outer layer, as in the paper
+    traced = project.photo is not None
+    envelope = None if volume is None or not traced else volume_envelope(
+        dist, volume.points, scalp_low_v, max_offset,
+        *head_side_view(head.mesh.vertices, scalp_low_v))
     cut_segments = all_cut_segments(None if volume is None else volume.points,
                                     [c.points for c in project.cut_strokes], scalp_low_v)
     layer_range = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
@@ -247,6 +261,9 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         np.sum(guide_dirs * roots.normals, axis=1), np.sum(ex_dirs * ex_normals, axis=1)]),
         -1.0, 1.0)))
     hull_ramp = min(0.8, 0.9 * float(np.cos(tilt)))  # tilted roots start clear of their hull
+    # ... over their first centimetres; under a traced outline they then rise to their layers
+    # (photohair.strand.obstacles.ramped_offsets): the crown stands out to the outline
+    hull = dict(ramp=hull_ramp, envelope=envelope, root_zone_m=ROOT_ZONE_M if traced else None)
 
     ex_offsets = hull_offsets(ex_roots[:, 1], max_offset, layer_range)
     if shape and project.photo is None:  # the drawing is where the user wants the hair (the
@@ -265,7 +282,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
         offset = float(ex_offsets[i])
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, **hull)]
         ex_obstacles.append(obstacles + obstacles_extra)
     plans, elements = [{}] * len(strokes), settings.elements
     if shape:  # one resolution for every profile: the finest any example's drawing asks
@@ -313,8 +330,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         n_el = max(profiles)
 
     def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None,
-              check=True):
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
+              check=True, hull_kw=hull):
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, **hull_kw)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
@@ -324,14 +341,19 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     laid = np.zeros((0, n_el, 3))
     if shape and len(F):
         def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
+            # (ramped all along: the root zone lifts what gravity lays along the scalp; with
+            # no weight to lay them down, a hull rising fast off the crown only turns the
+            # shapes out: curly's crown example's own target stood 9.9 cm off the head laid
+            # so, 6.2 cm with the slow ramp, 6.9 cm as it hangs)
             return solve(params, roots.positions_m[F], guide_dirs[F], curls, offsets[F],
-                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target
+                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False,
+                         hull_kw={**hull, "root_zone_m": None}).curvatures  # a target
 
         held_params, held_curls, laid = hold_blended_shapes(
             [guide_params[i] for i in F], weights[F], ex_params, ex_reports, ex_inferred,
             ex_roots, ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m[F],
             roots.normals[F], guide_dirs[F], lay_on_head,
-            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], ramp=hull_ramp),
+            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], **hull),
              *obstacles_extra])
         for j, i in enumerate(F):
             guide_params[i] = held_params[j]
