@@ -81,6 +81,8 @@ TIED = {"ponytail01": "photo_ponytail_synthetic.project.json"}
 #: stroke-seeded mask, as the report does).
 BUNDLED = {
     "photo_bob_synthetic": ("photo_bob_synthetic.project.json", "photos/synthetic_bob01_side_hairmask.png"),
+    "photo_ponytail_synthetic": ("photo_ponytail_synthetic.project.json",
+                                 "photos/synthetic_ponytail01_side_hairmask.png"),
     "photo_long_wavy": ("photo_long_wavy.project.json", None),
 }
 
@@ -178,7 +180,8 @@ def measure_mask(path):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, default=60.0)
-    ap.add_argument("--only", default="bob01,long01,short01,ponytail01,photo_bob_synthetic,photo_long_wavy")
+    ap.add_argument("--only", default="bob01,long01,short01,ponytail01,photo_bob_synthetic,photo_ponytail_synthetic,"
+                                      "photo_long_wavy")
     args = ap.parse_args(argv)
     rows = []
     load = os.getloadavg()[0]

@@ -286,31 +286,81 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     return P, lengths
 
 
-#: Render strands of tied hair lie within this of the skin (m) away from the tie: the guides'
-#: thickest layer and a little more (a strand blended between guides that go different ways
-#: follows its own group's shape from its own root, which may stand off a curved head).
-TIED_STRAND_MAX_OFFSET_M = TIED_MAX_OFFSET_M + 0.002
+#: Render strands of tied hair lie within this of their own layer (m) away from the tie (a
+#: strand blended between guides that go different ways follows its own group's shape from
+#: its own root, which may stand off a curved head) ...
+TIED_STRAND_MARGIN_M = 0.002
+#: ... at most this far from the skin: the guides' thickest layer and that margin.
+TIED_STRAND_MAX_OFFSET_M = TIED_MAX_OFFSET_M + TIED_STRAND_MARGIN_M
 #: Width (m) of the soft knee of that cap.
 LAY_TIGHT_KNEE_M = 0.002
+#: The gathered hair rises off its layer only in the tie's stalk: the bundle, as wide as the
+#: tie, between the tie and the scalp under it, whose base flares into the layer over a
+#: concave fillet of this many tie radii (a quarter circle).
+STALK_FILLET_RADII = 1.0
 
 
-def lay_tight(points_m: np.ndarray, distance_field, center_m: np.ndarray,
-              max_offset_m: float = TIED_STRAND_MAX_OFFSET_M, iterations: int = 3) -> np.ndarray:
+def tie_foot(center_m: np.ndarray, distance_field) -> np.ndarray:
+    """(3,) the skin point under a tie's centre (along the distance gradient)."""
+    c = np.asarray(center_m, dtype=np.float64).reshape(1, 3)
+    d = float(distance_field.sample(c)[0])
+    if not np.isfinite(d) or d <= 0.0:
+        return c[0].copy()
+    return c[0] - d * _unit(distance_field.gradient(c))[0]
+
+
+def stalk_allowance(points_m: np.ndarray, center_m: np.ndarray, foot_m: np.ndarray,
+                    radius_m: float, layer_m,
+                    fillet_m: float | None = None) -> np.ndarray:
+    """(n,) how far from the skin (m) tied hair may stand at points (n, 3): its ``layer_m``,
+    but in the tie's stalk (within ``radius_m`` of the segment from the tie's ``foot_m`` on
+    the scalp to its ``center_m``) anything (inf), and around the stalk's base the concave
+    quarter-circle fillet of radius ``fillet_m`` (default STALK_FILLET_RADII tie radii) from
+    ``layer_m + fillet_m`` at the stalk's wall down to ``layer_m`` a fillet's width out: the
+    hair leaves its layer where the tie gathers it, as a bundle leaves the scalp under its
+    band, not along a straight line from afar."""
+    p = np.asarray(points_m, dtype=np.float64).reshape(-1, 3)
+    c, f = np.asarray(center_m, np.float64), np.asarray(foot_m, np.float64)
+    rf = STALK_FILLET_RADII * radius_m if fillet_m is None else float(fillet_m)
+    seg = c - f
+    L2 = float(seg @ seg)
+    t = np.clip((p - f) @ seg / L2, 0.0, 1.0) if L2 > 1e-18 else np.zeros(len(p))
+    rho = np.linalg.norm(p - (f + t[:, None] * seg), axis=1)
+    x = np.clip(rho - radius_m, 0.0, rf)
+    fillet = rf - np.sqrt(np.maximum(rf ** 2 - (rf - x) ** 2, 0.0))
+    return np.where(rho <= radius_m, np.inf, layer_m + fillet)
+
+
+def tied_layers(root_heights_m: np.ndarray, height_range_m=None) -> np.ndarray:
+    """(n,) hull offsets (m) of tied hair by root height: tight on the head, from the volume's
+    base offset up to TIED_MAX_OFFSET_M over ``height_range_m`` (default the roots' own range;
+    the hair gathered from higher roots lies on top)."""
+    return hull_offsets(np.asarray(root_heights_m, np.float64), TIED_MAX_OFFSET_M, height_range_m)
+
+
+def lay_tight(points_m: np.ndarray, distance_field, center_m: np.ndarray, radius_m: float,
+              max_offset_m=TIED_STRAND_MAX_OFFSET_M, iterations: int = 3) -> np.ndarray:
     """Tied render strands (n, k, 3) with the points farther from the skin than they may be
     moved in along the distance gradient: gathered hair lies tight on the head, as its guides
-    do.  A point's distance d to the skin is capped softly at ``a`` (beyond ``a - k``, with
+    do, each strand in its layer ``max_offset_m`` (one, or (n,) one per strand: its
+    :func:`tied_layers` offset and TIED_STRAND_MARGIN_M; a taut guide bridges the hollow of the
+    neck, which combed hair pressed by the hair over it does not), and rises to the tie (centre
+    ``center_m``, radius ``radius_m``) only in its stalk (:func:`stalk_allowance`: a guide
+    pulled taut to the tie would leave the head a few centimetres before it, bridging to the
+    tie's centre).  A point's
+    distance d to the skin is capped softly at the allowance ``a`` (beyond ``a - k``, with
     k = LAY_TIGHT_KNEE_M, it becomes ``a - k + k tanh((d - a + k) / k)``: no crease where the
-    cap begins), with ``a = max_offset_m`` away from the tie, and near the tie,
-    where the hair rises to it, that much plus how much nearer than 1.5 TIE_FREE_ZONE_M to
-    the tie's centre the point is (a 45-degree rise)."""
+    cap begins)."""
     p = np.array(points_m, dtype=np.float64)
     flat = p.reshape(-1, 3)
-    rise = np.maximum(1.5 * TIE_FREE_ZONE_M - np.linalg.norm(flat - np.asarray(center_m), axis=1),
-                      0.0)
-    allowed = max_offset_m + rise
+    foot = tie_foot(center_m, distance_field)
+    layer = np.broadcast_to(np.asarray(max_offset_m, np.float64).reshape(-1, 1), p.shape[:2]).reshape(-1)
+    allowed = stalk_allowance(flat, center_m, foot, radius_m, layer)
     knee = allowed - LAY_TIGHT_KNEE_M
     d = distance_field.sample(flat)
-    target = np.where(d <= knee, d, knee + LAY_TIGHT_KNEE_M * np.tanh((d - knee) / LAY_TIGHT_KNEE_M))
+    with np.errstate(invalid="ignore"):
+        target = np.where(d <= knee, d,
+                          knee + LAY_TIGHT_KNEE_M * np.tanh((d - knee) / LAY_TIGHT_KNEE_M))
     for _ in range(iterations):
         move = np.isfinite(d) & (d > target + 1e-4)
         if not np.any(move):
@@ -375,7 +425,7 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
     the paths stay over it."""
     dist = head.distance_field
     hub = np.asarray(head.mesh.bounds.mean(axis=0))
-    offsets = hull_offsets(np.asarray(roots_m)[:, 1], TIED_MAX_OFFSET_M, height_range_m)
+    offsets = tied_layers(np.asarray(roots_m)[:, 1], height_range_m)
     over = None if scalp is None else scalp_side_mask(head, scalp)
     paths, lengths = taut_paths(roots_m, tie.center_m, hub, dist, offsets, over_scalp=over)
     L = np.maximum(lengths - TIE_SLACK_FRACTION * tie.radius_m, 0.01)
@@ -404,4 +454,5 @@ def solve_tied_guides(index, params, roots_m, normals, tie: TiePlacement, head, 
 
 __all__ = ["TiePlacement", "TiedGuides", "place_tie", "assign_roots", "taut_paths",
            "solve_tied_guides", "view_uv", "route_sides", "scalp_side_mask", "lay_tight",
+           "stalk_allowance", "tie_foot", "tied_layers",
            "tie_holding"]

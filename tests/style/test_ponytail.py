@@ -11,8 +11,9 @@ from photohair.head import spread_roots
 from photohair.io import load_project
 from photohair.strand import StrandParams
 from photohair.style.hairstyle import load_project_head, project_scalp
-from photohair.style.ponytail import (TIE_FREE_ZONE_M, TIE_HOLD_FRACTION, TIED_STRAND_MAX_OFFSET_M, assign_roots,
-                                      lay_tight, place_tie, solve_tied_guides, taut_paths)
+from photohair.style.ponytail import (STALK_FILLET_RADII, TIE_FREE_ZONE_M, TIE_HOLD_FRACTION,
+                                      TIED_STRAND_MAX_OFFSET_M, assign_roots, lay_tight, place_tie,
+                                      solve_tied_guides, stalk_allowance, taut_paths, tie_foot)
 from photohair.style.tail import (build_tail, continue_strands, cut_polyline, fill_disc, rank_weights,
                                   resample_by_length, tail_shapes)
 
@@ -183,15 +184,90 @@ def test_lay_tight_caps_the_standoff_softly_and_leaves_the_rise_to_the_tie(tied)
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     d0 = dist.sample(g)
     lifted = g + (0.03 - d0)[:, None] * normal  # the guide's path, 3 cm off the skin
-    out = lay_tight(lifted[None], dist, tie.center_m)[0]
+    out = lay_tight(lifted[None], dist, tie.center_m, tie.radius_m)[0]
     d = dist.sample(out)
     far = np.linalg.norm(g - tie.center_m, axis=1) > 1.5 * TIE_FREE_ZONE_M
     assert far.sum() > 5
     assert np.all(d[far] <= TIED_STRAND_MAX_OFFSET_M + 2e-4)
     assert np.all(d[far] > 0.8 * TIED_STRAND_MAX_OFFSET_M)  # a cap, not a flattening
     assert np.all(np.diff(d[far]) < 1e-3)  # smooth along the strand, no step
-    on = lay_tight(g[None], dist, tie.center_m)[0]  # the guide itself lies tight already
+    on = lay_tight(g[None], dist, tie.center_m, tie.radius_m)[0]  # the guide itself lies tight already
     assert np.linalg.norm(on - g, axis=1).max() < 1e-3
     # near the tie the hair may rise to it: the tie's centre itself is not pulled down
-    at_tie = lay_tight(tie.center_m[None, None], dist, tie.center_m)[0, 0]
+    at_tie = lay_tight(tie.center_m[None, None], dist, tie.center_m, tie.radius_m)[0, 0]
     np.testing.assert_allclose(at_tie, tie.center_m, atol=1e-4)
+
+
+def _stalk_distance(p, tie, foot):
+    seg = tie.center_m - foot
+    t = np.clip((p - foot) @ seg / (seg @ seg), 0.0, 1.0)
+    return np.linalg.norm(p - (foot + t[:, None] * seg), axis=1)
+
+
+def test_tied_hair_rises_off_its_layer_only_in_the_ties_stalk(tied):
+    """Tied hair leaves its layer where the tie gathers it: within the stalk (the tie's radius
+    round the segment from the skin under the tie to its centre) and over the stalk base's
+    concave fillet, not from a few centimetres away along a straight line to the tie."""
+    head, scalp, roots, tie, tg = tied
+    dist = head.distance_field
+    foot = tie_foot(tie.center_m, dist)
+    np.testing.assert_allclose(np.linalg.norm(foot - tie.center_m),
+                               dist.sample(tie.center_m[None])[0], atol=5e-4)
+    assert abs(dist.sample(foot[None])[0]) < 5e-4  # on the skin
+    # every guide's path, lifted 3 cm off the skin, pulled in
+    lifted = []
+    for g in tg.polylines:
+        g = np.asarray(g)
+        n = dist.gradient(g)
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        lifted.append(g + (0.03 - dist.sample(g))[:, None] * n)
+    k = min(len(g) for g in lifted)
+    lifted = np.stack([g[:k] for g in lifted])
+    layer = 0.004
+    out = lay_tight(lifted, dist, tie.center_m, tie.radius_m, layer).reshape(-1, 3)
+    before = lifted.reshape(-1, 3)
+    rho = _stalk_distance(before, tie, foot)
+    rf = STALK_FILLET_RADII * tie.radius_m
+    d = dist.sample(out)
+    # near the tie (within the old free zone) but off the stalk's base: on the layer
+    near_off = (np.linalg.norm(before - tie.center_m, axis=1) < 1.5 * TIE_FREE_ZONE_M) & (rho > tie.radius_m + rf + 0.002)
+    assert near_off.sum() > 20
+    assert np.all(d[near_off] <= layer + 2e-4), d[near_off].max()
+    # in the stalk nothing moves (a strand up the stalk, 0.8 radii off its axis, to the tie)
+    side = np.cross(tie.center_m - foot, [1.0, 0.0, 0.0])
+    up = foot + np.linspace(0.2, 1.0, 12)[:, None] * (tie.center_m - foot) \
+        + 0.8 * tie.radius_m * side / np.linalg.norm(side)
+    assert dist.sample(up).max() > layer + 0.005
+    np.testing.assert_allclose(lay_tight(up[None], dist, tie.center_m, tie.radius_m, layer)[0], up,
+                               atol=1e-9)
+    # over the fillet at most its quarter circle above the layer
+    fillet = (rho > tie.radius_m + 0.001) & (rho < tie.radius_m + rf)
+    assert fillet.sum() > 5
+    assert np.all(d[fillet] <= layer + rf + 2e-4)
+    # the allowance: inf in the stalk, layer + rf at its wall, falling concavely to the layer
+    x = np.linspace(0.0, rf, 9)
+    probe = foot[None] + np.outer(tie.radius_m + 1e-6 + x, side / np.linalg.norm(side))
+    a = stalk_allowance(probe, tie.center_m, foot, tie.radius_m, layer) - layer
+    assert np.isinf(stalk_allowance(foot[None], tie.center_m, foot, tie.radius_m, layer)[0])
+    np.testing.assert_allclose(a[[0, -1]], [rf, 0.0], atol=3e-4)  # vertical at the wall
+    assert np.all(np.diff(a) < 0) and np.all(np.diff(a, 2) > -1e-12)  # falling, concave up
+
+
+def test_each_tied_strand_lies_in_its_own_layer(tied):
+    """A strand from a low root (the nape: the bottom layer) is held to its layer, a strand from
+    the crown to its own, higher one: a taut nape guide bridges the hollow of the neck, the
+    combed hair under the upper layers does not."""
+    head, scalp, roots, tie, tg = tied
+    dist = head.distance_field
+    g = np.asarray(tg.polylines[0])
+    n = dist.gradient(g)
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    lifted = g + (0.03 - dist.sample(g))[:, None] * n
+    layers = np.array([0.003, 0.006])
+    out = lay_tight(np.stack([lifted, lifted]), dist, tie.center_m, tie.radius_m, layers)
+    foot = tie_foot(tie.center_m, dist)
+    off = _stalk_distance(lifted, tie, foot) > tie.radius_m * (1.0 + STALK_FILLET_RADII) + 0.002
+    assert off.sum() > 5
+    for k in range(2):
+        d = dist.sample(out[k][off])
+        assert np.all(d <= layers[k] + 2e-4) and np.all(d > layers[k] - 0.003)
