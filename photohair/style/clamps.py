@@ -38,9 +38,6 @@ def curl_normals(directions: np.ndarray, curls: np.ndarray, min_norm: float = 0.
 def head_frames(normals, directions) -> np.ndarray:
     """(S, 3) unit d1 of each strand's *head frame*: the scalp normal at its root made
     perpendicular to its clamp direction (bending toward d1 is away from the head, toward
-    d2 = d3 x d1 along the scalp, sideways).  As the tilt goes to zero it tends to the
-    opposite of the tilt's direction on the scalp, and keeps it down to tiny tilts (a clamp
-    tilted a degree gets the frame it has at ten); only where the clamp is exactly along the
-    normal: toward gravity."""
-    import os
-    return curl_normals(directions, normals, min_norm=float(os.environ.get('HF', '1e-7')))
+    d2 = d3 x d1 along the scalp, sideways).  Where the clamp is along the normal: toward
+    gravity."""
+    return curl_normals(directions, normals, min_norm=0.05)

@@ -8,9 +8,7 @@ toward a tangent direction ``t``; the field is carried as the tangent vector ``v
 the normal rather than jumping.
 
 - **Default** (no direction stroke): ``theta = Settings.root_tilt_deg`` toward the examples'
-  drawn flow, interpolated like their parameters (0: the paper's normal clamp), less where the
-  flow is within FULL_TILT_DEG of the normal (:func:`default_vectors`: continuous, through the
-  normal where the flow's along-scalp part turns over).
+  drawn flow, interpolated like their parameters (0: the paper's normal clamp).
 - **Direction strokes** (drawn over the top or the side view) are projected onto the head; each
   sample (every DIRECTION_SAMPLE_SPACING_M) gives its tangent direction and the stroke's
   ``tilt_deg``, and sets the roots within 0.75 root spacings of it (and its nearest root).  Side-view strokes are
@@ -49,9 +47,6 @@ DIRECTION_SAMPLE_SPACING_M = 0.004
 SCREENING_LENGTH_M = 0.5
 #: A sample sets the roots closer than this many mean root spacings (and its nearest root).
 CONSTRAINT_RADIUS_SPACINGS = 0.75
-#: A drawn flow closer than this to the scalp normal (or to its opposite) tilts its root less,
-#: in proportion to the sine of its angle from it (default_vectors), degrees.
-FULL_TILT_DEG = 20.0
 
 
 def _tangential(v: np.ndarray, normals: np.ndarray) -> np.ndarray:
@@ -127,27 +122,11 @@ def direction_samples(head, strokes) -> DirectionSamples:
                             np.concatenate(idx))
 
 
-def default_vectors(normals: np.ndarray, flows: np.ndarray, tilt_rad: float, *,
-                    tilts_rad: np.ndarray | None = None) -> np.ndarray:
-    """The default field: toward the tangential part ``f_t`` of each drawn flow ``f`` (the
-    flows' lengths do not matter), by ``tilt_rad`` (or ``tilts_rad``, one per root: the
-    examples' tilts blended to the guides) where the flow lies at least FULL_TILT_DEG off the
-    normal, and in proportion to ``sin(alpha) / sin(FULL_TILT_DEG)`` closer to it (``alpha``:
-    the flow's angle from the normal, or from the inward normal for a flow into the head).
-
-    A flow that leaves the scalp along its normal is clamped along it (the paper's clamp), and
-    the field passes through the normal where the flow's along-scalp part turns over, instead
-    of jumping from the full tilt one way to the full tilt the other way: scaled to full length
-    the tiny along-scalp part of a crown root's flow (the flows drawn down the sides, blended,
-    point into it) set the full tilt toward wherever it pointed."""
+def default_vectors(normals: np.ndarray, flows: np.ndarray, tilt_rad: float) -> np.ndarray:
+    """The default field: ``tilt_rad`` toward ``flows`` projected on the tangent planes (zero
+    where the flow is along the normal)."""
     n = np.asarray(normals, dtype=np.float64)
-    f = np.asarray(flows, dtype=np.float64)
-    ft = _tangential(f, n)
-    share = np.linalg.norm(ft, axis=-1) / np.maximum(np.linalg.norm(f, axis=-1), 1e-12)
-    theta = (np.full(share.shape, float(tilt_rad)) if tilts_rad is None
-             else np.asarray(tilts_rad, dtype=np.float64))
-    theta = theta * np.minimum(1.0, share / np.sin(np.deg2rad(FULL_TILT_DEG)))
-    return theta[..., None] * _unit(ft)
+    return tilt_rad * _unit(_tangential(np.asarray(flows, dtype=np.float64), n))
 
 
 def tilt_toward(normals: np.ndarray, vectors: np.ndarray, min_tilt_rad: float = 0.0) -> np.ndarray:
@@ -266,12 +245,9 @@ def clamp_directions(head, roots, example_roots_m: np.ndarray, example_normals: 
     weights : (G, E) ndarray
         The examples' interpolation weights at the guide roots (Section 3.4).
     tilt_rad : float
-        ``Settings.root_tilt_deg``: the default tilt toward a drawn flow along the scalp
-        (:func:`default_vectors`).
+        ``Settings.root_tilt_deg``: the default tilt toward the drawn flow.
     min_tilt_rad : float
-        The shape model's: the default tilt toward a flow along the scalp is at least this;
-        under direction strokes, every root their field gives a direction is tilted at
-        least this far.
+        Smallest tilt where the field gives a direction (the shape model's).
     direction_strokes : sequence of Stroke
         The project's direction strokes; when there are any they set the field.
     partings : Partings or None
@@ -283,21 +259,14 @@ def clamp_directions(head, roots, example_roots_m: np.ndarray, example_normals: 
         A direction stroke off the head or the scalp.
     """
     tilt_rad = max(float(tilt_rad), float(min_tilt_rad))
-    W = np.asarray(weights, dtype=np.float64)
+    g_vec = default_vectors(roots.normals, np.asarray(weights) @ np.asarray(example_flows),
+                            tilt_rad)
     e_vec = default_vectors(example_normals, example_flows, tilt_rad)
-    # the guides: toward the examples' flows blended, by the examples' tilts blended (a flow
-    # blended in world coordinates says where the hair goes along the scalp there, not how far
-    # it leaves it)
-    g_vec = default_vectors(roots.normals, W @ np.asarray(example_flows), tilt_rad,
-                            tilts_rad=np.clip(W @ np.linalg.norm(e_vec, axis=1), 0.0, tilt_rad))
     if len(direction_strokes):
         g_vec = direction_field(roots, direction_samples(head, direction_strokes), g_vec)
         e_vec = field_at(roots.positions_m, g_vec, example_roots_m, example_normals)
-    # the default field is already continuous in the flow: no floor under it (a floor
-    # turned a tiny along-scalp part into the full tilt)
-    floor = float(min_tilt_rad) if len(direction_strokes) else 0.0
-    g_dirs = tilt_toward(roots.normals, g_vec, floor)
-    e_dirs = tilt_toward(example_normals, e_vec, floor)
+    g_dirs = tilt_toward(roots.normals, g_vec, min_tilt_rad)
+    e_dirs = tilt_toward(example_normals, e_vec, min_tilt_rad)
     if partings:
         g_dirs = partings.tilt(roots.positions_m, roots.normals, g_dirs)
         e_dirs = partings.tilt(example_roots_m, example_normals, e_dirs)

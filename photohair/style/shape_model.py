@@ -20,14 +20,9 @@ from photohair.style.clamps import head_frames
 from photohair.style.examples import scale_curl
 from photohair.style.smoothing import smooth_twice
 
-#: The shape model tilts a root under a flow drawn along the scalp at least this far from the
-#: normal toward it (20 degrees above the scalp): a clamp along the normal under a stroke
-#: drawn along the head asks the first centimetre for a hairpin the forward solve does not
-#: follow.  Only a flow within photohair.style.directions.FULL_TILT_DEG of the normal tilts
-#: its root less (continuously: no full tilt toward a tiny along-scalp part).  Less tilt
-#: elsewhere lifts the guides off the head: the examples' shapes, blended, lie on the head
-#: from a clamp this flat (tilts down to the drawn flow's own angle stood long_wavy's crown
-#: guides up to 21 cm past the side of the head, against 9 cm).
+#: The shape model clamps each root at least this far from the normal toward the drawn flow
+#: (20 degrees above the scalp): a clamp along the normal under a stroke drawn along the head
+#: asks the first centimetre for a hairpin the forward solve does not follow.
 SHAPE_MIN_TILT_DEG = 70.0
 #: A guide whose solved shape is farther than this from the shape it holds (mean node distance
 #: over its length) is stiffened REACH_STIFFENING times and solved again, at most REACH_ROUNDS

@@ -96,12 +96,7 @@ def test_without_direction_strokes_root_tilt_is_the_default(scene):
     ref = tilt_toward(roots.normals, default_vectors(roots.normals, np.tile(flows, (len(roots), 1)),
                                                      np.deg2rad(45.0)))
     np.testing.assert_allclose(dirs, ref, atol=1e-12)
-    # 45 degrees toward the flow, less where it is within 20 degrees of the normal (or of its
-    # opposite): the reference from the flow's angle to each normal
-    alpha = _angle_deg(np.tile(flows, (len(roots), 1)), roots.normals)
-    want = 45.0 * np.minimum(1.0, np.sin(np.deg2rad(alpha)) / np.sin(np.deg2rad(20.0)))
-    np.testing.assert_allclose(_angle_deg(dirs, roots.normals), want, atol=1e-6)
-    assert np.mean(want == 45.0) > 0.8  # mostly the full tilt
+    np.testing.assert_allclose(_angle_deg(dirs, roots.normals), 45.0, atol=1e-6)
     zero, _ = _field(scene, (), tilt_deg=0.0)
     np.testing.assert_allclose(zero, roots.normals, atol=1e-12)  # the paper's normal clamp
 
@@ -144,92 +139,3 @@ def test_a_build_follows_a_direction_stroke(scene):
     # the guides under the stroke leave the scalp forward, where the normal clamp stood them up
     assert np.all(first[:, 2] > 0.5 * np.linalg.norm(first, axis=1))
     assert np.all(first[:, 2] > first_base[:, 2])
-
-
-def _flow_at(normal, tangent, alpha_deg):
-    a = np.deg2rad(alpha_deg)
-    return np.cos(a) * normal + np.sin(a) * tangent
-
-
-def test_a_flow_near_the_normal_tilts_its_root_little():
-    """The clamp leans toward the drawn flow by the full tilt only where the flow lies at least
-    20 degrees off the normal (or off the inward normal): a flow that leaves the scalp almost
-    along the normal leaves the root almost along it, not 70 degrees over toward its tiny
-    along-scalp part."""
-    n = np.array([0.0, 0.6, 0.8])
-    t = np.array([0.0, 0.8, -0.6])
-    alphas = np.array([0.5, 2.0, 10.0, 19.0, 30.0, 90.0, 150.0, 170.0, 179.0])
-    flows = np.array([_flow_at(n, t, a) for a in alphas])
-    normals = np.tile(n, (len(alphas), 1))
-    d = tilt_toward(normals, default_vectors(normals, flows, np.deg2rad(70.0)))
-    tilt = _angle_deg(d, normals)
-    # independent reference: 70 deg x sin(angle to the nearer of +-n) / sin(20 deg), at most 70
-    off = np.minimum(alphas, 180.0 - alphas)
-    want = np.minimum(70.0, 70.0 * np.sin(np.deg2rad(off)) / np.sin(np.deg2rad(20.0)))
-    np.testing.assert_allclose(tilt, want, atol=1e-6)
-    assert tilt[0] < 2.0 and tilt[-1] < 4.0  # along the normal, and straight into the head
-    # always toward the flow's own along-scalp side
-    assert np.all(_tangential(d, normals) @ t > 0.0)
-    # blended examples' tilts (tilts_rad) replace the 70 degrees where the flow is well off n
-    v = default_vectors(normals, flows, np.deg2rad(70.0), tilts_rad=np.full(len(alphas), 0.5))
-    np.testing.assert_allclose(np.linalg.norm(v, axis=1), 0.5 * want / 70.0, atol=1e-9)
-
-
-def test_the_default_field_passes_through_the_normal_where_the_flow_turns_over():
-    """Sweeping the drawn flow across the normal (and across the inward normal) turns the clamp
-    smoothly through it: no jump from the full tilt one way to the full tilt the other way."""
-    n = np.array([0.0, 1.0, 0.0])
-    t = np.array([0.0, 0.0, 1.0])
-    for centre in (0.0, 180.0):
-        phis = centre + np.linspace(-25.0, 25.0, 201)  # 0.25 degree steps, through +-n
-        flows = np.array([_flow_at(n, t, p) for p in phis])
-        normals = np.tile(n, (len(phis), 1))
-        d = tilt_toward(normals, default_vectors(normals, flows, np.deg2rad(70.0)))
-        step = _angle_deg(d[1:], d[:-1])
-        # 70 deg over sin(20 deg) of flow: 0.25 deg of flow moves the clamp at most ~0.9 deg
-        assert step.max() < 1.0, step.max()
-        assert _angle_deg(d[[0, -1]], normals[[0, -1]]).min() > 69.0  # full tilt at the ends
-
-
-def test_a_stroke_drawn_out_of_the_crown_along_its_normal_is_clamped_near_it():
-    """In a build (the shape model, whose clamps lean at least 70 degrees toward a flow along
-    the scalp) a stroke drawn straight out of the crown, 9 degrees off its root's normal, is
-    clamped 33 degrees from the normal (70 x sin 9 / sin 20), not 70 degrees over, and its
-    solved strand leaves the scalp the way it was drawn."""
-    from photohair.style.examples import locate_root
-    from photohair.style.hairstyle import load_project_head, project_scalp
-
-    project = load_project(SAMPLES / "short_straight.project.json").with_settings(
-        guides=40, strands=10, strand_model="shape")
-    head = load_project_head(project)
-    scalp = project_scalp(head, project.hairline.points)
-    root_uv = np.array([0.0, 0.128])
-    root, normal, _ = locate_root(head, scalp, np.array([root_uv, root_uv + [0.0, 0.05]]), "up")
-    up = np.array([normal[2], normal[1]]) / np.hypot(normal[2], normal[1])  # (z, y) of n
-    alpha = np.degrees(np.arcsin(abs(normal[0])))  # the drawn flow's angle to the normal
-    assert 5.0 < alpha < 15.0
-    pts = root_uv + np.linspace(0.0, 0.06, 7)[:, None] * up
-    stroke = Stroke("strand", pts, id="up")
-    hs = build_hairstyle(project.with_stroke(stroke))
-    ex = next(e for e in hs.examples if e.stroke_id == "up")
-    want = 70.0 * np.sin(np.deg2rad(alpha)) / np.sin(np.deg2rad(20.0))
-    assert abs(_angle_deg(ex.normal, normal) - want) < 1.0
-    first = ex.points_m[min(3, len(ex.points_m) - 1)] - ex.points_m[0]
-    drawn = np.array([0.0, up[1], up[0]])
-    assert _angle_deg(first, drawn) < 25.0
-
-
-def test_head_frames_keep_their_side_down_to_tiny_tilts():
-    """The shape model's head frame (d1: the scalp normal made perpendicular to the clamp) of a
-    clamp tilted toward t tends to -t as the tilt goes to zero; it keeps that side at a tilt of
-    a hundredth of a degree instead of turning over toward gravity below 3 degrees."""
-    from photohair.style.clamps import head_frames
-
-    n = np.array([0.0, 0.0, 1.0])  # the back of a head seen from behind: tilted down, toward t
-    t = np.array([0.0, -1.0, 0.0])
-    for deg in (10.0, 1.0, 0.01):
-        a = np.deg2rad(deg)
-        d = np.cos(a) * n + np.sin(a) * t
-        d1 = head_frames(n[None], d[None])[0]
-        want = np.sin(a) * n - np.cos(a) * t
-        np.testing.assert_allclose(d1, want / np.linalg.norm(want), atol=1e-6)
