@@ -42,13 +42,19 @@ import numpy as np
 
 from photohair.errors import PhotohairError
 from photohair.validate.fit_levers import FIT_GUIDES, FIT_STRANDS, W_BOUNDARY, FitProblem
+from photohair.validate.fit_output import read_fit, write_fit
 
-__all__ = ["FitResult", "fit_project", "write_fit", "evaluate", "DEFAULT_BUDGET_S"]
+__all__ = ["FitResult", "fit_project", "write_fit", "read_fit", "evaluate", "DEFAULT_BUDGET_S"]
 
 #: Default time budget of a fit (s).
 DEFAULT_BUDGET_S = 60.0
 #: First step of the search along each parameter, in prior-scale units.
 SEARCH_STEP = 0.5
+#: The global search has converged when COBYLA's trust region radius shrinks to this
+#: (prior-scale units).
+SEARCH_TOL = 0.02
+#: scipy's COBYLA status for "the trust region radius reaches its lower bound" (its success).
+COBYLA_SMALL_TRUST_REGION = 0
 #: The search stops when the next evaluation (timed as this many times the last one) and the
 #: check of the saved file would not end within the budget.
 RESERVE_FACTOR = 1.2
@@ -75,7 +81,12 @@ class FitResult:
     evaluations : int
     elapsed_s : float
     stopped : str
-        ``"converged"``, ``"budget"``, ``"evaluations"`` or ``"cancelled"``.
+        Why the fit ended: ``"converged"`` only when the global search's convergence test
+        passed (COBYLA's trust region shrank to its tolerance: no step of that size along its
+        model lowers the objective); ``"stages_done"`` when every stage ran to its end without
+        such a test (no global lever to search, so the bounded outline rounds were the last
+        stage, or COBYLA ended on its iteration cap); ``"budget"``, ``"evaluations"`` or
+        ``"cancelled"`` when that stopped it first.
     history : list of float
         Objective of each evaluation.
     overlay_rgb : (H, 2W + 8, 3) uint8
@@ -92,6 +103,11 @@ class FitResult:
     stopped: str
     history: list = field(default_factory=list)
     overlay_rgb: np.ndarray = field(default=None, repr=False)
+
+    @property
+    def converged(self) -> bool:
+        """True only when the search's convergence test passed (``stopped == "converged"``)."""
+        return self.stopped == "converged"
 
     def to_dict(self) -> dict:
         return {"before": self.before, "after": self.after, "parameters": self.parameters,
@@ -111,34 +127,6 @@ def evaluate(project, *, context=None) -> dict:
     prob = FitProblem(ctx, 0.5, 0.0, FIT_GUIDES, FIT_STRANDS)
     m = prob.measure(prob.build_project(ctx.project))
     return {k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg")}
-
-
-def write_fit(result: FitResult, project_path, out_path, *, source_path=None) -> dict:
-    """Save a fit: the fitted project at ``out_path`` (never over ``source_path``), and beside it
-    ``<name>.fit.json`` (before/after numbers, parameters, evaluations, time) and
-    ``<name>.fit.png`` (before | after overlays).  Returns the paths written."""
-    import cv2
-
-    from photohair.errors import OutputError
-    from photohair.io import save_project
-
-    out = Path(out_path)
-    if source_path is not None and out.resolve() == Path(source_path).resolve():
-        raise OutputError(f"-o {out}: the fit never overwrites the project it fits; give another file name")
-    if not out.parent.is_dir():
-        raise OutputError(f"-o {out}: folder {out.parent} does not exist")
-    stem = out.name[: -len(".project.json")] if out.name.endswith(".project.json") else out.stem
-    js, png = out.with_name(stem + ".fit.json"), out.with_name(stem + ".fit.png")
-    save_project(result.project, out)
-    data = {"project": str(source_path) if source_path else None, "fitted": str(out), **result.to_dict()}
-    tmp = js.with_name("." + js.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1))
-    tmp.replace(js)
-    if result.overlay_rgb is not None:
-        tmp = png.with_name("." + png.stem + ".tmp.png")
-        cv2.imwrite(str(tmp), cv2.cvtColor(result.overlay_rgb, cv2.COLOR_RGB2BGR))
-        tmp.replace(png)
-    return {"project": out, "json": js, "png": png}
 
 
 def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_orient: float = 0.5,
@@ -198,7 +186,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     m0 = prob.measure(hs0)
     f0 = prob.score(m0)
     before = {**_numbers(m0), "objective": f0}
-    state = {"stopped": "converged", "last_eval_s": 0.0, "t_eval": 0.0, "best_m": m0}
+    state = {"stopped": None, "last_eval_s": 0.0, "t_eval": 0.0, "best_m": m0}
 
     def may_evaluate() -> bool:
         """False (and why, in ``state``) when the next evaluation must not run."""
@@ -246,7 +234,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
             local.update(best_f=val, best_m=m)
         evaluated(val, m, local["best_m"])
 
-    if state["stopped"] == "converged":
+    if state["stopped"] is None:
         base, local_prior, f1, m1, outline_info = correct_outline(prob, m1, f1, may_evaluate, after_local)
         prob.rebase(base, local_prior)
     else:
@@ -268,16 +256,21 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         evaluated(val, m, best["m"])
         return val
 
-    if n and state["stopped"] == "converged":
+    if n and state["stopped"] is None:
         # COBYLA (Powell's derivative-free trust region on linear models): its first n steps
         # go ``SEARCH_STEP`` along each parameter in turn, after which every step follows the
         # model: a few dozen evaluations (what a minute allows) already move every lever
         bounds = list(zip(prob.lo / prob.scale, prob.hi / prob.scale))
         try:
-            minimize(fun, np.zeros(n), method="COBYLA", bounds=bounds,
-                     options={"rhobeg": SEARCH_STEP, "tol": 0.02, "maxiter": 10_000})
+            res = minimize(fun, np.zeros(n), method="COBYLA", bounds=bounds,
+                           options={"rhobeg": SEARCH_STEP, "tol": SEARCH_TOL, "maxiter": 10_000})
         except _Stop:
             pass
+        else:
+            if res.status == COBYLA_SMALL_TRUST_REGION:
+                state["stopped"] = "converged"
+    if state["stopped"] is None:
+        state["stopped"] = "stages_done"
     # the fitted file, as saved and read back, rebuilt: the best evaluation's own project, so
     # the check gives the search's number (inferences are remembered, so it costs one build)
     kept_start = prob.base is ctx.project and not np.any(best["x"])
