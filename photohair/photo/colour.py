@@ -1,12 +1,8 @@
-"""Hair mask and hair colour from a photograph (paper Section 4: "the hair colour can be taken
-from the photo"; issue 6, part 4).
+"""Hair colour from a photograph (paper Section 4: "the hair colour can be taken from the photo";
+issue 6, part 4), and the colour test of the hair mask's seeds.
 
-:func:`hair_mask` segments the hair seeded by the user's strand strokes: cv2.grabCut runs at a
-reduced resolution (long side ``work_long_side_px``) on a mask where pixels along the strokes
-are sure foreground, their neighbourhood probable foreground, everything else (and the image
-border) probable background and optional background strokes sure background; the result keeps
-the components touching the strokes and is refined at full size by a guided filter
-(cv2.ximgproc.guidedFilter) of the upsampled mask with the photo as guide.
+The hair mask itself is :func:`photohair.photo.hairmask.hair_mask` (colour and texture GrabCut
+seeded by the strokes); :func:`hair_coloured` decides which stroke pixels are its sure seeds.
 
 :func:`extract_hair_colour` clusters the mask's pixels in CIELAB with k-means (cv2.kmeans,
 k = 3) and orders the centres by lightness into shadow / base / highlight, which drive the
@@ -25,7 +21,7 @@ from skimage import color as skcolor
 
 from photohair.errors import PhotoError, StrokeError
 
-__all__ = ["HairColour", "hair_mask", "hair_coloured", "extract_hair_colour", "manual_colour", "srgb_to_lab", "lab_to_srgb"]
+__all__ = ["HairColour", "hair_coloured", "extract_hair_colour", "manual_colour", "srgb_to_lab", "lab_to_srgb"]
 
 
 def srgb_to_lab(rgb) -> np.ndarray:
@@ -163,85 +159,6 @@ def hair_coloured(rgb, drawn) -> np.ndarray:
     ref = np.median(lab[drawn], axis=0)
     de = np.linalg.norm(lab - ref, axis=2)
     return de <= max(SEED_MIN_DELTA_E, SEED_SPREAD_FACTOR * float(np.median(de[drawn])))
-
-
-def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radius_px: float = 3.0,
-              probable_radius_frac: float = 0.03, work_long_side_px: int = 400, iterations: int = 3,
-              refine: bool = True) -> np.ndarray:
-    """Segment the hair of a photo, seeded by the strokes traced over it.
-
-    Parameters
-    ----------
-    image : Photo or (H, W, 3) array
-    strand_strokes_px : sequence of (n, 2) arrays
-        Strokes drawn over hair (photo pixels); their pixels, dilated by ``seed_radius_px``
-        (at working resolution), are sure hair.
-    background_strokes_px : sequence of (n, 2) arrays, optional
-        Strokes drawn over non-hair (face, background); sure background.
-    seed_radius_px : float
-        Dilation of the stroke seeds at working resolution.
-    probable_radius_frac : float
-        Pixels within this fraction of the working long side from a stroke start as probable
-        hair; the rest as probable background.
-    work_long_side_px : int
-        Long side of the reduced image grabCut runs on.
-    iterations : int
-        grabCut iterations.
-    refine : bool
-        Refine the upsampled mask at full size with a guided filter.
-
-    Returns
-    -------
-    (H, W) bool
-        True on hair.
-
-    Raises
-    ------
-    StrokeError
-        Without any strand stroke, or with strokes outside the image.
-    """
-    rgb = _rgb_uint8(image)
-    h, w = rgb.shape[:2]
-    fg = _stroke_list(strand_strokes_px, "strand_strokes_px")
-    bg = _stroke_list(background_strokes_px, "background_strokes_px")
-    if not fg:
-        raise StrokeError("hair_mask needs at least one strand stroke drawn over the hair")
-    allp = np.vstack(fg)
-    if not np.any((allp[:, 0] >= 0) & (allp[:, 0] < w) & (allp[:, 1] >= 0) & (allp[:, 1] < h)):
-        raise StrokeError(f"no strand stroke point lies inside the {w}x{h} photo")
-    scale = min(1.0, work_long_side_px / max(h, w))
-    ws, hs = max(int(round(w * scale)), 1), max(int(round(h * scale)), 1)
-    small = cv2.resize(rgb, (ws, hs), interpolation=cv2.INTER_AREA) if scale < 1 else rgb.copy()
-    sx, sy = ws / w, hs / h
-    scl = 0.5 * (sx + sy)
-    drawn = _draw(fg, (hs, ws), scl, 1)
-    dist = cv2.distanceTransform((~drawn).astype(np.uint8), cv2.DIST_L2, 5)
-    gc = np.full((hs, ws), cv2.GC_PR_BGD, np.uint8)
-    gc[dist <= probable_radius_frac * max(hs, ws)] = cv2.GC_PR_FGD
-    seeds = (dist <= seed_radius_px) & hair_coloured(small, drawn)  # sure hair
-    gc[seeds] = cv2.GC_FGD
-    if bg:
-        bseeds = _draw(bg, (hs, ws), scl, 1)
-        bd = cv2.distanceTransform((~bseeds).astype(np.uint8), cv2.DIST_L2, 5)
-        gc[bd <= seed_radius_px] = cv2.GC_BGD
-    if not np.any((gc == cv2.GC_PR_BGD) | (gc == cv2.GC_BGD)):
-        gc[0, :] = gc[-1, :] = gc[:, 0] = gc[:, -1] = cv2.GC_PR_BGD  # need some background
-    bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
-    cv2.setRNGSeed(0)
-    bgr = cv2.cvtColor(small, cv2.COLOR_RGB2BGR)
-    cv2.grabCut(bgr, gc, None, bgd, fgd, iterations, cv2.GC_INIT_WITH_MASK)
-    m = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-    # keep the connected components that contain a seed
-    n, lab = cv2.connectedComponents(m.astype(np.uint8), connectivity=8)
-    keep = np.unique(lab[seeds & m])
-    m = np.isin(lab, keep[keep > 0])
-    if scale >= 1 or not refine:
-        return cv2.resize(m.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool) if scale < 1 else m
-    soft = cv2.resize(m.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
-    radius = max(int(round(2.0 / scale)), 2)
-    guide = rgb.astype(np.float32) / 255.0
-    ref = cv2.ximgproc.guidedFilter(guide, soft, radius, 1e-2)
-    return ref > 0.5
 
 
 def extract_hair_colour(image, mask, *, k: int = 3, max_samples: int = 20000, seed: int = 0) -> HairColour:

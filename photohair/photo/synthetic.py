@@ -11,7 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["strand_image", "edge_image", "hand_noise", "textured_hair_image"]
+__all__ = ["strand_image", "edge_image", "hand_noise", "textured_hair_image", "hair_over_cloth_image"]
 
 
 def _polyline_normals(pts: np.ndarray) -> np.ndarray:
@@ -160,3 +160,60 @@ def flow_strand_image(angle_fn, width_px: int = 256, height_px: int = 256, *, n_
     yy, xx = np.mgrid[0:height_px, 0:width_px]
     ang = np.mod(np.vectorize(angle_fn)(xx.astype(float), yy.astype(float)), np.pi)
     return np.clip(img * 255, 0, 255).astype(np.uint8), ang
+
+
+def hair_over_cloth_image(*, width_px: int = 240, height_px: int = 320, ribbed: bool = True, seed: int = 0):
+    """Dark-brown wavy hair falling from a grey backdrop over a black sweater of nearly its colour.
+
+    The photo case colour alone cannot solve (issue 12): a lock of hair (its region a wavy
+    band, exact) hangs down the left of the picture; its upper part lies over a grey backdrop,
+    its lower part over a near-black sweater (right and bottom) whose colour is the hair's
+    shadow's (CIEDE76 about 3 from it), flat or with a regular vertical rib (4 px period,
+    low contrast).  The hair is drawn as hundreds of thin (1 px, antialiased) wavy strands, a
+    one in eight lit in warm highlights, over its dark base; backdrop and sweater carry sensor noise.
+
+    Returns
+    -------
+    image : (H, W, 3) uint8 sRGB
+    hair : (H, W) bool
+        The exact hair region.
+    strokes : list of (n, 2) float64
+        Three strand strokes a user would trace, down the hair's upper part (over the backdrop
+        and just onto the sweater: the top third of the lock).
+    """
+    rng = np.random.default_rng(seed)
+    h, w = height_px, width_px
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    img = np.empty((h, w, 3), np.float32)
+    img[:] = (0.36, 0.36, 0.38)  # the backdrop
+    cloth = (yy > 0.3 * h + 0.25 * xx) | (xx > 0.55 * w)
+    sweater = np.array((0.045, 0.04, 0.05), np.float32)
+    rib = 0.012 * np.sin(2 * np.pi * xx / 4.0)[..., None] if ribbed else 0.0
+    img = np.where(cloth[..., None], sweater + rib, img)
+    # the lock: a band 0.32 w wide whose centre waves down the picture
+    centre = 0.3 * w + 0.06 * w * np.sin(2 * np.pi * yy / (0.7 * h))
+    half = 0.16 * w * (1.0 - 0.3 * yy / h)
+    hair = (np.abs(xx - centre) < half) & (yy < 0.92 * h)
+    base = np.array((0.03, 0.022, 0.018), np.float32)
+    img = np.where(hair[..., None], base, img)
+    strands = np.zeros((h, w, 3), np.float32)
+    ys = np.arange(0, h, 2.0)
+    for _ in range(360):
+        off = rng.uniform(-1, 1)
+        phase, amp = rng.uniform(0, 2 * np.pi), rng.uniform(2, 6)
+        c = 0.3 * w + 0.06 * w * np.sin(2 * np.pi * ys / (0.7 * h))
+        x = c + off * 0.16 * w * (1.0 - 0.3 * ys / h) + amp * np.sin(2 * np.pi * ys / rng.uniform(40, 90) + phase)
+        lit = rng.random() < 0.12
+        col = rng.uniform(0.2, 0.35) * np.array((1.0, 0.72, 0.5)) if lit else rng.uniform(0.07, 0.14) * np.array(
+            (1.0, 0.75, 0.55))
+        pts = np.round(np.column_stack([x, ys]) * 16).astype(np.int32)
+        cv2.polylines(strands, [pts], False, tuple(float(v) for v in col), 1, cv2.LINE_AA, shift=4)
+    img = np.where(hair[..., None] & (strands.sum(axis=2, keepdims=True) > 0), np.maximum(img, strands), img)
+    img += rng.normal(0.0, 0.008, img.shape).astype(np.float32)
+    image = np.clip(np.round(img * 255), 0, 255).astype(np.uint8)
+    strokes = []
+    for off in (-0.5, 0.0, 0.5):
+        y = np.linspace(0.04 * h, 0.34 * h, 40)
+        x = 0.3 * w + 0.06 * w * np.sin(2 * np.pi * y / (0.7 * h)) + off * 0.16 * w * (1.0 - 0.3 * y / h)
+        strokes.append(np.column_stack([x, y]))
+    return image, hair, strokes

@@ -23,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from photohair.errors import PhotoError, ReportError
-from photohair.photo.colour import hair_mask
+from photohair.photo.hairmask import hair_mask
 from photohair.photo.orientation import orientation_field
 from photohair.validate.metrics import (BoundaryScore, _median_lab, boundary_f_score, chamfer_distance_px,
                                         colour_difference_ciede2000, orientation_agreement_deg,
