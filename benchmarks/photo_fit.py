@@ -85,6 +85,10 @@ BUNDLED = {
                                  "photos/synthetic_ponytail01_side_hairmask.png"),
     "photo_long_wavy": ("photo_long_wavy.project.json", None),
 }
+#: An extra column, the existing scoring unchanged: the render's IoU and boundary F against a
+#: reference annotated by eye (tests/data/photo_hair_annotations: not exact) where a bundled photo
+#: has one.
+ANNOTATED = {"photo_long_wavy": "tests/data/photo_hair_annotations/flickr_acani_08_hair_reference.png"}
 
 
 def traced_project(name: str, folder: Path) -> tuple[Path, np.ndarray]:
@@ -165,10 +169,18 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     img = np.hstack([a, np.full((a.shape[0], 8, 3), 255, np.uint8), b])
     cv2.imwrite(str(ROOT / "docs" / "img" / f"photo_fit_outline_{name}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     outline = {k: outline_offsets(m, ref).to_dict() for k, m in (("before", before_mask), ("after", after_mask))}
+    annotated = {}
+    if name in ANNOTATED:
+        from photohair.validate.metrics import boundary_f_score, silhouette_iou
+
+        ann = cv2.imread(str(ROOT / ANNOTATED[name]), cv2.IMREAD_GRAYSCALE) > 127
+        annotated = {k: {"silhouette_iou": silhouette_iou(ann, m),
+                         "boundary_f_score": boundary_f_score(m, ann, tolerance_px=2.0).f_score}
+                     for k, m in (("before", before_mask), ("after", after_mask), ("seeded_mask", ref))}
     return {"name": name, "strokes_traced": n_traced, "before": before, "after": after,
             "propose_s": t_prop, "fit_s": res.elapsed_s, "total_s": t_total, "evaluations": res.evaluations,
             "stopped": res.stopped, "fit_parameters": res.parameters, "proposal": proposal.to_dict(),
-            "outline": outline}
+            "outline": outline, "vs_annotation": annotated}
 
 
 def measure_mask(path):
@@ -194,6 +206,12 @@ def main(argv=None) -> int:
                   f"{b['boundary_f_score']:.3f} -> {a['boundary_f_score']:.3f} | orient {b['orientation_deg']:.1f} -> "
                   f"{a['orientation_deg']:.1f} | dE {b['colour_ciede2000']:.2f} -> {a['colour_ciede2000']:.2f} | "
                   f"propose+fit {r['total_s']:.0f} s ({r['evaluations']} evals)", flush=True)
+            if r["vs_annotation"]:
+                v = r["vs_annotation"]
+                print(f"{'':16s} vs the annotation (by eye, not exact): IoU {v['before']['silhouette_iou']:.3f} -> "
+                      f"{v['after']['silhouette_iou']:.3f} | F@2px {v['before']['boundary_f_score']:.3f} -> "
+                      f"{v['after']['boundary_f_score']:.3f} | the seeded mask itself: IoU "
+                      f"{v['seeded_mask']['silhouette_iou']:.3f}, F {v['seeded_mask']['boundary_f_score']:.3f}", flush=True)
             o = r["outline"]["after"]
             print(f"{'':16s} photo outline after: within 2 px {o['within']:.2f}, render beyond by 2-6 px "
                   f"{o['beyond_near']:.2f} / > 6 px {o['beyond_far']:.2f}, short by 2-6 px {o['short_near']:.2f} / "
