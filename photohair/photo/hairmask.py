@@ -55,6 +55,8 @@ ENERGY_FLOOR = 0.05
 GATE_LOG_ENERGY = 0.75
 #: Gaussian components of each of the hair and not-hair models.
 GMM_COMPONENTS = 5
+#: Step 2 stops when hair or not-hair holds fewer pixels than this (no model to fit).
+MIN_MODEL_PIXELS = 100
 #: Samples each mixture is fitted on (a fixed random subset of its pixels).
 MAX_FIT_SAMPLES = 20000
 #: Refits to the per-pixel likelier label before the graph cuts.
@@ -86,9 +88,10 @@ def hair_features(rgb, size_hw) -> np.ndarray:
     ts = min(1.0, TEXTURE_LONG_SIDE_PX / max(h, w))
     mid = rgb if ts >= 1 else cv2.resize(rgb, (max(int(round(w * ts)), 1), max(int(round(h * ts)), 1)),
                                          interpolation=cv2.INTER_AREA)
-    # L* for the texture: OpenCV's float conversion (its table is 0.5 dE off on dark colours,
-    # nothing to a gradient's energy) is 20 times faster than the CIE formula on a full photo
+    # L* for the texture: OpenCV's float conversion (its table is up to 0.5 dE off on dark
+    # colours, nothing to a gradient's energy) is much faster than the CIE formula on a photo
     L = cv2.cvtColor(mid.astype(np.float32) / 255.0, cv2.COLOR_RGB2Lab)[..., 0]
+
     def tensor(sigma):
         g = cv2.GaussianBlur(L, (0, 0), sigma)
         gx = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3) / 8.0
@@ -223,7 +226,7 @@ def _texture_grabcut(feats, start, sure_fg, sure_bg) -> np.ndarray:
     label = start
     for it in range(SPREAD_ITERATIONS + TEXTURE_CUTS):
         lab = label.ravel()
-        if lab.all() or not lab.any():
+        if min(lab.sum(), (~lab).sum()) < MIN_MODEL_PIXELS:  # too few pixels for a model
             break
         cost_fg = -_Mixture(x[lab], GMM_COMPONENTS, ridge).log_likelihood(x)
         cost_bg = -_Mixture(x[~lab], GMM_COMPONENTS, ridge).log_likelihood(x)
