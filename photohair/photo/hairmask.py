@@ -10,8 +10,8 @@ two GrabCuts (Rother et al. 2004), the second in a feature space of colour and t
    sure hair, their neighbourhood probable hair, everything else probable not-hair, optional
    background strokes sure not-hair; the components touching the sure hair are kept;
 2. **colour and texture**, when the photo shows textured hair (the sure-hair pixels' median
-   fine-texture log energy at least ``GATE_LOG_ENERGY``: a render of flat hair cards, or a
-   blurred photo, keeps step 1's mask): per pixel CIELAB colour and the fine texture's energy,
+   fine-texture log energy at least ``GATE_LOG_ENERGY`` and fineness ``GATE_FINENESS``: a render
+   of hair cards, or a blurred photo, keeps step 1's mask): per pixel CIELAB colour and the fine texture's energy,
    coherence and fineness (:func:`hair_features`, measured before the reduction); a Gaussian
    mixture each for hair and not-hair (``GMM_COMPONENTS`` full-covariance components, k-means
    then hard EM, as GrabCut fits its colour models) started from step 1's labels; first
@@ -37,7 +37,7 @@ from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 
 from photohair.errors import StrokeError
 
-__all__ = ["hair_mask", "hair_features", "TEXTURE_LONG_SIDE_PX", "GATE_LOG_ENERGY", "GMM_COMPONENTS",
+__all__ = ["hair_mask", "hair_features", "TEXTURE_LONG_SIDE_PX", "GATE_LOG_ENERGY", "GATE_FINENESS", "GMM_COMPONENTS",
            "SPREAD_ITERATIONS", "TEXTURE_CUTS", "GAMMA"]
 
 #: The texture is measured on the photo reduced to this long side (px), before the reduction to
@@ -49,10 +49,16 @@ GRADIENT_SIGMA_PX, WINDOW_SIGMA_PX, COARSE_SIGMA_PX = 0.7, 2.0, 2.5
 #: Noise floor of the structure tensor's trace (CIELAB L* units squared per px^2): flat regions'
 #: log energy saturates at its log (-3.0) instead of following JPEG noise.
 ENERGY_FLOOR = 0.05
-#: Step 2 runs when the sure-hair pixels' median fine-texture log energy is at least this
-#: (0.75: an RMS gradient of 1.5 L* per px).  The bundled photos' seeds: 2.1 and 1.4; the
-#: synthetic side views' (flat-shaded hair cards): -2.9 to -0.6.
+#: Step 2 runs when the sure-hair pixels' median fine-texture log energy is at least
+#: ``GATE_LOG_ENERGY`` (0.75: an RMS gradient of 1.5 L* per px) and their median fineness at
+#: least ``GATE_FINENESS``: photographed hair's detail is strands a pixel or two wide, a render of
+#: hair cards has none or card-wide facets.  The seeds of the two annotated photos: energy 2.1 /
+#: 1.4, fineness 2.0 / 1.7; of the synthetic side views (6 strokes inside each): energy -2.9 to
+#: -0.6; of the bundled photo_bob_synthetic: -0.9 / 0.75; of photo_ponytail_synthetic, whose
+#: tail strokes run along the cards' edges: energy 2.85 but fineness 1.28 (the margin to the
+#: fineness gate is thin: 0.2 below it, 0.2 above for flickr_acani_20).
 GATE_LOG_ENERGY = 0.75
+GATE_FINENESS = 1.5
 #: Gaussian components of each of the hair and not-hair models.
 GMM_COMPONENTS = 5
 #: Step 2 stops when hair or not-hair holds fewer pixels than this (no model to fit).
@@ -301,7 +307,8 @@ def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radi
     m = _colour_grabcut(small, sure_fg, sure_bg, probable, iterations)
     if texture and sure_fg.any():
         feats = hair_features(rgb, (hs, ws))
-        if float(np.median(feats[..., 3][sure_fg])) >= GATE_LOG_ENERGY:
+        if (float(np.median(feats[..., 3][sure_fg])) >= GATE_LOG_ENERGY
+                and float(np.median(feats[..., 5][sure_fg])) >= GATE_FINENESS):
             m = _touching(m | _texture_grabcut(feats, m, sure_fg, sure_bg & ~sure_fg), sure_fg)
     if scale >= 1 or not refine:
         return cv2.resize(m.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool) if scale < 1 else m

@@ -38,7 +38,9 @@ def test_dark_strands_over_a_dark_sweater_are_recovered(ribbed):
 @pytest.mark.parametrize("style", ["bob01", "long01", "ponytail01", "short01"])
 def test_flat_shaded_hair_keeps_the_colour_mask(side_views, make_strokes, style):
     # the synthetic side views' hair cards are flat-shaded: their seeds' fine texture is far
-    # below the gate (log energy -2.9 .. -0.6 against 0.75), so the mask is the colour one,
+    # below the gate (log energy -2.9 .. -0.6 against 0.75), so the mask is the colour one
+    # (photo_ponytail_synthetic's tail strokes pass the energy gate, not the fineness one:
+    # tests/validate/test_fit_inputs.py),
     # bit for bit, at its IoU against the exact mask (0.996 / 0.992 / 0.990 / 0.978)
     rgb, truth = side_views[style]
     strokes = make_strokes(truth, 6, seed=0)
