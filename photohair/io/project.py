@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from photohair.errors import ParameterError, StrokeError
+from photohair.head.body import BodyPose
 from photohair.io.checks import (_BAD, _Problems, _boolean, _check_photo_fields, _float_range,
                                  _int_at_least, _raise_if, _show, _vector)
 from photohair.io.schema import limits
@@ -299,6 +300,9 @@ class Project:
         Build settings.
     photo : PhotoBlock or None
         The photo block of a photo project, or None for a plain sketch.
+    body : BodyPose or None
+        The user's turn, move and scale of the body under the head (photohair.head.body), or
+        None for the body as the head puts it (the file then has no ``"body"`` block).
 
     Raises
     ------
@@ -312,6 +316,7 @@ class Project:
     face_sphere: FaceSphere | None = None
     settings: Settings = field(default_factory=Settings)
     photo: PhotoBlock | None = None
+    body: BodyPose | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.head_mesh, os.PathLike):
@@ -331,6 +336,8 @@ class Project:
             raise ParameterError("Project.face_sphere must be a FaceSphere or None")
         if self.photo is not None and not isinstance(self.photo, PhotoBlock):
             raise ParameterError("Project.photo must be a PhotoBlock or None")
+        if self.body is not None and not isinstance(self.body, BodyPose):
+            raise ParameterError("Project.body must be a BodyPose or None")
         problems: _Problems = []
         _check_project_strokes(strokes, "Project.strokes", problems)
         _raise_if(problems, StrokeError, "invalid Project")
@@ -454,6 +461,10 @@ class Project:
     def with_face_sphere(self, face_sphere: FaceSphere | None) -> "Project":
         """A copy with this push-back sphere (None removes it)."""
         return dataclasses.replace(self, face_sphere=face_sphere)
+
+    def with_body(self, body: BodyPose | None) -> "Project":
+        """A copy with this body pose (None: the body as the head puts it)."""
+        return dataclasses.replace(self, body=body)
 
     def with_head_mesh(self, head_mesh: str | os.PathLike) -> "Project":
         """A copy pointing at another head mesh (e.g. after the user located a moved file)."""

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from photohair.errors import PhotohairError, ProjectFileError
+from photohair.head.body import BodyPose
 from photohair.io.checks import _raise_if, _show
 from photohair.io.project import (FORMAT_NAME, FORMAT_VERSION, MAX_FILE_BYTES, FaceSphere,
                                   PhotoBlock, Project, Settings, Stroke, V1_STROKE_KINDS,
@@ -115,7 +116,7 @@ def project_to_dict(project: Project, base_dir: str | os.PathLike | None = None)
         photo = {"image": _path_out(ph.image, base_dir), "registration": reg,
                  "landmarks_px": {k: list(v) for k, v in ph.landmarks_px.items()},
                  "landmark_weights": dict(ph.landmark_weights), "hair_colour": hc}
-    return {
+    doc = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "head": {"mesh": _path_out(project.head_mesh, base_dir)},
@@ -126,6 +127,9 @@ def project_to_dict(project: Project, base_dir: str | os.PathLike | None = None)
         "settings": settings,
         "photo": photo,
     }
+    if project.body is not None:  # only a pose the user set (older files stay byte-identical)
+        doc["body"] = project.body.to_dict()
+    return doc
 
 
 def project_digest(project) -> str:
@@ -281,8 +285,10 @@ def _build(data: dict, base_dir) -> Project:
         photo = PhotoBlock(_path_in(ph["image"], base_dir), ph.get("registration"),
                            ph.get("landmarks_px", {}), ph.get("landmark_weights", {}),
                            ph.get("hair_colour"))
+    body = data.get("body")
+    body = None if body is None else BodyPose(**body)
     return Project(head_mesh=_path_in(data["head"]["mesh"], base_dir), strokes=strokes,
-                   face_sphere=face_sphere, settings=settings, photo=photo)
+                   face_sphere=face_sphere, settings=settings, photo=photo, body=body)
 
 
 # --------------------------------------------------------------------------------------------

@@ -130,6 +130,8 @@ def render_hair(
     skin_srgb: Any = (0.80, 0.62, 0.52),
     with_mask: bool = True,
     scalp_cap: Any = None,
+    body: Any = None,
+    body_srgb: Any = (0.30, 0.31, 0.33),
 ) -> RenderResult:
     """Render strands (and a head) offscreen from a camera.
 
@@ -170,6 +172,10 @@ def render_hair(
         counted as hair in the mask: the scalp as a real head of hair covers it (its roots are
         too dense to see skin between them), which a few thousand render strands leaving the
         crown in all directions do not (:func:`photohair.validate.compare.scalp_cap_mesh`).
+    body : trimesh.Trimesh, optional
+        The body under the head (:meth:`photohair.head.body.Body.mesh`): drawn in
+        ``body_srgb`` (clothes), lit and shadowed as the head is; like the head it hides the
+        hair behind it and is not hair in the mask.
 
     Returns
     -------
@@ -239,7 +245,7 @@ def render_hair(
     t2 = time.perf_counter()
     pyrender = import_pyrender()
     mat = pyrender.MetallicRoughnessMaterial(baseColorFactor=(1.0, 1.0, 1.0, 1.0), doubleSided=True)
-    parts = []  # (primitive, mask colour, positions, indices): hair, head, scalp cap
+    parts = []  # (primitive, mask colour, positions, indices): hair, head, body, scalp cap
     if S:
         prim = pyrender.Primitive(positions=pos, indices=idx, color_0=col, mode=pyrender.constants.GLTF.TRIANGLES,
                                   material=mat)
@@ -251,6 +257,14 @@ def render_hair(
                                    indices=np.asarray(head.faces, dtype=np.uint32), color_0=hcol,
                                    mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
         parts.append((hprim, (0, 0, 0), hprim.positions, hprim.indices))
+    body = _check_head(body)
+    if body is not None:
+        bcol = np.ones((len(body.vertices), 4), dtype=np.float32)
+        bcol[:, :3] = shade_head(body, light, skin_srgb=body_srgb, hair_grid=grid, params=shading)
+        bprim = pyrender.Primitive(positions=np.asarray(body.vertices, dtype=np.float32),
+                                   indices=np.asarray(body.faces, dtype=np.uint32), color_0=bcol,
+                                   mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
+        parts.append((bprim, (0, 0, 0), bprim.positions, bprim.indices))
     cap = _check_head(scalp_cap)
     if cap is not None:
         ccol = np.ones((len(cap.vertices), 4), dtype=np.float32)

@@ -23,6 +23,7 @@ import numpy as np
 
 from photohair.errors import ScalpError, StrokeError
 from photohair.head import Head, spread_roots
+from photohair.head.body import body_for_head, collision_field
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
@@ -91,6 +92,8 @@ class Hairstyle:
         Seconds per stage.
     updo : photohair.style.updo.Updo or None
         The ties, tails and braids of a tied or braided style (issue 16), else None.
+    body : photohair.head.body.Body or None
+        The body the strands rest on (and that hides hair in a comparison render), or None.
     """
 
     head: Head
@@ -109,6 +112,7 @@ class Hairstyle:
     max_offset_m: float
     timings: dict = field(default_factory=dict)
     updo: object = None
+    body: object = None
 
     def summary(self) -> dict:
         """JSON-able numbers about the build (what the CLI writes as summary.json)."""
@@ -184,6 +188,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     progress("head", 0.0)
     head = head if head is not None else load_project_head(project)
     dist = head.distance_field
+    body = body_for_head(head, project.body)
+    collider = collision_field(head, body)  # the strands rest on the head and the body
     timings["head_s"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -265,7 +271,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
     for i, st in enumerate(strokes):
         offset = float(ex_offsets[i])
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
+        obstacles = [SignedDistanceObstacle.from_field(collider, offset_m=offset, ramp=hull_ramp)]
         ex_obstacles.append(obstacles + obstacles_extra)
     plans, elements = [{}] * len(strokes), settings.elements
     if shape:  # one resolution for every profile: the finest any example's drawing asks
@@ -314,7 +320,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
 
     def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None,
               check=True):
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, ramp=hull_ramp)]
+        obstacles = [SignedDistanceObstacle.from_field(collider, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
@@ -331,7 +337,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
             [guide_params[i] for i in F], weights[F], ex_params, ex_reports, ex_inferred,
             ex_roots, ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m[F],
             roots.normals[F], guide_dirs[F], lay_on_head,
-            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], ramp=hull_ramp),
+            [SignedDistanceObstacle.from_field(collider, offset_m=offsets[F], ramp=hull_ramp),
              *obstacles_extra])
         for j, i in enumerate(F):
             guide_params[i] = held_params[j]
@@ -453,7 +459,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                                                bool(overrides and overrides.get(st.id))))
         for k, st in enumerate(strokes))
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
-                                  settings.strands, distance_field=dist, seed=settings.seed,
+                                  settings.strands, distance_field=collider, seed=settings.seed,
                                   variation=settings.variation, clumping=settings.clumping,
                                   partings=partings if partings else None)
     if len(cut_segments):  # blended strands can cross where no guide does
@@ -467,7 +473,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                      guide_stable=stable[:G], hull_offsets_m=offsets,
                      cut=cut, strands_m=strands, strand_widths_m=widths,
                      colour=hair_colour(project), examples=examples, max_offset_m=max_offset,
-                     timings=timings)
+                     timings=timings, body=body)
 
 
 __all__ = ["Hairstyle", "build_loose", "hair_colour", "load_project_head", "project_scalp"]

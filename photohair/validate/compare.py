@@ -255,7 +255,8 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
         Needs ``strands_m`` (S, n, 3) metres (falls back on ``guides_m`` when it has no render
         strands) and optionally ``strand_widths_m``.
     head : Head, trimesh.Trimesh or None
-        Drawn as an occluder (hair behind it leaves the mask).
+        Drawn as an occluder (hair behind it leaves the mask); with it, the hairstyle's body
+        (``hairstyle.body``, photohair.head.body) too, which is not hair either.
     registration : Registration
         Head -> photo pixels: the render is seen from its camera, yaw included.
     width, height : int
@@ -300,6 +301,9 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
     if (scalp_cap and fibres and scalp is not None and scalp_mesh is not None and "scalp_cap" not in kw
             and len(np.asarray(scalp.face_mask)) == len(scalp_mesh.faces)):
         kw["scalp_cap"] = scalp_cap_mesh(scalp_mesh, scalp)
+    body = getattr(hairstyle, "body", None)
+    if body is not None and mesh is not None and "body" not in kw:
+        kw["body"] = body.mesh()
     return render_hair(strands, cam, head=mesh, colour=colour, **kw)
 
 
