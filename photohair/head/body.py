@@ -53,7 +53,8 @@ FIELD_REACH_M = 0.1
 
 # Proportions, metres for the reference head (scaled by head height and pose scale); y is
 # below the chin, z behind (-) / in front of (+) the neck's axis, x from the midline.
-_NECK_RADIUS_OF_MESH = 0.9        # the neck capsule inside the mesh's neck, so roots stay clear
+_NECK_TOP = 0.25                  # the neck capsule's top sphere centred this many radii below the
+                                  # mesh's end: its back flush with the mesh's there, clear of the nape
 _NECK_BOTTOM = 0.10               # the neck capsule ends inside the trunk
 _SHOULDER_INNER = (0.045, 0.07)   # trapezius capsule's inner end (x, below chin)
 _SHOULDER_OUTER = (0.17, 0.125)   # its outer end (the shoulder's tip, 0.22 m wide with its radius)
@@ -297,7 +298,7 @@ def body_for_head(head, pose: BodyPose | None = None) -> Body | None:
     neck = v[v[:, 1] < y_cut + 0.015 * (np.ptp(v[:, 1]) / 0.26)]
     x0 = 0.5 * float(neck[:, 0].min() + neck[:, 0].max())
     z0 = 0.5 * float(neck[:, 2].min() + neck[:, 2].max())
-    r_neck = 0.25 * float(np.ptp(neck[:, 0]) + np.ptp(neck[:, 2]))
+    r_neck = 0.5 * float(np.ptp(neck[:, 2]))  # the neck's half depth: hair down its back goes on
     marks = getattr(head, "landmarks", None) or {}
     if "chin" in marks and "top" in marks:
         chin_y = float(marks["chin"][1])
@@ -308,7 +309,8 @@ def body_for_head(head, pose: BodyPose | None = None) -> Body | None:
     if not (np.isfinite(height) and height > 0 and r_neck > 0):
         raise ParameterError("the head mesh gives no neck or height to place a body under")
     s = pose.scale * height / REFERENCE_HEAD_HEIGHT_M
-    caps = [[x0, y_cut, z0, x0, chin_y - _NECK_BOTTOM * s, z0, _NECK_RADIUS_OF_MESH * r_neck * pose.scale]]
+    r = r_neck * pose.scale
+    caps = [[x0, y_cut - _NECK_TOP * r, z0, x0, chin_y - _NECK_BOTTOM * s, z0, r]]
     for side in (-1.0, 1.0):
         caps.append([x0 + side * _SHOULDER_INNER[0] * s, chin_y - _SHOULDER_INNER[1] * s, z0,
                      x0 + side * _SHOULDER_OUTER[0] * s, chin_y - _SHOULDER_OUTER[1] * s, z0,

@@ -319,8 +319,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         n_el = max(profiles)
 
     def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None,
-              check=True):
-        obstacles = [SignedDistanceObstacle.from_field(collider, offset_m=offs, ramp=hull_ramp)]
+              check=True, field=collider):
+        obstacles = [SignedDistanceObstacle.from_field(field, offset_m=offs, ramp=hull_ramp)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
@@ -329,15 +329,18 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     laid = np.zeros((0, n_el, 3))
     if shape and len(F):
-        def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
+        # the blended shapes, weightless, on their hulls of the head (a weightless strand that
+        # meets the body would leave it straight, sideways, and be held so: a flare over the
+        # shoulders); the guides' statics then drape what the head holds over the body
+        def lay_on_head(params, curls):
             return solve(params, roots.positions_m[F], guide_dirs[F], curls, offsets[F],
-                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False).curvatures  # a target
+                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False, field=dist).curvatures
 
         held_params, held_curls, laid = hold_blended_shapes(
             [guide_params[i] for i in F], weights[F], ex_params, ex_reports, ex_inferred,
             ex_roots, ex_normals, ex_dirs, np.array(ex_curls), roots.positions_m[F],
             roots.normals[F], guide_dirs[F], lay_on_head,
-            [SignedDistanceObstacle.from_field(collider, offset_m=offsets[F], ramp=hull_ramp),
+            [SignedDistanceObstacle.from_field(dist, offset_m=offsets[F], ramp=hull_ramp),
              *obstacles_extra])
         for j, i in enumerate(F):
             guide_params[i] = held_params[j]

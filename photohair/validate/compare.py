@@ -302,7 +302,7 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
             and len(np.asarray(scalp.face_mask)) == len(scalp_mesh.faces)):
         kw["scalp_cap"] = scalp_cap_mesh(scalp_mesh, scalp)
     body = getattr(hairstyle, "body", None)
-    if body is not None and mesh is not None and "body" not in kw:
+    if body is not None and "body" not in kw:
         kw["body"] = body.mesh()
     return render_hair(strands, cam, head=mesh, colour=colour, **kw)
 

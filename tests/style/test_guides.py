@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from photohair.head.body import BodyPose
 from photohair.io import Project, Stroke, load_project
 from photohair.sketch.lift import chamfer_over_length, curliness_by_quarter
 from photohair.style import build_hairstyle, hairstyle, locate_root
@@ -122,8 +123,10 @@ def test_guides_between_a_combed_back_fringe_and_a_hanging_strand_comb_back_part
 
 @pytest.mark.parametrize("model", ["shape", "paper"])
 def test_sliders_act_on_the_guides(model):
+    # without the body under the head: its shoulders and back hold long hair up, so softer
+    # hair would sag less there (hair resting on the body: tests/head/test_body.py)
     project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
-        guides=30, strands=50, strand_model=model)
+        guides=30, strands=50, strand_model=model).with_body(BodyPose(enabled=False))
     base = build_hairstyle(project)
     wavy = [ex for ex in base.examples if ex.params.curvature_per_m > 0]
     assert wavy, "long_wavy has wavy examples"
