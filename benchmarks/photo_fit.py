@@ -118,7 +118,8 @@ def measure(project_path: Path, truth=None) -> tuple[dict, np.ndarray]:
     cal = calibrate_colour(lambda c: render_for_photo(hs, ctx.head, ctx.registration, w, h, colour=c),
                            _median_lab(ctx.photo.rgb, mask), ctx.colour)
     cmp = compare_to_photo(ctx.photo, ctx.registration, cal.render,
-                           [s.points for s in ctx.project.strand_strokes], [], photo_mask=mask, head=ctx.head)
+                           [s.points for s in ctx.project.strand_strokes], [], photo_mask=mask, head=ctx.head,
+                           body=hs.body)
     m = cmp.metrics()
     return ({k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg", "colour_ciede2000")},
             cmp.render_mask)

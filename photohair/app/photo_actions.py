@@ -202,8 +202,11 @@ class PhotoActions:
         reg = self._need_registration()
         if self.state.photo is None:
             raise RegistrationError("the photo file could not be loaded")
+        from photohair.head.body import body_for_head
         from photohair.photo.turned import side_view_to_photo
-        strokes = [side_view_to_photo(s.points, "strand", reg, self.head()) for s in self.state.project.strand_strokes]
+        body = body_for_head(self.head(), self.state.project.body)
+        strokes = [side_view_to_photo(s.points, "strand", reg, self.head(), body)
+                   for s in self.state.project.strand_strokes]
         if not strokes:
             raise StrokeError("trace at least one strand stroke over the photo's hair first")
         mask = hair_mask(self.state.photo, strokes)

@@ -49,8 +49,9 @@ class StrokeActions:
             allowed = hairline_allowed_px(mesh, reg, self.state.photo.rgb.shape)
         snapped = snap_stroke(self.state.photo, px, kind, allowed_mask=allowed)
         # over a turned head's photo each kind takes its own depth (photohair.photo.turned)
+        from photohair.head.body import body_for_head
         from photohair.photo.turned import stroke_to_side_view
-        return stroke_to_side_view(snapped, kind, reg, self.head())
+        return stroke_to_side_view(snapped, kind, reg, self.head(), body_for_head(self.head(), self.state.project.body))
 
     def _can_snap(self, kind: str) -> bool:
         return (kind in ("strand", "hairline", "volume") and self.state.photo is not None

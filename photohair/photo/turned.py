@@ -11,7 +11,12 @@ a depth to become a side-view stroke, and each kind has its own, from what it st
 * **strand** (a strand, drawn root first, hanging in a plane along the head as a side-view
   stroke does): its root is where the root pixel's ray meets the head (or the head's point
   nearest that ray), and the whole stroke lies in the plane x = x_root, parallel to the
-  sagittal plane.
+  sagittal plane.  With the body under the head (:mod:`photohair.head.body`), a point drawn
+  over the body (its ray meets the body before the head, or only the body) is hair lying on
+  it, seen in front of it: it takes the depth of that first hit (a strand drawn over the
+  shoulder comes forward over it, out of its root's plane); the points between (and after)
+  take depths linear by point index between the root's and those on the body (held after the
+  last), so a strand that is nowhere drawn over the body stays in its root's plane.
 * **volume** and **cut** (the hair's outline): the outline of a body turned about its vertical
   axis is not on one plane.  The head's horizontal section is taken as an ellipse of half-width A
   (x) and half-depth B (z) about the head's axis: its outline seen at yaw psi lies
@@ -26,7 +31,12 @@ At psi = 0 every rule is ``Registration.to_side_view`` itself (the profile, unch
 hair mask's seeds, the traced strokes of the comparison): a hairline point's depth is the head's
 surface seen from the camera's side along X at its (u, v), a strand's the root's, so that
 tracing a stroke and mapping it back gives the traced pixels (where the ray's first hit is also
-the head's outermost point along X, i.e. away from the ear's and the nose's shadows).
+the head's outermost point along X, i.e. away from the ear's and the nose's shadows).  A strand
+point whose line along X meets the body where the camera sees it is read back as lying there
+(of two such places, the one nearest the previous point's depth), the others by the same
+interpolation: a strand drawn on the body and beside it maps back to its pixels; a point drawn
+hanging free beside the body whose side-view line meets the body's visible side is read back
+as lying on it.
 
 Limits: a strand's plane is its root's, so a strand that leaves the crown and falls down the
 side of the head is placed as if it hung in the root's plane; the app's side-view canvas shows
@@ -121,7 +131,7 @@ def outline_registration(registration, head):
                         registration.mirror, math.copysign(eff, registration.yaw_rad))
 
 
-def stroke_to_side_view(px, kind: str, registration, head) -> np.ndarray:
+def stroke_to_side_view(px, kind: str, registration, head, body=None) -> np.ndarray:
     """Side-view (u, v) metres of a stroke traced on a registered photo (the module's rules).
 
     Parameters
@@ -133,6 +143,8 @@ def stroke_to_side_view(px, kind: str, registration, head) -> np.ndarray:
     registration : Registration
     head : Head or trimesh.Trimesh
         The registered head (centred frame).
+    body : photohair.head.body.Body, optional
+        The body under the head: strand points drawn over it lie on it (see the module).
 
     Returns
     -------
@@ -149,7 +161,12 @@ def stroke_to_side_view(px, kind: str, registration, head) -> np.ndarray:
         hit = _first_hits(mesh, on_plane[:1] - reach * f, f)[0]
         if not np.all(np.isfinite(hit)):
             hit = _nearest_on_ray(mesh, on_plane[0], f, reach)
-        return _at_depth(on_plane, f, np.full(len(pts), hit[0]))
+        x = np.full(len(pts), np.nan)
+        x[0] = hit[0]
+        if body is not None and len(pts) > 1:
+            on_body = _body_hits(mesh, body.mesh(), on_plane[1:] - reach * f, f)
+            x[1:] = on_body[:, 0]
+        return _at_depth(on_plane, f, _by_index(x))
     x = _filled_along(pts, _first_hits(mesh, on_plane - reach * f, f)[:, 0])
     if x is None:
         x = np.full(len(pts), _nearest_on_ray(mesh, on_plane[0], f, reach)[0])
@@ -165,6 +182,25 @@ def _without_depth(pts, kind, registration, head, *, to_side_view: bool):
     reg = outline_registration(registration, head) if kind in OUTLINE_KINDS else registration
     out = reg.to_side_view(pts) if to_side_view else reg.to_pixels(pts)
     return np.asarray(out, dtype=np.float64).reshape(-1, 2)
+
+
+def _body_hits(mesh, body_mesh, origins, direction) -> np.ndarray:
+    """(n, 3) where each ray first meets the body when it meets it before the head (NaN
+    elsewhere): hair drawn there lies on the body, in front of it."""
+    on_body = _first_hits(body_mesh, origins, direction)
+    on_head = _first_hits(mesh, origins, direction)
+    t_body = (on_body - origins) @ direction
+    t_head = (on_head - origins) @ direction
+    on_body[np.isfinite(t_head) & ~(t_body < t_head)] = np.nan
+    return on_body
+
+
+def _by_index(x):
+    """Depths x (n,) with their NaN filled linearly by point index between the known ones
+    (held after the last; x[0] is always known)."""
+    ok = np.isfinite(x)
+    i = np.arange(len(x))
+    return np.interp(i, i[ok], x[ok])
 
 
 def _filled_along(pts, x):
@@ -184,9 +220,9 @@ def _side_depths(mesh, uv, camera_side: float, reach: float) -> np.ndarray:
     return _first_hits(mesh, origins, np.array([-camera_side, 0.0, 0.0]))[:, 0]
 
 
-def side_view_to_photo(uv, kind: str, registration, head) -> np.ndarray:
+def side_view_to_photo(uv, kind: str, registration, head, body=None) -> np.ndarray:
     """Photo pixels (n, 2) of a side-view stroke (n, 2) metres: the inverse of
-    :func:`stroke_to_side_view` (see the module)."""
+    :func:`stroke_to_side_view` (see the module; ``body`` as there)."""
     pts = np.asarray(uv, dtype=np.float64).reshape(-1, 2)
     planar = _without_depth(pts, kind, registration, head, to_side_view=False)
     if planar is not None:
@@ -200,8 +236,30 @@ def side_view_to_photo(uv, kind: str, registration, head) -> np.ndarray:
             origin = np.array([0.0, pts[0, 1], pts[0, 0]])
             x0 = _nearest_on_ray(mesh, origin, np.array([1.0, 0.0, 0.0]), reach)[0]
         x = np.full(len(pts), x0)
+        if body is not None and len(pts) > 1:
+            x = _by_index(np.r_[x0, _seen_on_body(pts[1:], x0, side, reach, registration, mesh, body.mesh())])
     else:
         x = _filled_along(pts, _side_depths(mesh, pts, side, reach))
         if x is None:
             x = np.zeros(len(pts))
     return np.asarray(registration.project(np.column_stack([x, pts[:, 1], pts[:, 0]])), np.float64)
+
+
+def _seen_on_body(uv, x0: float, side: float, reach: float, registration, mesh, body_mesh) -> np.ndarray:
+    """x (n,) of the body's surface the camera sees on each side-view point's line along X
+    (the nearest to the previous point's depth where two are seen); NaN where none is."""
+    origins = np.column_stack([np.full(len(uv), side * reach), uv[:, 1], uv[:, 0]])
+    loc, ray, _ = body_mesh.ray.intersects_location(origins, np.tile([-side, 0.0, 0.0], (len(uv), 1)),
+                                                    multiple_hits=True)
+    out = np.full(len(uv), np.nan)
+    if len(loc) == 0:
+        return out
+    f = np.asarray(registration.view_direction, dtype=np.float64)
+    seen = _body_hits(mesh, body_mesh, loc - reach * f, f)
+    ok = np.linalg.norm(seen - loc, axis=1) < 1e-6  # the camera's ray meets the body first there
+    prev = x0
+    for i in range(len(uv)):
+        cand = loc[(ray == i) & ok, 0]
+        if len(cand):
+            out[i] = prev = cand[np.argmin(np.abs(cand - prev))]
+    return out

@@ -250,29 +250,17 @@ def render_hair(
         prim = pyrender.Primitive(positions=pos, indices=idx, color_0=col, mode=pyrender.constants.GLTF.TRIANGLES,
                                   material=mat)
         parts.append((prim, (255, 255, 255), pos, idx))
-    if head is not None:
-        hcol = np.ones((len(head.vertices), 4), dtype=np.float32)
-        hcol[:, :3] = shade_head(head, light, skin_srgb=skin_srgb, hair_grid=grid, params=shading)
-        hprim = pyrender.Primitive(positions=np.asarray(head.vertices, dtype=np.float32),
-                                   indices=np.asarray(head.faces, dtype=np.uint32), color_0=hcol,
+    surfaces = ((head, skin_srgb, (0, 0, 0)), (_check_head(body), body_srgb, (0, 0, 0)),
+                (_check_head(scalp_cap), colour.base_srgb, (255, 255, 255)))  # the cap is hair
+    for mesh, rgb, mask_colour in surfaces:  # lit and shadowed by the hair alike
+        if mesh is None:
+            continue
+        mcol = np.ones((len(mesh.vertices), 4), dtype=np.float32)
+        mcol[:, :3] = shade_head(mesh, light, skin_srgb=rgb, hair_grid=grid, params=shading)
+        mprim = pyrender.Primitive(positions=np.asarray(mesh.vertices, dtype=np.float32),
+                                   indices=np.asarray(mesh.faces, dtype=np.uint32), color_0=mcol,
                                    mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        parts.append((hprim, (0, 0, 0), hprim.positions, hprim.indices))
-    body = _check_head(body)
-    if body is not None:
-        bcol = np.ones((len(body.vertices), 4), dtype=np.float32)
-        bcol[:, :3] = shade_head(body, light, skin_srgb=body_srgb, hair_grid=grid, params=shading)
-        bprim = pyrender.Primitive(positions=np.asarray(body.vertices, dtype=np.float32),
-                                   indices=np.asarray(body.faces, dtype=np.uint32), color_0=bcol,
-                                   mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        parts.append((bprim, (0, 0, 0), bprim.positions, bprim.indices))
-    cap = _check_head(scalp_cap)
-    if cap is not None:
-        ccol = np.ones((len(cap.vertices), 4), dtype=np.float32)
-        ccol[:, :3] = shade_head(cap, light, skin_srgb=colour.base_srgb, hair_grid=grid, params=shading)
-        cprim = pyrender.Primitive(positions=np.asarray(cap.vertices, dtype=np.float32),
-                                   indices=np.asarray(cap.faces, dtype=np.uint32), color_0=ccol,
-                                   mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        parts.append((cprim, (255, 255, 255), cprim.positions, cprim.indices))
+        parts.append((mprim, mask_colour, mprim.positions, mprim.indices))
     # the colour pass draws every part from one node, in this order: pyrender draws nodes of
     # equal pose in the order of a set (by object id), and where the hair's roots meet the head
     # at equal depth the first drawn wins, so the same hair rendered differently from run to run

@@ -337,7 +337,7 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
                      photo_mask=None, *, boundary_tolerance_px: float = 2.0,
                      boundary_closing_px: int = 3, orientation_method: str = ORIENTATION_METHOD,
                      orientation_sigma_px: float = ORIENTATION_SIGMA_PX,
-                     min_coherence: float = 0.0, head=None) -> Comparison:
+                     min_coherence: float = 0.0, head=None, body=None) -> Comparison:
     """Compare a render with the photograph it was traced from.
 
     Parameters
@@ -372,6 +372,8 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
         The registered head: over a turned head's photo the traced strokes are placed on the
         photo by :func:`photohair.photo.turned.side_view_to_photo` (without it, by the sagittal
         map ``registration.to_pixels``; the same in profile).
+    body : photohair.head.body.Body, optional
+        The body under the head: traced strand points drawn over it are placed on it (the same rule).
 
     Returns
     -------
@@ -392,7 +394,7 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
     if head is not None:
         from photohair.photo.turned import side_view_to_photo
 
-        traced_px = [side_view_to_photo(s, "strand", registration, head) for s in traced_strokes_uv]
+        traced_px = [side_view_to_photo(s, "strand", registration, head, body) for s in traced_strokes_uv]
     else:
         traced_px = [np.asarray(registration.to_pixels(np.asarray(s, np.float64)), np.float64).reshape(-1, 2)
                      for s in traced_strokes_uv]

@@ -80,9 +80,11 @@ def load_photo_context(project, *, mask=None) -> PhotoContext:
         if not project.strand_strokes:
             raise ReportError("the project has no strand stroke to seed the photo's hair mask: trace one "
                               "strand over the hair first")
+        from photohair.head.body import body_for_head
         from photohair.photo.turned import side_view_to_photo
 
-        strand_px = [side_view_to_photo(s.points, "strand", reg, head) for s in project.strand_strokes]
+        body = body_for_head(head, project.body)
+        strand_px = [side_view_to_photo(s.points, "strand", reg, head, body) for s in project.strand_strokes]
         try:
             mask = hair_mask(photo, strand_px)
         except PhotohairError as exc:

@@ -217,9 +217,11 @@ def write_report(project_path, out_dir, *, progress=None, settings=None,
 
     t = stage("mask_colour", 0.15)
     strand_uv = [np.asarray(s.points, np.float64) for s in project.strand_strokes]
+    from photohair.head.body import body_for_head
     from photohair.photo.turned import side_view_to_photo
 
-    strand_px = [side_view_to_photo(s, "strand", reg, head) for s in strand_uv]
+    body = body_for_head(head, project.body)
+    strand_px = [side_view_to_photo(s, "strand", reg, head, body) for s in strand_uv]
     try:
         pmask = hair_mask(photo, strand_px)
     except PhotohairError as exc:
@@ -278,7 +280,8 @@ def write_report(project_path, out_dir, *, progress=None, settings=None,
     t = stage("compare", 0.8)
     ex = _example_strands(hairstyle)
     projected = project_strands_px(ex if ex is not None else np.asarray(hairstyle.guides_m), reg, w, h)
-    cmp = compare_to_photo(photo, reg, render, strand_uv, projected, photo_mask=pmask, head=head)
+    cmp = compare_to_photo(photo, reg, render, strand_uv, projected, photo_mask=pmask, head=head,
+                           body=body)
     timings["compare"] = time.perf_counter() - t
 
     t = stage("write", 0.9)

@@ -159,3 +159,34 @@ def test_body_hides_the_hair_behind_it_in_the_comparison_render(head, body):
     assert np.mean(seen[behind] == ~hidden[behind]) > 0.98              # behind: hidden where covered
     no_body = render_for_photo(SimpleNamespace(**{**vars(hs), "body": None}), None, reg, W, H, fibres=None).hair_mask
     assert np.all(no_body[px[:, 1], px[:, 0]])                          # without it, all hair
+
+
+def test_the_project_file_keeps_the_body_pose_and_old_files_unchanged(tmp_path):
+    import json
+    import shutil
+
+    from photohair.errors import ProjectFileError
+    from photohair.io import load_project, save_project
+    from photohair.samples import SAMPLES_DIR
+
+    # an older file (no "body"): loads with the body as the head puts it, saves byte-identical
+    src = tmp_path / "long_wavy.project.json"
+    shutil.copy(SAMPLES_DIR / "long_wavy.project.json", src)
+    (tmp_path / "heads").symlink_to(SAMPLES_DIR / "heads")
+    p = load_project(src)
+    assert p.body is None
+    out = tmp_path / "again.project.json"
+    save_project(p, out)
+    assert out.read_bytes() == src.read_bytes()
+    # a pose round-trips
+    pose = BodyPose(yaw_deg=-35.0, offset_m=(0.01, -0.02, 0.0), scale=0.9)
+    save_project(p.with_body(pose), out)
+    assert load_project(out).body == pose
+    assert json.loads(out.read_text())["body"] == {"enabled": True, "yaw_deg": -35.0,
+                                                   "offset_m": [0.01, -0.02, 0.0], "scale": 0.9}
+    # a bad one is named
+    data = json.loads(out.read_text())
+    data["body"]["yaw_deg"] = 135.0
+    out.write_text(json.dumps(data))
+    with pytest.raises(ProjectFileError, match=r"body\.yaw_deg"):
+        load_project(out)

@@ -217,13 +217,18 @@ def hairstyle():
 
 
 def turned_scene(hs, yaw_rad: float, mirror: bool):
-    """The hairstyle and head turned by the true yaw (for the profile camera)."""
+    """The hairstyle, head and body turned by the true yaw (for the profile camera)."""
     mesh = hs.head.mesh
     turned = trimesh.Trimesh(turn(mesh.vertices, yaw_rad, mirror), mesh.faces, process=False)
     strands = np.asarray(hs.strands_m)
     t_strands = turn(strands.reshape(-1, 3), yaw_rad, mirror).reshape(strands.shape)
+    body = None  # the body under the head (it hides hair in both renders), turned with it
+    if hs.body is not None:
+        b = hs.body.mesh()
+        t_body = trimesh.Trimesh(turn(b.vertices, yaw_rad, mirror), b.faces, process=False)
+        body = SimpleNamespace(mesh=lambda: t_body)
     return SimpleNamespace(strands_m=t_strands, guides_m=t_strands, strand_widths_m=hs.strand_widths_m,
-                           scalp=hs.scalp, head=SimpleNamespace(mesh=turned)), turned
+                           scalp=hs.scalp, head=SimpleNamespace(mesh=turned), body=body), turned
 
 
 @pytest.mark.parametrize("yaw_deg, mirror", [(40.0, False), (55.0, True), (-30.0, False)])

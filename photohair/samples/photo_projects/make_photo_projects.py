@@ -19,6 +19,7 @@ import numpy as np
 
 from photohair.errors import StrokeError
 from photohair.head import default_head, scalp_from_hairline
+from photohair.head.body import BodyPose, body_for_head
 from photohair.io import FaceSphere, PhotoBlock, Project, Stroke, save_project
 from photohair.photo import Registration, load_photo, register_head_landmarks, snap_stroke
 
@@ -97,6 +98,9 @@ TRACES = {
             [(345, 125), (325, 85), (295, 55), (255, 40), (215, 50)],
         ],
         "face_sphere": ((0.0, -0.03, 0.14), 0.08),
+        # she looks over her shoulder: her body is turned 60 deg from her face (nearly in
+        # profile to the camera, her back a little toward it), set by eye against the sweater
+        "body": {"yaw_deg": 60.0, "offset_m": (0.025, 0.0, 0.022)},
         "volume": [(330, 8), (260, 15), (200, 45), (150, 100), (115, 170), (95, 250), (72, 330), (50, 400),
                    (30, 480), (20, 560), (25, 640)],
         "settings": {"guides": 200, "strands": 8000, "root_tilt_deg": 30.0},
@@ -127,10 +131,10 @@ def _root_on_scalp(head, scalp, uv: np.ndarray, name: str) -> np.ndarray:
     raise StrokeError(f"{name}: could not find the scalp within 8 cm of the strand root {uv[0]}")
 
 
-def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tuple:
+def traced_strokes(trace: dict, photo, reg: Registration, head, name: str, body=None) -> tuple:
     """The strokes of a trace (photo pixels: ``hairline``, ``strand`` list, optional ``volume``),
     snapped to the photo, in side-view metres (a turned head's by the rules of
-    :mod:`photohair.photo.turned`), strand roots moved onto the scalp."""
+    :mod:`photohair.photo.turned`, over the ``body``), strand roots moved onto the scalp."""
     from photohair.photo.turned import stroke_to_side_view
 
     strokes = []
@@ -141,12 +145,12 @@ def traced_strokes(trace: dict, photo, reg: Registration, head, name: str) -> tu
         items = trace[kind] if kind == "strand" else [trace[kind]]
         for raw in items:
             raw = np.asarray(raw, np.float64)
-            snapped = stroke_to_side_view(snap_stroke(photo, raw, kind, mode="quality"), kind, reg, head)
+            snapped = stroke_to_side_view(snap_stroke(photo, raw, kind, mode="quality"), kind, reg, head, body)
             if kind == "hairline":
                 scalp = scalp_from_hairline(head, snapped)
             if kind == "strand":
                 snapped = _root_on_scalp(head, scalp, snapped, name)
-            strokes.append(Stroke(kind, snapped, raw_points=stroke_to_side_view(raw, kind, reg, head)))
+            strokes.append(Stroke(kind, snapped, raw_points=stroke_to_side_view(raw, kind, reg, head, body)))
     return tuple(strokes)
 
 
@@ -162,7 +166,8 @@ def build(name: str, trace: dict) -> Path:
         reg = fit.registration
         print(f"{name}: landmark fit yaw {math.degrees(fit.registration.yaw_rad):.1f} deg, rms {fit.rms_px:.1f} px, residuals "
               + ", ".join(f"{k} {v:.1f}" for k, v in fit.residuals_px.items()))
-    strokes = list(traced_strokes(trace, photo, reg, head, name))
+    pose = BodyPose(**trace["body"]) if "body" in trace else None
+    strokes = list(traced_strokes(trace, photo, reg, head, name, body_for_head(head, pose)))
     tie = trace.get("tie")
     if tie is not None:  # a ponytail: the tie (issue 16) and its tail strokes
         tie_stroke = Stroke("tie", reg.to_side_view(np.array([tie["px"]], np.float64)), id="tie1",
@@ -177,8 +182,8 @@ def build(name: str, trace: dict) -> Path:
                        landmarks_px={k: tuple(v) for k, v in trace["landmarks_px"].items()})
     sphere = trace.get("face_sphere")
     sphere = FaceSphere(sphere[0], sphere[1], True) if sphere else None
-    project = Project(str(HEAD_MESH), strokes, photo=block,
-                      face_sphere=sphere).with_settings(**trace["settings"])
+    project = Project(str(HEAD_MESH), strokes, photo=block, face_sphere=sphere,
+                      body=pose).with_settings(**trace["settings"])
     out = SAMPLES / f"{name}.project.json"
     save_project(project, out)
     return out
