@@ -204,7 +204,7 @@ class PhotoActions:
             raise RegistrationError("the photo file could not be loaded")
         from photohair.head.body import body_for_head
         from photohair.photo.turned import side_view_to_photo
-        body = body_for_head(self.head(), self.state.project.body)
+        body = body_for_head(self.head(), self.state.project.body) if reg.yaw_rad else None
         strokes = [side_view_to_photo(s.points, "strand", reg, self.head(), body)
                    for s in self.state.project.strand_strokes]
         if not strokes:

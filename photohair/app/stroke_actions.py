@@ -51,7 +51,8 @@ class StrokeActions:
         # over a turned head's photo each kind takes its own depth (photohair.photo.turned)
         from photohair.head.body import body_for_head
         from photohair.photo.turned import stroke_to_side_view
-        return stroke_to_side_view(snapped, kind, reg, self.head(), body_for_head(self.head(), self.state.project.body))
+        body = body_for_head(self.head(), self.state.project.body) if kind == "strand" and reg.yaw_rad else None
+        return stroke_to_side_view(snapped, kind, reg, self.head(), body)
 
     def _can_snap(self, kind: str) -> bool:
         return (kind in ("strand", "hairline", "volume") and self.state.photo is not None

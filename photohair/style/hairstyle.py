@@ -269,9 +269,13 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         offsets = np.maximum(offsets * ratio, np.minimum(offsets, BASE_OFFSET_M))
     ex_params, ex_reports = [], []
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
+    # the examples' inverse statics (and the guides' laying and holding below) on the head's
+    # hulls: a strand held to a drawing the body is in the way of, laid weightless against the
+    # body, leaves it in a straight line sideways and is held so (a flare over the shoulders);
+    # the statics drape what the head holds over the body
     for i, st in enumerate(strokes):
         offset = float(ex_offsets[i])
-        obstacles = [SignedDistanceObstacle.from_field(collider, offset_m=offset, ramp=hull_ramp)]
+        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, ramp=hull_ramp)]
         ex_obstacles.append(obstacles + obstacles_extra)
     plans, elements = [{}] * len(strokes), settings.elements
     if shape:  # one resolution for every profile: the finest any example's drawing asks
@@ -329,10 +333,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     laid = np.zeros((0, n_el, 3))
     if shape and len(F):
-        # the blended shapes, weightless, on their hulls of the head (a weightless strand that
-        # meets the body would leave it straight, sideways, and be held so: a flare over the
-        # shoulders); the guides' statics then drape what the head holds over the body
-        def lay_on_head(params, curls):
+        def lay_on_head(params, curls):  # the blended shapes, weightless, on the head's hulls
             return solve(params, roots.positions_m[F], guide_dirs[F], curls, offsets[F],
                          seeds[F], gravity=(0.0, 0.0, 0.0), check=False, field=dist).curvatures
 

@@ -87,8 +87,12 @@ def _first_part(p, fraction, n=400):
 @pytest.fixture(scope="module")
 def long_wavy_builds():
     from photohair.style import build_hairstyle
+    # without the body under the head: an example drawn where the body is drapes over it
+    # (photohair.style.hairstyle; tests/head/test_body.py), here they are held as drawn
+    from photohair.head.body import BodyPose
+
     project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
-        guides=40, strands=100, strand_model="shape")
+        guides=40, strands=100, strand_model="shape").with_body(BodyPose(enabled=False))
     return project, build_hairstyle(project), build_hairstyle(
         project.with_settings(strand_model="paper"))
 

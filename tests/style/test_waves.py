@@ -71,8 +71,13 @@ def test_long_wavy_guides_are_nearly_as_wavy_as_their_examples():
     examples on the head blended with the guides' weights: with the examples' waves blended
     sample by sample the guides kept 0.74 0.39 0.52 0.65 of it (mean 0.57); now 0.86 0.48
     0.78 0.77 (mean 0.72; the second quarter, where the fringe's weight is largest, still
-    half)."""
-    project, hs = _build("long_wavy")
+    half).  Without the body under the head: where the guides lie on its shoulders and chest,
+    frictionless contact presses their waves flat (with it 0.98 0.38 0.81 0.77)."""
+    from photohair.head.body import BodyPose
+
+    project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
+        guides=200, strands=200).with_body(BodyPose(enabled=False))
+    hs = build_hairstyle(project)
     ex_pts = resample_polylines([e.points_m for e in hs.examples],
                                 np.full(len(hs.examples), 1e9), 64)
     c_ex = np.array([curliness_by_quarter(e) for e in ex_pts])
