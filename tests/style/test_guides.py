@@ -53,10 +53,12 @@ def _with_guides_at_example_roots(monkeypatch, project):
 
 @pytest.mark.parametrize("model", ["shape", "paper"])
 def test_a_guide_rooted_at_an_example_root_reproduces_that_example(monkeypatch, model):
-    # no volume stroke: its cut would shorten the guides and not the examples
+    # no volume stroke: its cut would shorten the guides and not the examples; no body under
+    # the head: a guide drapes over it where an example is drawn through it, and the example
+    # is shown as drawn (its drawn shape is what the guide at its root holds without the body)
     full = load_project(SAMPLES / "long_wavy.project.json")
     project = Project(full.head_mesh, settings=full.settings, strokes=tuple(
-        st for st in full.strokes if st.kind != "volume")).with_settings(
+        st for st in full.strokes if st.kind != "volume"), body=BodyPose(enabled=False)).with_settings(
         guides=40, strands=50, strand_model=model)
     _with_guides_at_example_roots(monkeypatch, project)
     hs = build_hairstyle(project)
