@@ -84,8 +84,9 @@ def main(project_path: str | None = None) -> int:
 
     A newer autosave of the project (or of the untitled project) is offered for recovery in the
     window.  Returns 0 when the window is closed, 1 if the window cannot open (no display or
-    OpenGL), with the reason printed.  The app leaves when its display goes away (Xlib ends
-    the process when the X connection breaks) and, autosaving first, on SIGTERM, on SIGHUP (its
+    OpenGL), with the reason printed.  The app autosaves and leaves when its display goes away
+    (:mod:`photohair.app.display_loss`: Xlib would end the process when the X connection
+    breaks, before the autosave was due), on SIGTERM, on SIGHUP (its
     terminal closed) and when the process named by ``PHOTOHAIR_APP_PARENT_PID`` is no longer
     its parent (a test run killed with its virtual display still up).
     """
@@ -114,4 +115,6 @@ def main(project_path: str | None = None) -> int:
         controller.shutdown()
         print(f"photohair gui: cannot open the window: {exc}", file=sys.stderr)
         return 1
+    from photohair.app.display_loss import on_display_loss
+    on_display_loss(lambda: controller.state.dirty and controller.autosave_now())
     return run(ui, stop=orphaned)

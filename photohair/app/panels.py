@@ -7,7 +7,8 @@ the hair colour.  :class:`Panels` is a part of :class:`~photohair.app.ui.AppUI`:
 it puts the state into the window's items (the title, the mode, the progress bar, the status
 line, the errors, which prompt shows) and, when the selection changes, fills the parameter
 panel: what was inferred from the selected example strand (with its override sliders), or the
-parameters of the selected parting or direction stroke (issue 16) with their sliders.
+parameters of the selected parting or direction stroke (issue 16) with their sliders, and for a
+selected tie its radius and its tail's width (a tie's ``tail_width_m``, scaled as a whole).
 """
 
 from __future__ import annotations
@@ -93,6 +94,12 @@ def add_selected_panel(c, ids: dict) -> None:
                     format="%.1f", user_data=name, show=False,
                     callback=lambda s, a, u: c.set_stroke_param(
                         u, a / _STROKE_SLIDER_SCALE.get(u, 1.0)))
+        with dpg.group(show=False) as ids["tail_width_group"]:  # a tie: its tail's width
+            ids["tail_width"] = dpg.add_slider_float(
+                label="tail width (cm)", min_value=0.2, max_value=30.0, width=width,
+                format="%.1f", callback=lambda s, a, u: c.set_tail_width(a / 100.0))
+            dpg.add_button(label="Tail width from the strokes",
+                           callback=lambda *_: c.set_tail_width(None))
         dpg.add_button(label="Delete this stroke (Del)",
                        callback=lambda *_: c.delete_example(c.state.selected_id))
     dpg.add_separator()
@@ -164,6 +171,10 @@ class Panels:
             dpg.configure_item(item, show=on)
             if on:
                 dpg.set_value(item, float(stroke.params[name]) * _STROKE_SLIDER_SCALE.get(name, 1.0))
+        tail = self.c.tail_width_m(stroke.id) if shown and stroke.kind == "tie" else None
+        dpg.configure_item(self.ids["tail_width_group"], show=tail is not None)
+        if tail is not None:
+            dpg.set_value(self.ids["tail_width"], 100.0 * tail)
         if shown:
             dpg.set_value(self.ids["params_text"],
                           f"{stroke.kind} stroke on the {stroke.view} view ({len(stroke.points)} "

@@ -22,7 +22,8 @@ from photohair.app.state import MODE_KEYS, OVERRIDABLE_PARAMS, STROKE_MODES, VIE
 from photohair.errors import ParameterError, StrokeError
 from photohair.io import FaceSphere, Stroke
 
-__all__ = ["StrokeActions", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "MIN_TIE_RADIUS_M"]
+__all__ = ["StrokeActions", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "MIN_TIE_RADIUS_M",
+           "MAX_TAIL_WIDTH_M"]
 
 #: A new strand stroke whose root is this close to an existing example's root replaces it.
 ROOT_REPLACE_RADIUS_M = 0.01
@@ -31,6 +32,10 @@ ROOT_REPLACE_RADIUS_M = 0.01
 CLICK_RADIUS_M = 0.01
 #: Smallest tie radius a press-and-release places (a click without a drag), metres.
 MIN_TIE_RADIUS_M = 0.005
+#: The widest tail a tie's ``tail_width_m`` may give (the project schema's bound), metres.
+MAX_TAIL_WIDTH_M = 0.5
+#: Samples of the ``tail_width_m`` profile the tail-width slider writes (even fractions).
+TAIL_WIDTH_SAMPLES = 16
 
 
 class StrokeActions:
@@ -158,6 +163,67 @@ class StrokeActions:
         self._commit(self.state.project.with_stroke(stroke), label="tie")
         self.state.selected_id = stroke.id
         return stroke.id
+
+    # --- a tie's tail width ---------------------------------------------------------------
+    def _tie(self, stroke_id: str | None):
+        sid = stroke_id or self.state.selected_id
+        stroke = None if sid is None else self._stroke_or_none(sid)
+        if stroke is None or stroke.kind != "tie":
+            raise ParameterError("select a tie first (click its circle in mode T)")
+        return stroke
+
+    def _drawn_tail_widths(self, tie) -> np.ndarray | None:
+        """Side-view widths (m) along the tail that the build gives a tie without a
+        ``tail_width_m`` profile (its tail strokes' spread, photohair.style.tail_outline);
+        None when no tail stroke leaves it."""
+        from photohair.style.tail_outline import tail_axis, target_half_widths
+        tails = [np.asarray(s.points, dtype=np.float64) for s in self.state.project.strand_strokes
+                 if (s.params or {}).get("tie_id") == tie.id]
+        if not tails:
+            return None
+        return 2.0 * target_half_widths(tail_axis(tails), float(tie.params.get("radius_m", 0.015)))
+
+    def tail_width_m(self, stroke_id: str | None = None) -> float | None:
+        """The mean side-view width (m) of a tie's tail as the build makes it: of its
+        ``tail_width_m`` profile (e.g. what ``fit`` measured on the photo), else of its tail
+        strokes' spread; None without tail strokes (the panel's slider shows it)."""
+        tie = self._tie(stroke_id)
+        given = tie.params.get("tail_width_m")
+        w = np.asarray(given, dtype=np.float64) if given is not None else \
+            self._drawn_tail_widths(tie)
+        return None if w is None else float(w.mean())
+
+    @_guarded("tail width")
+    def set_tail_width(self, width_m: float | None, stroke_id: str | None = None) -> bool:
+        """Set the width of a tie's tail (the panel's slider; one undo step per drag): its
+        ``tail_width_m`` profile (or, where it has none, its tail strokes' spread) scaled to the
+        mean ``width_m``, so the profile keeps its shape (the taper drawn or measured); None:
+        back to the tail strokes' spread.
+
+        Raises ParameterError (shown, nothing changed): no tie selected, no tail stroke to
+        take the shape from, a width outside (0, MAX_TAIL_WIDTH_M]."""
+        tie = self._tie(stroke_id)
+        if width_m is None:
+            new = tie.with_params(tail_width_m=None)
+        else:
+            w = float(width_m)
+            if not (0.0 < w <= MAX_TAIL_WIDTH_M):
+                raise ParameterError(f"a tail width must be in (0, {100 * MAX_TAIL_WIDTH_M:.0f}] cm,"
+                                     f" got {100 * w:.1f} cm")
+            given = tie.params.get("tail_width_m")
+            base = np.asarray(given, dtype=np.float64) if given is not None else \
+                self._drawn_tail_widths(tie)
+            if base is None:
+                raise ParameterError("draw the tail first: strand strokes from the tie (mode S, "
+                                     "starting in its circle); the width scales their spread")
+            if given is None:  # the drawn spread, at a few even fractions
+                base = np.interp(np.linspace(0.0, 1.0, TAIL_WIDTH_SAMPLES),
+                                 np.linspace(0.0, 1.0, len(base)), base)
+            profile = np.clip(base * (w / base.mean()), 1e-4, MAX_TAIL_WIDTH_M)
+            new = tie.with_params(tail_width_m=[float(x) for x in profile])
+        self._commit(self.state.project.replace_stroke(tie.id, new),
+                     label="set tie tail width", gesture=f"param:{tie.id}:tail_width_m")
+        return True
 
     def _example_near(self, point_uv, radius_m: float) -> str | None:
         strokes = self.state.project.strand_strokes

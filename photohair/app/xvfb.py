@@ -82,7 +82,10 @@ class VirtualDisplay:
 class AppProcess:
     """The app (``photohair.app.main``) in a subprocess on a display, with its probe file."""
 
-    def __init__(self, display: VirtualDisplay, project: str | os.PathLike, workdir: Path):
+    def __init__(self, display: VirtualDisplay, project: str | os.PathLike, workdir: Path,
+                 prelude: str = ""):
+        """``prelude``: Python run in the app's process before ``main`` (a test's settings,
+        e.g. ``"import photohair.app.files as f; f.AUTOSAVE_DELAY_S = 1e6"``)."""
         self.display = display
         self.probe = Path(workdir) / "probe.json"
         env = display.env()
@@ -93,7 +96,7 @@ class AppProcess:
             env.get("PYTHONPATH", "")
         self.log = open(Path(workdir) / "app.log", "w")
         self.proc = subprocess.Popen(
-            [sys.executable, "-c", "import sys; from photohair.app import main; "
+            [sys.executable, "-c", f"import sys\n{prelude}\nfrom photohair.app import main\n"
                                    "sys.exit(main(sys.argv[1]))", os.fspath(project)],
             env=env, stdout=self.log, stderr=subprocess.STDOUT)
 

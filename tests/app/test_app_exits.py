@@ -101,3 +101,46 @@ def test_the_app_ends_when_its_display_goes_away(tmp_path):
             assert app.proc.wait(1) != 0  # it did not close its window: the display broke
         finally:
             app.close()
+
+
+#: Run in the app before main: no regular autosave (due after 10^6 s), and one strand stroke
+#: drawn on the side view at the 5th frame (strand mode), through the mouse's path
+#: (Canvas.inject_stroke).
+_EDIT_THEN_WAIT = """
+import photohair.app.files as files
+import photohair.app.ui as ui_module
+files.AUTOSAVE_DELAY_S = 1e6
+_run = ui_module.run
+def _edit(ui, n):
+    if n == 5:
+        ui.c.set_mode("strand")
+        ui.canvases["side"].inject_stroke([[0.015, 0.125], [0.005, 0.06], [-0.005, 0.0]])
+ui_module.run = lambda ui, **kw: _run(ui, on_frame=_edit, **kw)
+"""
+
+
+@pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
+def test_losing_the_display_keeps_the_last_edits_in_the_autosave(tmp_path):
+    """Xlib ends the app when its display goes away; the edits since the last autosave are
+    written first.  The regular autosave is held off here, so only the one made on the
+    display's loss can hold the stroke drawn just before it."""
+    from photohair.io import autosave_path, load_project, save_project
+
+    path = tmp_path / "lost.project.json"
+    save_project(load_project(PROJECT), path)
+    n = len(load_project(path).strokes)
+    with VirtualDisplay() as display:
+        app = AppProcess(display, path, tmp_path, prelude=_EDIT_THEN_WAIT)
+        try:
+            app.wait_for(lambda p: p["strokes"] == n + 1, 300, "the drawn stroke")
+            assert not autosave_path(path).exists()  # unsaved work, not autosaved
+            display.proc.kill()
+            display.proc.wait(10)
+            assert app.proc.wait(20) != 0  # it did not close its window: the display broke
+        finally:
+            app.close()
+    log = (tmp_path / "app.log").read_text()
+    assert autosave_path(path).exists(), log
+    assert len(load_project(autosave_path(path)).strokes) == n + 1
+    assert "the last edits are in the autosave" in log
+    assert len(load_project(path).strokes) == n  # the user's file is untouched

@@ -92,3 +92,56 @@ def test_ties_and_braids_survive_save_and_open(make_controller, tmp_path):
     assert kinds[bid][0] == "braid" and kinds[bid][1]["tie_id"] == tid
     d = make_controller()
     assert d.open(path) and d.state.project == load_project(path)
+
+
+def _fanned_tail(c, tid):
+    """Two tail strokes from the tie, straight and fanning out: half the spread grows from 5 mm
+    at the tie to 3 cm at the end, so the drawn half-width along the tail is 0.005 + 0.025 u."""
+    c.set_mode(Mode.STRAND)
+    t = np.linspace(0.0, 1.0, 21)[:, None]
+    for side in (1.0, -1.0):
+        pts = TIE_C + np.hstack([side * (0.005 + 0.025 * t), -0.2 * t])
+        c.add_stroke(pts)
+    assert all(s.params["tie_id"] == tid for s in c.state.project.strand_strokes)
+
+
+def test_the_tail_width_slider_scales_a_ties_tail(make_controller, tmp_path):
+    c = with_hairline(make_controller())
+    tid = _tie(c, radius=0.012)
+    assert c.tail_width_m(tid) is None  # no tail drawn yet: nothing to show
+    c.set_tail_width(0.05, tid)
+    assert "draw the tail first" in c.state.errors[-1].message
+    _fanned_tail(c, tid)
+    # the drawn spread, as the build takes it: at least the cone from the tie's radius to 0,
+    # 2 max(0.005 + 0.025 u, 0.012 (1 - u)); its mean over the tail, integrated by hand
+    cross = 0.007 / 0.037
+    mean = 2.0 * (0.012 * (cross - cross ** 2 / 2) + 0.005 * (1 - cross)
+                  + 0.0125 * (1 - cross ** 2))
+    assert c.tail_width_m(tid) == pytest.approx(mean, rel=0.03)
+    # the slider: one undo step per drag; the drawn taper kept, scaled to the slider's mean
+    c.set_tail_width(0.06, tid)
+    c.set_tail_width(0.08, tid)
+    c.end_gesture()
+    profile = np.asarray(c.state.project.stroke(tid).params["tail_width_m"])
+    assert len(profile) >= 2 and profile.mean() == pytest.approx(0.08, rel=1e-9)
+    assert profile[-1] / profile[0] == pytest.approx(0.06 / 0.024, rel=0.05)  # as drawn
+    assert c.tail_width_m(tid) == pytest.approx(0.08)
+    assert c.undo() and c.state.project.stroke(tid).params.get("tail_width_m") is None
+    assert c.redo()
+    # a width the schema refuses leaves the project as it was
+    before = c.state.project
+    c.set_tail_width(0.7, tid)
+    assert "tail width" in c.state.errors[-1].message and c.state.project is before
+    # saved and opened: the profile holds (a fitted project's is scaled the same way)
+    path = tmp_path / "tail.project.json"
+    assert c.save(path)
+    assert load_project(path).stroke(tid).params["tail_width_m"] == pytest.approx(list(profile))
+    c.set_tail_width(0.04, tid)
+    np.testing.assert_allclose(c.state.project.stroke(tid).params["tail_width_m"], profile / 2)
+    # back to the strokes' spread
+    c.set_tail_width(None, tid)
+    assert c.state.project.stroke(tid).params.get("tail_width_m") is None
+    assert c.tail_width_m(tid) == pytest.approx(mean, rel=0.03)
+    # only a tie has a tail width
+    c.set_tail_width(0.05, c.state.project.strand_strokes[0].id)
+    assert "select a tie" in c.state.errors[-1].message
