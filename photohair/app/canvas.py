@@ -240,7 +240,7 @@ class SketchCanvas:
             if s.view != self.view:
                 continue
             colour = SELECTED if s.id == st.selected_id else _STROKE_COLOURS[s.kind]
-            pts = t.uv_to_screen(s.points).tolist()
+            pts = t.uv_to_screen(self.c.shown_points(s)).tolist()  # on a turned photo: on it
             if s.raw_points is not None:
                 dpg.draw_polyline(t.uv_to_screen(s.raw_points).tolist(),
                                   color=colour[:3] + (90,), thickness=1, parent=layer)

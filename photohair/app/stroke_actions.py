@@ -36,13 +36,18 @@ MIN_TIE_RADIUS_M = 0.005
 MAX_TAIL_WIDTH_M = 0.5
 #: Samples of the ``tail_width_m`` profile the tail-width slider writes (even fractions).
 TAIL_WIDTH_SAMPLES = 16
+#: Side-view stroke kinds that lie off the sagittal plane over a turned head's photo, each by
+#: its own rule (photohair.photo.turned); the others lie on it.
+TURNED_KINDS = ("hairline", "strand", "volume", "cut")
 
 
 class StrokeActions:
     """The sketch edits of :class:`~photohair.app.controller.Controller` (see the module)."""
 
     # --- strokes ------------------------------------------------------------------------
-    def _snap(self, points: np.ndarray, kind: str) -> np.ndarray:
+    def _snap(self, points: np.ndarray, kind: str, placed: str | None = None) -> np.ndarray:
+        """``points`` snapped to the photo as a ``kind`` stroke, then placed in the side view
+        by the turned-photo rule of ``placed`` (default ``kind``; "tail": a tie's tail)."""
         from photohair.photo import snap_stroke
         reg = self.state.registration
         px = reg.to_pixels(points)
@@ -55,7 +60,37 @@ class StrokeActions:
         snapped = snap_stroke(self.state.photo, px, kind, allowed_mask=allowed)
         # over a turned head's photo each kind takes its own depth (photohair.photo.turned)
         from photohair.photo.turned import stroke_to_side_view
-        return stroke_to_side_view(snapped, kind, reg, self.head())
+        return stroke_to_side_view(snapped, placed or kind, reg, self.head())
+
+    def _turned(self, kind: str, view: str = "side"):
+        """The registration when a ``kind`` stroke on ``view`` is placed by the turned-photo
+        rules (a side-view stroke of TURNED_KINDS over a photo of a head turned from the
+        profile), else None."""
+        reg = self.state.registration
+        if view != "side" or kind not in TURNED_KINDS or reg is None or reg.yaw_rad == 0.0:
+            return None
+        return reg
+
+    def shown_points(self, stroke) -> np.ndarray:
+        """Where a stroke shows on its view's canvas: over a turned head's photo, where it lies
+        on the photo (:func:`photohair.photo.turned.side_view_to_photo`, the way the report and
+        the comparison see it, mapped to the canvas as the photo is), so that a stroke stays on
+        the hair it was drawn on; else its own points.  (The canvas maps the photo through the
+        sagittal plane; a strand lies in its root's plane, a hairline on the scalp.)"""
+        pts = np.asarray(stroke.points, dtype=np.float64)
+        kind = "tail" if (stroke.params or {}).get("tie_id") else stroke.kind
+        reg = self._turned(kind, stroke.view)
+        if reg is None:
+            return pts
+        key = (stroke.id, kind, pts.tobytes(), repr(reg.to_dict()))
+        cache = self.__dict__.setdefault("_shown_cache", {})
+        if key not in cache:
+            from photohair.photo.turned import side_view_to_photo
+            if len(cache) > 512:
+                cache.clear()
+            px = side_view_to_photo(pts, kind, reg, self.head())
+            cache[key] = np.asarray(reg.to_side_view(px), dtype=np.float64).reshape(-1, 2)
+        return cache[key]
 
     def _can_snap(self, kind: str) -> bool:
         return (kind in ("strand", "hairline", "volume") and self.state.photo is not None
@@ -122,14 +157,19 @@ class StrokeActions:
         if kind in ("strand", "parting", "direction", "braid") and st.project.hairline is None:
             raise StrokeError(f"draw the hairline first (mode H): {kind} strokes are drawn on "
                               f"the scalp it bounds (paper Section 3.2)")
-        raw = None
-        if self._can_snap(kind) and not unsnapped:
-            raw = pts
-            pts = self._snap(pts, kind)
-        stroke = Stroke(kind, pts, raw_points=raw, view=view)
         from photohair.style.ponytail import tie_holding
 
         tie = tie_holding(st.project, pts[0], view) if kind in ("strand", "braid") else None
+        placed = "tail" if tie is not None else kind  # a tail hangs from its tie, on its plane
+        raw = None
+        if self._can_snap(kind) and not unsnapped:
+            raw = pts
+            pts = self._snap(pts, kind, placed)
+        elif self._turned(placed, view) is not None:  # drawn on a turned head's photo
+            from photohair.photo.turned import stroke_to_side_view
+            reg = self._turned(placed, view)
+            pts = stroke_to_side_view(reg.to_pixels(pts), placed, reg, self.head())
+        stroke = Stroke(kind, pts, raw_points=raw, view=view)
         if tie is not None:  # a tail stroke, or a braid from the tie
             stroke = stroke.with_params(tie_id=tie)
         if kind in ("parting", "direction", "braid"):
@@ -225,11 +265,13 @@ class StrokeActions:
                      label="set tie tail width", gesture=f"param:{tie.id}:tail_width_m")
         return True
 
-    def _example_near(self, point_uv, radius_m: float) -> str | None:
+    def _example_near(self, point_uv, radius_m: float, shown: bool = False) -> str | None:
+        """The example whose root is nearest a point, within ``radius_m``: of its points, or
+        ``shown`` on the canvas (a click; :meth:`shown_points`)."""
         strokes = self.state.project.strand_strokes
         if not strokes:
             return None
-        roots = np.array([s.points[0] for s in strokes])
+        roots = np.array([(self.shown_points(s) if shown else s.points)[0] for s in strokes])
         d = np.linalg.norm(roots - np.asarray(point_uv, dtype=np.float64), axis=1)
         i = int(np.argmin(d))
         return strokes[i].id if d[i] <= radius_m else None
@@ -265,7 +307,7 @@ class StrokeActions:
         if st.mode is Mode.LANDMARKS and view == "side":
             self.place_landmark(p)
             return True
-        sid = self._example_near(p, CLICK_RADIUS_M) if view == "side" else None
+        sid = self._example_near(p, CLICK_RADIUS_M, shown=True) if view == "side" else None
         what = "example strand"
         if st.mode is Mode.TIE:
             from photohair.style.ponytail import tie_holding

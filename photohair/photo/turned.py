@@ -29,10 +29,9 @@ tracing a stroke and mapping it back gives the traced pixels (where the ray's fi
 the head's outermost point along X, i.e. away from the ear's and the nose's shadows).
 
 Limits: a strand's plane is its root's, so a strand that leaves the crown and falls down the
-side of the head is placed as if it hung in the root's plane; the app's side-view canvas shows
-the photo under the strokes through the sagittal map, so over a turned head a hairline or a
-strand lands beside the hair it was traced on (the result view and the report show it from the
-photo's camera).
+side of the head is placed as if it hung in the root's plane; the app's side-view canvas maps
+the photo through the sagittal plane and shows each stroke where this module puts it on the
+photo (``photohair.app`` ``Controller.shown_points``).
 """
 
 from __future__ import annotations
