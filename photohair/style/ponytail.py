@@ -30,7 +30,7 @@ from photohair.strand import SignedDistanceObstacle, helix_points, solve_statics
 from photohair.strand.shape import fit_curve
 from photohair.strand.tie import Tie
 from photohair.style.directions import default_vectors, tilt_toward
-from photohair.style.tail import cut_polyline
+from photohair.style.tail import cut_polyline, resample_by_length
 from photohair.style.volume import BASE_OFFSET_M, hull_offsets
 
 #: Tied guides are held within this fraction of the tie's radius (the penalty lets the load
@@ -286,14 +286,11 @@ def taut_paths(roots_m: np.ndarray, center_m: np.ndarray, hub_m: np.ndarray, dis
     return P, lengths
 
 
-#: Render strands of tied hair lie within this of their own layer (m) away from the tie (a
-#: strand blended between guides that go different ways follows its own group's shape from
-#: its own root, which may stand off a curved head) ...
-TIED_STRAND_MARGIN_M = 0.002
-#: ... at most this far from the skin: the guides' thickest layer and that margin.
-TIED_STRAND_MAX_OFFSET_M = TIED_MAX_OFFSET_M + TIED_STRAND_MARGIN_M
-#: Width (m) of the soft knee of that cap.
+#: Render strands of tied hair lie in their own layer away from the tie (:func:`lay_tight`):
+#: where their guides would lie tight, capped softly over this width (m), in this many rounds.
 LAY_TIGHT_KNEE_M = 0.002
+LAY_TIGHT_ROUNDS = 8
+LAY_TIGHT_STRETCH = 1.5
 #: The gathered hair rises off its layer only in the tie's stalk: the bundle, as wide as the
 #: tie, between the tie and the scalp under it, whose base flares into the layer over a
 #: concave fillet of this many tie radii (a quarter circle).
@@ -339,22 +336,40 @@ def tied_layers(root_heights_m: np.ndarray, height_range_m=None) -> np.ndarray:
 
 
 def lay_tight(points_m: np.ndarray, distance_field, center_m: np.ndarray, radius_m: float,
-              max_offset_m=TIED_STRAND_MAX_OFFSET_M, iterations: int = 3) -> np.ndarray:
+              max_offset_m=TIED_MAX_OFFSET_M, iterations: int = 3) -> np.ndarray:
     """Tied render strands (n, k, 3) with the points farther from the skin than they may be
     moved in along the distance gradient: gathered hair lies tight on the head, as its guides
     do, each strand in its layer ``max_offset_m`` (one, or (n,) one per strand: its
-    :func:`tied_layers` offset and TIED_STRAND_MARGIN_M; a taut guide bridges the hollow of the
-    neck, which combed hair pressed by the hair over it does not), and rises to the tie (centre
+    :func:`tied_layers` offset, the hull its guides lie on; a guide pulled taut to the tie
+    bridges the hollow of the neck and stands off the head near the tie, which combed hair
+    pressed by the hair over it does not), and rises to the tie (centre
     ``center_m``, radius ``radius_m``) only in its stalk (:func:`stalk_allowance`: a guide
     pulled taut to the tie would leave the head a few centimetres before it, bridging to the
-    tie's centre).  A point's
-    distance d to the skin is capped softly at the allowance ``a`` (beyond ``a - k``, with
-    k = LAY_TIGHT_KNEE_M, it becomes ``a - k + k tanh((d - a + k) / k)``: no crease where the
-    cap begins)."""
+    tie's centre).  A point's distance d to the skin is capped softly at the allowance ``a``
+    (beyond ``a - k``, with k = LAY_TIGHT_KNEE_M, it becomes ``a - k + k tanh((d - a + k) / k)``:
+    no crease where the cap begins).  A strand standing out from the head is pressed down
+    point by point, which bunches its points where it rose and stretches a chord where it comes
+    back (a chord over a hollow, behind the ear, stands off it): a strand whose longest segment
+    is then more than LAY_TIGHT_STRETCH times its mean is resampled evenly along its length and
+    pressed again, at most LAY_TIGHT_ROUNDS times in all."""
     p = np.array(points_m, dtype=np.float64)
-    flat = p.reshape(-1, 3)
     foot = tie_foot(center_m, distance_field)
-    layer = np.broadcast_to(np.asarray(max_offset_m, np.float64).reshape(-1, 1), p.shape[:2]).reshape(-1)
+    layer = np.broadcast_to(np.asarray(max_offset_m, np.float64).reshape(-1, 1), p.shape[:2])
+    todo = np.arange(len(p))
+    for r in range(LAY_TIGHT_ROUNDS if p.shape[1] > 2 else 1):
+        if r:
+            seg = np.linalg.norm(np.diff(p[todo], axis=1), axis=2)
+            todo = todo[seg.max(axis=1) > LAY_TIGHT_STRETCH * np.maximum(seg.mean(axis=1), 1e-12)]
+            if not len(todo):
+                break
+            p[todo] = resample_by_length(p[todo], p.shape[1])
+        p[todo] = _press(p[todo], distance_field, center_m, foot, radius_m, layer[todo].reshape(-1),
+                         iterations)
+    return p
+
+
+def _press(p, distance_field, center_m, foot, radius_m, layer, iterations):
+    flat = p.reshape(-1, 3).copy()
     allowed = stalk_allowance(flat, center_m, foot, radius_m, layer)
     knee = allowed - LAY_TIGHT_KNEE_M
     d = distance_field.sample(flat)

@@ -29,8 +29,8 @@ from photohair.errors import StrokeError
 from photohair.strand import SphereObstacle
 from photohair.style.braid import braid_shapes, solve_braid
 from photohair.style.hairstyle import GUIDE_TOLERANCE, build_loose
-from photohair.style.ponytail import (TIED_STRAND_MARGIN_M, assign_roots, lay_tight, place_tie,
-                                      solve_tied_guides, tied_layers)
+from photohair.style.ponytail import (assign_roots, lay_tight, place_tie, solve_tied_guides,
+                                      tied_layers)
 from photohair.style.partings import parting_lines
 from photohair.style.project_head import load_project_head, project_scalp
 from photohair.style.strands import interpolate_strands, push_out_of_head, resample_polylines
@@ -265,7 +265,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
         sel = np.nonzero(strand_tie == k)[0]
         if len(sel) == 0:
             continue
-        layer = tied_layers(strands[sel, 0, 1], layers) + TIED_STRAND_MARGIN_M  # each its own
+        layer = tied_layers(strands[sel, 0, 1], layers)  # each strand its own root's layer
         scalp_part = lay_tight(strands[sel], dist, tie.center_m, tie.radius_m, layer)
         arrival = scalp_part[:, -1]
         if tie.stroke_id in tails:

@@ -11,8 +11,8 @@ from photohair.head import spread_roots
 from photohair.io import load_project
 from photohair.strand import StrandParams
 from photohair.style.hairstyle import load_project_head, project_scalp
-from photohair.style.ponytail import (STALK_FILLET_RADII, TIE_FREE_ZONE_M, TIE_HOLD_FRACTION,
-                                      TIED_STRAND_MAX_OFFSET_M, assign_roots, lay_tight, place_tie,
+from photohair.style.ponytail import (LAY_TIGHT_KNEE_M, STALK_FILLET_RADII, TIE_FREE_ZONE_M, TIE_HOLD_FRACTION,
+                                      TIED_MAX_OFFSET_M, assign_roots, lay_tight, place_tie,
                                       solve_tied_guides, stalk_allowance, taut_paths, tie_foot)
 from photohair.style.tail import (build_tail, continue_strands, cut_polyline, fill_disc, rank_weights,
                                   resample_by_length, tail_shapes)
@@ -188,11 +188,16 @@ def test_lay_tight_caps_the_standoff_softly_and_leaves_the_rise_to_the_tie(tied)
     d = dist.sample(out)
     far = np.linalg.norm(g - tie.center_m, axis=1) > 1.5 * TIE_FREE_ZONE_M
     assert far.sum() > 5
-    assert np.all(d[far] <= TIED_STRAND_MAX_OFFSET_M + 2e-4)
-    assert np.all(d[far] > 0.8 * TIED_STRAND_MAX_OFFSET_M)  # a cap, not a flattening
+    assert np.all(d[far] <= TIED_MAX_OFFSET_M + 2e-4)
+    assert np.all(d[far] > 0.8 * TIED_MAX_OFFSET_M)  # a cap, not a flattening
     assert np.all(np.diff(d[far]) < 1e-3)  # smooth along the strand, no step
-    on = lay_tight(g[None], dist, tie.center_m, tie.radius_m)[0]  # the guide itself lies tight already
-    assert np.linalg.norm(on - g, axis=1).max() < 1e-3
+    # the guide itself, where it lies in its own layer (away from the tie, where it rises to
+    # it), is left there: under the knee not pulled in, at most the knee's half millimetre
+    own = tg.offsets_m[0]
+    on = lay_tight(g[None], dist, tie.center_m, tie.radius_m, own)[0]
+    moved_in = d0 - dist.sample(on)
+    assert np.all(np.abs(moved_in[far & (d0 <= own - LAY_TIGHT_KNEE_M)]) < 2e-4)
+    assert np.all(moved_in[far & (d0 <= own + 1e-4)] < 1e-3)
     # near the tie the hair may rise to it: the tie's centre itself is not pulled down
     at_tie = lay_tight(tie.center_m[None, None], dist, tie.center_m, tie.radius_m)[0, 0]
     np.testing.assert_allclose(at_tie, tie.center_m, atol=1e-4)
@@ -226,11 +231,11 @@ def test_tied_hair_rises_off_its_layer_only_in_the_ties_stalk(tied):
     layer = 0.004
     out = lay_tight(lifted, dist, tie.center_m, tie.radius_m, layer).reshape(-1, 3)
     before = lifted.reshape(-1, 3)
-    rho = _stalk_distance(before, tie, foot)
+    rho = _stalk_distance(out, tie, foot)
     rf = STALK_FILLET_RADII * tie.radius_m
     d = dist.sample(out)
     # near the tie (within the old free zone) but off the stalk's base: on the layer
-    near_off = (np.linalg.norm(before - tie.center_m, axis=1) < 1.5 * TIE_FREE_ZONE_M) & (rho > tie.radius_m + rf + 0.002)
+    near_off = (np.linalg.norm(out - tie.center_m, axis=1) < 1.5 * TIE_FREE_ZONE_M) & (rho > tie.radius_m + rf + 0.002)
     assert near_off.sum() > 20
     assert np.all(d[near_off] <= layer + 2e-4), d[near_off].max()
     # in the stalk nothing moves (a strand up the stalk, 0.8 radii off its axis, to the tie)

@@ -62,6 +62,38 @@ def test_ponytail_guides_pass_through_the_tie_and_no_strand_enters_the_head(pony
     assert summary["all_guides_within_radius"] and summary["guides"] == 50
 
 
+def test_ponytail_render_strands_lie_in_their_own_layer_up_to_the_ties_stalk(ponytail):
+    """Tied hair is combed tight to the tie: away from the tie's stalk (and its fillet) each render
+    strand lies no farther off the skin than its own layer (its root height's hull offset: the
+    nape's hair lowest, the crown's on top), though the guides, pulled taut to the tie, bridge the
+    hollow of the neck and leave the head a few centimetres before the tie."""
+    from photohair.style.ponytail import STALK_FILLET_RADII, tie_foot, tied_layers
+
+    project, hs = ponytail
+    (tie,) = hs.updo.ties
+    dist = hs.head.distance_field
+    hair = hs.strands_m[~hs.updo.strand_band]
+    y = hs.roots.positions_m[:, 1]
+    own = tied_layers(hair[:, 0, 1], (float(y.min()), float(y.max())))
+    foot = tie_foot(tie.center_m, dist)
+    seg = tie.center_m - foot
+    near = np.argmin(np.linalg.norm(hair - tie.center_m, axis=2), axis=1)  # where each reaches the tie
+    over, count, guides_off = 0.0, 0, 0
+    for k, s in enumerate(hair):
+        p = s[1:near[k]]
+        t = np.clip((p - foot) @ seg / (seg @ seg), 0.0, 1.0)
+        rho = np.linalg.norm(p - (foot + t[:, None] * seg), axis=1)
+        p = p[rho > tie.radius_m * (1.0 + STALK_FILLET_RADII) + 0.002]
+        if len(p):
+            over = max(over, float(np.max(dist.sample(p) - own[k])))
+            count += len(p)
+    assert count > 10 * len(hair)
+    assert over <= 5e-4, over  # the field's accuracy; chords over the hollow behind the ear
+    # the guides (physics, taut) do stand off there: the render strands are laid, not the guides
+    g = np.concatenate([q[1:-1] for q in hs.guides_m[hs.updo.guide_tie == 0]])
+    assert np.percentile(dist.sample(g), 95) > 0.008
+
+
 def _with(project, *strokes):
     for s in strokes:
         project = project.with_stroke(s)
