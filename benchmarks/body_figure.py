@@ -45,7 +45,7 @@ def main(name: str = "long_wavy") -> Path:
     print(f"{name}: guides' nodes inside the body with it {np.mean(d < -0.002):.1%} (nearest {d.min() * 1e3:.1f} mm off it),"
           f" without it {np.mean(d_free < -0.002):.1%} (deepest {-d_free.min() * 1e3:.1f} mm in); converged "
           f"{with_body.guide_converged.mean():.0%}, stable {with_body.guide_stable.mean():.0%}")
-    shown = body_for_head(without.head)  # the body drawn in both rows, where it would be
+    shown = body_for_head(without.head, BodyPose())  # the body drawn in both rows, where it would be
     img = np.vstack([views(with_body, body), views(without, shown)])
     out = ROOT / "docs" / "img" / f"body_{name}.png"
     cv2.imwrite(str(out), img)

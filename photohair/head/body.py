@@ -279,18 +279,18 @@ def _marching_cubes(body: Body, h: float):
 
 def body_for_head(head, pose: BodyPose | None = None) -> Body | None:
     """The body under a head (see the module), turned, moved and scaled by ``pose``; None when
-    the pose disables it.
+    there is no pose (a project without a ``"body"`` block: the body is opt-in, so a sketch over a
+    bare head keeps the drawn shapes the paper promises) or the pose disables it.
 
     Parameters
     ----------
     head : Head
         The centred head (its mesh ends at the neck; its ``chin`` and ``top`` landmarks give
         its height, else the mesh's bounds do).
-    pose : BodyPose, optional
-        The user's adjustment (default: the body as the head puts it).
+    pose : BodyPose or None
+        The user's adjustment; ``BodyPose()`` is the body as the head puts it, None no body.
     """
-    pose = pose or BodyPose()
-    if not pose.enabled:
+    if pose is None or not pose.enabled:
         return None
     mesh = getattr(head, "mesh", head)
     v = np.asarray(mesh.vertices, dtype=np.float64)

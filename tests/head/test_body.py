@@ -24,7 +24,7 @@ def head():
 
 @pytest.fixture(scope="module")
 def body(head):
-    return body_for_head(head)
+    return body_for_head(head, BodyPose())
 
 
 def _capsule(p, a, b, r):
@@ -59,7 +59,7 @@ def test_body_sits_under_the_head_at_adult_proportions(head, body):
     # a scaled head gets a scaled body
     big = head.mesh.copy()
     big.apply_scale(1.2)
-    b2 = body_for_head(SimpleNamespace(mesh=big, landmarks={k: (1.2 * u, 1.2 * v) for k, (u, v) in head.landmarks.items()}))
+    b2 = body_for_head(SimpleNamespace(mesh=big, landmarks={k: (1.2 * u, 1.2 * v) for k, (u, v) in head.landmarks.items()}), BodyPose())
     assert b2.mesh().extents[0] == pytest.approx(1.2 * width, rel=0.03)
 
 

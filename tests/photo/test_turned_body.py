@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from photohair.head import default_head
-from photohair.head.body import body_for_head
+from photohair.head.body import BodyPose, body_for_head
 from photohair.photo import Registration
 from photohair.photo.turned import side_view_to_photo, stroke_to_side_view
 
@@ -36,7 +36,7 @@ def _first_hits(mesh, origins, f):
 def test_a_strand_drawn_over_the_shoulder_lies_on_it_and_maps_back(head, mirror):
     yaw = math.radians(40.0)
     reg = Registration(1500.0, 0.03, (300.0, 200.0), mirror, yaw)
-    body = body_for_head(head)
+    body = body_for_head(head, BodyPose())
     f = np.asarray(reg.view_direction)
     root = visible_head_points(head, reg, 3)[0]
     # the camera-side shoulder (x < 0 unmirrored: the camera at -X) and down over the chest:
@@ -71,7 +71,7 @@ def test_points_between_the_root_and_the_body_take_depths_by_index(head):
     over the shoulder: its depths there are linear by point index between the root's and the
     body's, and it maps back to its pixels."""
     reg = Registration(1500.0, 0.0, (300.0, 200.0), False, math.radians(40.0))
-    body = body_for_head(head)
+    body = body_for_head(head, BodyPose())
     f = np.asarray(reg.view_direction)
     root = visible_head_points(head, reg, 3)[0]
     tip = body.capsules[1]
