@@ -22,7 +22,8 @@ from photohair.app.state import MODE_KEYS, OVERRIDABLE_PARAMS, STROKE_MODES, VIE
 from photohair.errors import ParameterError, StrokeError
 from photohair.io import FaceSphere, Stroke
 
-__all__ = ["StrokeActions", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "MIN_TIE_RADIUS_M"]
+__all__ = ["StrokeActions", "ROOT_REPLACE_RADIUS_M", "CLICK_RADIUS_M", "MIN_TIE_RADIUS_M",
+           "MAX_TAIL_WIDTH_M"]
 
 #: A new strand stroke whose root is this close to an existing example's root replaces it.
 ROOT_REPLACE_RADIUS_M = 0.01
@@ -31,13 +32,22 @@ ROOT_REPLACE_RADIUS_M = 0.01
 CLICK_RADIUS_M = 0.01
 #: Smallest tie radius a press-and-release places (a click without a drag), metres.
 MIN_TIE_RADIUS_M = 0.005
+#: The widest tail a tie's ``tail_width_m`` may give (the project schema's bound), metres.
+MAX_TAIL_WIDTH_M = 0.5
+#: Samples of the ``tail_width_m`` profile the tail-width slider writes (even fractions).
+TAIL_WIDTH_SAMPLES = 16
+#: Side-view stroke kinds that lie off the sagittal plane over a turned head's photo, each by
+#: its own rule (photohair.photo.turned); the others lie on it.
+TURNED_KINDS = ("hairline", "strand", "volume", "cut")
 
 
 class StrokeActions:
     """The sketch edits of :class:`~photohair.app.controller.Controller` (see the module)."""
 
     # --- strokes ------------------------------------------------------------------------
-    def _snap(self, points: np.ndarray, kind: str) -> np.ndarray:
+    def _snap(self, points: np.ndarray, kind: str, placed: str | None = None) -> np.ndarray:
+        """``points`` snapped to the photo as a ``kind`` stroke, then placed in the side view
+        by the turned-photo rule of ``placed`` (default ``kind``; "tail": a tie's tail)."""
         from photohair.photo import snap_stroke
         reg = self.state.registration
         px = reg.to_pixels(points)
@@ -49,8 +59,43 @@ class StrokeActions:
             allowed = hairline_allowed_px(mesh, reg, self.state.photo.rgb.shape)
         snapped = snap_stroke(self.state.photo, px, kind, allowed_mask=allowed)
         # over a turned head's photo each kind takes its own depth (photohair.photo.turned)
+        from photohair.head.body import body_for_head
         from photohair.photo.turned import stroke_to_side_view
-        return stroke_to_side_view(snapped, kind, reg, self.head())
+        kind = placed or kind
+        body = body_for_head(self.head(), self.state.project.body) if kind == "strand" and reg.yaw_rad else None
+        return stroke_to_side_view(snapped, kind, reg, self.head(), body)
+
+    def _turned(self, kind: str, view: str = "side"):
+        """The registration when a ``kind`` stroke on ``view`` is placed by the turned-photo
+        rules (a side-view stroke of TURNED_KINDS over a photo of a head turned from the
+        profile), else None."""
+        reg = self.state.registration
+        if view != "side" or kind not in TURNED_KINDS or reg is None or reg.yaw_rad == 0.0:
+            return None
+        return reg
+
+    def shown_points(self, stroke) -> np.ndarray:
+        """Where a stroke shows on its view's canvas: over a turned head's photo, where it lies
+        on the photo (:func:`photohair.photo.turned.side_view_to_photo`, the way the report and
+        the comparison see it, mapped to the canvas as the photo is), so that a stroke stays on
+        the hair it was drawn on; else its own points.  (The canvas maps the photo through the
+        sagittal plane; a strand lies in its root's plane, a hairline on the scalp.)"""
+        pts = np.asarray(stroke.points, dtype=np.float64)
+        kind = "tail" if (stroke.params or {}).get("tie_id") else stroke.kind
+        reg = self._turned(kind, stroke.view)
+        if reg is None:
+            return pts
+        key = (stroke.id, kind, pts.tobytes(), repr(reg.to_dict()))
+        cache = self.__dict__.setdefault("_shown_cache", {})
+        if key not in cache:
+            from photohair.photo.turned import side_view_to_photo
+            if len(cache) > 512:
+                cache.clear()
+            from photohair.head.body import body_for_head
+            body = body_for_head(self.head(), self.state.project.body) if kind == "strand" else None
+            px = side_view_to_photo(pts, kind, reg, self.head(), body)
+            cache[key] = np.asarray(reg.to_side_view(px), dtype=np.float64).reshape(-1, 2)
+        return cache[key]
 
     def _can_snap(self, kind: str) -> bool:
         return (kind in ("strand", "hairline", "volume") and self.state.photo is not None
@@ -117,14 +162,19 @@ class StrokeActions:
         if kind in ("strand", "parting", "direction", "braid") and st.project.hairline is None:
             raise StrokeError(f"draw the hairline first (mode H): {kind} strokes are drawn on "
                               f"the scalp it bounds (paper Section 3.2)")
-        raw = None
-        if self._can_snap(kind) and not unsnapped:
-            raw = pts
-            pts = self._snap(pts, kind)
-        stroke = Stroke(kind, pts, raw_points=raw, view=view)
         from photohair.style.ponytail import tie_holding
 
         tie = tie_holding(st.project, pts[0], view) if kind in ("strand", "braid") else None
+        placed = "tail" if tie is not None else kind  # a tail hangs from its tie, on its plane
+        raw = None
+        if self._can_snap(kind) and not unsnapped:
+            raw = pts
+            pts = self._snap(pts, kind, placed)
+        elif self._turned(placed, view) is not None:  # drawn on a turned head's photo
+            from photohair.photo.turned import stroke_to_side_view
+            reg = self._turned(placed, view)
+            pts = stroke_to_side_view(reg.to_pixels(pts), placed, reg, self.head())
+        stroke = Stroke(kind, pts, raw_points=raw, view=view)
         if tie is not None:  # a tail stroke, or a braid from the tie
             stroke = stroke.with_params(tie_id=tie)
         if kind in ("parting", "direction", "braid"):
@@ -159,11 +209,74 @@ class StrokeActions:
         self.state.selected_id = stroke.id
         return stroke.id
 
-    def _example_near(self, point_uv, radius_m: float) -> str | None:
+    # --- a tie's tail width ---------------------------------------------------------------
+    def _tie(self, stroke_id: str | None):
+        sid = stroke_id or self.state.selected_id
+        stroke = None if sid is None else self._stroke_or_none(sid)
+        if stroke is None or stroke.kind != "tie":
+            raise ParameterError("select a tie first (click its circle in mode T)")
+        return stroke
+
+    def _drawn_tail_widths(self, tie) -> np.ndarray | None:
+        """Side-view widths (m) along the tail that the build gives a tie without a
+        ``tail_width_m`` profile (its tail strokes' spread, photohair.style.tail_outline);
+        None when no tail stroke leaves it."""
+        from photohair.style.tail_outline import tail_axis, target_half_widths
+        tails = [np.asarray(s.points, dtype=np.float64) for s in self.state.project.strand_strokes
+                 if (s.params or {}).get("tie_id") == tie.id]
+        if not tails:
+            return None
+        return 2.0 * target_half_widths(tail_axis(tails), float(tie.params.get("radius_m", 0.015)))
+
+    def tail_width_m(self, stroke_id: str | None = None) -> float | None:
+        """The mean side-view width (m) of a tie's tail as the build makes it: of its
+        ``tail_width_m`` profile (e.g. what ``fit`` measured on the photo), else of its tail
+        strokes' spread; None without tail strokes (the panel's slider shows it)."""
+        tie = self._tie(stroke_id)
+        given = tie.params.get("tail_width_m")
+        w = np.asarray(given, dtype=np.float64) if given is not None else \
+            self._drawn_tail_widths(tie)
+        return None if w is None else float(w.mean())
+
+    @_guarded("tail width")
+    def set_tail_width(self, width_m: float | None, stroke_id: str | None = None) -> bool:
+        """Set the width of a tie's tail (the panel's slider; one undo step per drag): its
+        ``tail_width_m`` profile (or, where it has none, its tail strokes' spread) scaled to the
+        mean ``width_m``, so the profile keeps its shape (the taper drawn or measured); None:
+        back to the tail strokes' spread.
+
+        Raises ParameterError (shown, nothing changed): no tie selected, no tail stroke to
+        take the shape from, a width outside (0, MAX_TAIL_WIDTH_M]."""
+        tie = self._tie(stroke_id)
+        if width_m is None:
+            new = tie.with_params(tail_width_m=None)
+        else:
+            w = float(width_m)
+            if not (0.0 < w <= MAX_TAIL_WIDTH_M):
+                raise ParameterError(f"a tail width must be in (0, {100 * MAX_TAIL_WIDTH_M:.0f}] cm,"
+                                     f" got {100 * w:.1f} cm")
+            given = tie.params.get("tail_width_m")
+            base = np.asarray(given, dtype=np.float64) if given is not None else \
+                self._drawn_tail_widths(tie)
+            if base is None:
+                raise ParameterError("draw the tail first: strand strokes from the tie (mode S, "
+                                     "starting in its circle); the width scales their spread")
+            if given is None:  # the drawn spread, at a few even fractions
+                base = np.interp(np.linspace(0.0, 1.0, TAIL_WIDTH_SAMPLES),
+                                 np.linspace(0.0, 1.0, len(base)), base)
+            profile = np.clip(base * (w / base.mean()), 1e-4, MAX_TAIL_WIDTH_M)
+            new = tie.with_params(tail_width_m=[float(x) for x in profile])
+        self._commit(self.state.project.replace_stroke(tie.id, new),
+                     label="set tie tail width", gesture=f"param:{tie.id}:tail_width_m")
+        return True
+
+    def _example_near(self, point_uv, radius_m: float, shown: bool = False) -> str | None:
+        """The example whose root is nearest a point, within ``radius_m``: of its points, or
+        ``shown`` on the canvas (a click; :meth:`shown_points`)."""
         strokes = self.state.project.strand_strokes
         if not strokes:
             return None
-        roots = np.array([s.points[0] for s in strokes])
+        roots = np.array([(self.shown_points(s) if shown else s.points)[0] for s in strokes])
         d = np.linalg.norm(roots - np.asarray(point_uv, dtype=np.float64), axis=1)
         i = int(np.argmin(d))
         return strokes[i].id if d[i] <= radius_m else None
@@ -199,7 +312,7 @@ class StrokeActions:
         if st.mode is Mode.LANDMARKS and view == "side":
             self.place_landmark(p)
             return True
-        sid = self._example_near(p, CLICK_RADIUS_M) if view == "side" else None
+        sid = self._example_near(p, CLICK_RADIUS_M, shown=True) if view == "side" else None
         what = "example strand"
         if st.mode is Mode.TIE:
             from photohair.style.ponytail import tie_holding

@@ -130,6 +130,8 @@ def render_hair(
     skin_srgb: Any = (0.80, 0.62, 0.52),
     with_mask: bool = True,
     scalp_cap: Any = None,
+    body: Any = None,
+    body_srgb: Any = (0.30, 0.31, 0.33),
 ) -> RenderResult:
     """Render strands (and a head) offscreen from a camera.
 
@@ -170,6 +172,10 @@ def render_hair(
         counted as hair in the mask: the scalp as a real head of hair covers it (its roots are
         too dense to see skin between them), which a few thousand render strands leaving the
         crown in all directions do not (:func:`photohair.validate.compare.scalp_cap_mesh`).
+    body : trimesh.Trimesh, optional
+        The body under the head (:meth:`photohair.head.body.Body.mesh`): drawn in
+        ``body_srgb`` (clothes), lit and shadowed as the head is; like the head it hides the
+        hair behind it and is not hair in the mask.
 
     Returns
     -------
@@ -239,26 +245,22 @@ def render_hair(
     t2 = time.perf_counter()
     pyrender = import_pyrender()
     mat = pyrender.MetallicRoughnessMaterial(baseColorFactor=(1.0, 1.0, 1.0, 1.0), doubleSided=True)
-    parts = []  # (primitive, mask colour, positions, indices): hair, head, scalp cap
+    parts = []  # (primitive, mask colour, positions, indices): hair, head, body, scalp cap
     if S:
         prim = pyrender.Primitive(positions=pos, indices=idx, color_0=col, mode=pyrender.constants.GLTF.TRIANGLES,
                                   material=mat)
         parts.append((prim, (255, 255, 255), pos, idx))
-    if head is not None:
-        hcol = np.ones((len(head.vertices), 4), dtype=np.float32)
-        hcol[:, :3] = shade_head(head, light, skin_srgb=skin_srgb, hair_grid=grid, params=shading)
-        hprim = pyrender.Primitive(positions=np.asarray(head.vertices, dtype=np.float32),
-                                   indices=np.asarray(head.faces, dtype=np.uint32), color_0=hcol,
+    surfaces = ((head, skin_srgb, (0, 0, 0)), (_check_head(body), body_srgb, (0, 0, 0)),
+                (_check_head(scalp_cap), colour.base_srgb, (255, 255, 255)))  # the cap is hair
+    for mesh, rgb, mask_colour in surfaces:  # lit and shadowed by the hair alike
+        if mesh is None:
+            continue
+        mcol = np.ones((len(mesh.vertices), 4), dtype=np.float32)
+        mcol[:, :3] = shade_head(mesh, light, skin_srgb=rgb, hair_grid=grid, params=shading)
+        mprim = pyrender.Primitive(positions=np.asarray(mesh.vertices, dtype=np.float32),
+                                   indices=np.asarray(mesh.faces, dtype=np.uint32), color_0=mcol,
                                    mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        parts.append((hprim, (0, 0, 0), hprim.positions, hprim.indices))
-    cap = _check_head(scalp_cap)
-    if cap is not None:
-        ccol = np.ones((len(cap.vertices), 4), dtype=np.float32)
-        ccol[:, :3] = shade_head(cap, light, skin_srgb=colour.base_srgb, hair_grid=grid, params=shading)
-        cprim = pyrender.Primitive(positions=np.asarray(cap.vertices, dtype=np.float32),
-                                   indices=np.asarray(cap.faces, dtype=np.uint32), color_0=ccol,
-                                   mode=pyrender.constants.GLTF.TRIANGLES, material=mat)
-        parts.append((cprim, (255, 255, 255), cprim.positions, cprim.indices))
+        parts.append((mprim, mask_colour, mprim.positions, mprim.indices))
     # the colour pass draws every part from one node, in this order: pyrender draws nodes of
     # equal pose in the order of a set (by object id), and where the hair's roots meet the head
     # at equal depth the first drawn wins, so the same hair rendered differently from run to run

@@ -23,6 +23,7 @@ import numpy as np
 
 from photohair.errors import ScalpError, StrokeError
 from photohair.head import Head, spread_roots
+from photohair.head.body import body_for_head, collision_field
 from photohair.head.roots import Roots
 from photohair.head.scalp import Scalp
 from photohair.strand import SignedDistanceObstacle, SphereObstacle, helix_points, solve_statics
@@ -97,6 +98,8 @@ class Hairstyle:
         Seconds per stage.
     updo : photohair.style.updo.Updo or None
         The ties, tails and braids of a tied or braided style (issue 16), else None.
+    body : photohair.head.body.Body or None
+        The body the strands rest on (and that hides hair in a comparison render), or None.
     """
 
     head: Head
@@ -115,6 +118,7 @@ class Hairstyle:
     max_offset_m: float
     timings: dict = field(default_factory=dict)
     updo: object = None
+    body: object = None
 
     def summary(self) -> dict:
         """JSON-able numbers about the build (what the CLI writes as summary.json)."""
@@ -190,6 +194,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     progress("head", 0.0)
     head = head if head is not None else load_project_head(project)
     dist = head.distance_field
+    body = body_for_head(head, project.body)
+    collider = collision_field(head, body)  # the strands rest on the head and the body
     timings["head_s"] = time.perf_counter() - t
 
     t = time.perf_counter()
@@ -280,6 +286,10 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         offsets = np.maximum(offsets * ratio, np.minimum(offsets, BASE_OFFSET_M))
     ex_params, ex_reports = [], []
     ex_curls, ex_obstacles, ex_inferred, ex_dense = [], [], [], []
+    # the examples' inverse statics (and the guides' laying and holding below) on the head's
+    # hulls: a strand held to a drawing the body is in the way of, laid weightless against the
+    # body, leaves it in a straight line sideways and is held so (a flare over the shoulders);
+    # the statics drape what the head holds over the body
     for i, st in enumerate(strokes):
         offset = float(ex_offsets[i])
         obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offset, **hull)]
@@ -330,8 +340,8 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         n_el = max(profiles)
 
     def solve(params, roots_m, dirs, curls, offs, sds, gravity=(0.0, -9.81, 0.0), initial=None,
-              check=True, hull_kw=hull):
-        obstacles = [SignedDistanceObstacle.from_field(dist, offset_m=offs, **hull_kw)]
+              check=True, hull_kw=hull, field=collider):
+        obstacles = [SignedDistanceObstacle.from_field(field, offset_m=offs, **hull_kw)]
         obstacles += obstacles_extra
         return solve_statics(params, roots_m, dirs, curls, elements=n_el, gravity=gravity,
                              obstacles=obstacles, seed=sds, tolerance=GUIDE_TOLERANCE,
@@ -340,13 +350,13 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
     guide_curls = curl_normals(guide_dirs, weights @ np.array(ex_curls))
     laid = np.zeros((0, n_el, 3))
     if shape and len(F):
-        def lay_on_head(params, curls):  # the blended shapes, weightless, on their hulls
+        def lay_on_head(params, curls):  # the blended shapes, weightless, on the head's hulls
             # (ramped all along: the root zone lifts what gravity lays along the scalp; with
             # no weight to lay them down, a hull rising fast off the crown only turns the
             # shapes out: curly's crown example's own target stood 9.9 cm off the head laid
             # so, 6.2 cm with the slow ramp, 6.9 cm as it hangs)
             return solve(params, roots.positions_m[F], guide_dirs[F], curls, offsets[F],
-                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False,
+                         seeds[F], gravity=(0.0, 0.0, 0.0), check=False, field=dist,
                          hull_kw={**hull, "root_zone_m": None}).curvatures  # a target
 
         held_params, held_curls, laid = hold_blended_shapes(
@@ -475,7 +485,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                                                bool(overrides and overrides.get(st.id))))
         for k, st in enumerate(strokes))
     strands = interpolate_strands(guides_m, roots.positions_m, roots.triangles,
-                                  settings.strands, distance_field=dist, seed=settings.seed,
+                                  settings.strands, distance_field=collider, seed=settings.seed,
                                   variation=settings.variation, clumping=settings.clumping,
                                   partings=partings if partings else None)
     if len(cut_segments):  # blended strands can cross where no guide does
@@ -489,7 +499,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                      guide_stable=stable[:G], hull_offsets_m=offsets,
                      cut=cut, strands_m=strands, strand_widths_m=widths,
                      colour=hair_colour(project), examples=examples, max_offset_m=max_offset,
-                     timings=timings)
+                     timings=timings, body=body)
 
 
 __all__ = ["Hairstyle", "build_loose", "hair_colour", "load_project_head", "project_scalp"]

@@ -255,7 +255,8 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
         Needs ``strands_m`` (S, n, 3) metres (falls back on ``guides_m`` when it has no render
         strands) and optionally ``strand_widths_m``.
     head : Head, trimesh.Trimesh or None
-        Drawn as an occluder (hair behind it leaves the mask).
+        Drawn as an occluder (hair behind it leaves the mask); with it, the hairstyle's body
+        (``hairstyle.body``, photohair.head.body) too, which is not hair either.
     registration : Registration
         Head -> photo pixels: the render is seen from its camera, yaw included.
     width, height : int
@@ -300,6 +301,9 @@ def render_for_photo(hairstyle, head, registration, width: int, height: int, *, 
     if (scalp_cap and fibres and scalp is not None and scalp_mesh is not None and "scalp_cap" not in kw
             and len(np.asarray(scalp.face_mask)) == len(scalp_mesh.faces)):
         kw["scalp_cap"] = scalp_cap_mesh(scalp_mesh, scalp)
+    body = getattr(hairstyle, "body", None)
+    if body is not None and "body" not in kw:
+        kw["body"] = body.mesh()
     return render_hair(strands, cam, head=mesh, colour=colour, **kw)
 
 
@@ -333,7 +337,7 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
                      photo_mask=None, *, boundary_tolerance_px: float = 2.0,
                      boundary_closing_px: int = 3, orientation_method: str = ORIENTATION_METHOD,
                      orientation_sigma_px: float = ORIENTATION_SIGMA_PX,
-                     min_coherence: float = 0.0, head=None) -> Comparison:
+                     min_coherence: float = 0.0, head=None, body=None) -> Comparison:
     """Compare a render with the photograph it was traced from.
 
     Parameters
@@ -368,6 +372,8 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
         The registered head: over a turned head's photo the traced strokes are placed on the
         photo by :func:`photohair.photo.turned.side_view_to_photo` (without it, by the sagittal
         map ``registration.to_pixels``; the same in profile).
+    body : photohair.head.body.Body, optional
+        The body under the head: traced strand points drawn over it are placed on it (the same rule).
 
     Returns
     -------
@@ -388,7 +394,7 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
     if head is not None:
         from photohair.photo.turned import side_view_to_photo
 
-        traced_px = [side_view_to_photo(s, "strand", registration, head) for s in traced_strokes_uv]
+        traced_px = [side_view_to_photo(s, "strand", registration, head, body) for s in traced_strokes_uv]
     else:
         traced_px = [np.asarray(registration.to_pixels(np.asarray(s, np.float64)), np.float64).reshape(-1, 2)
                      for s in traced_strokes_uv]

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from photohair.head.body import BodyPose
 from photohair.io import Project, Stroke, load_project
 from photohair.sketch.lift import chamfer_over_length, curliness_by_quarter
 from photohair.style import build_hairstyle, hairstyle, locate_root
@@ -52,10 +53,12 @@ def _with_guides_at_example_roots(monkeypatch, project):
 
 @pytest.mark.parametrize("model", ["shape", "paper"])
 def test_a_guide_rooted_at_an_example_root_reproduces_that_example(monkeypatch, model):
-    # no volume stroke: its cut would shorten the guides and not the examples
+    # no volume stroke: its cut would shorten the guides and not the examples; no body under
+    # the head: a guide drapes over it where an example is drawn through it, and the example
+    # is shown as drawn (its drawn shape is what the guide at its root holds without the body)
     full = load_project(SAMPLES / "long_wavy.project.json")
     project = Project(full.head_mesh, settings=full.settings, strokes=tuple(
-        st for st in full.strokes if st.kind != "volume")).with_settings(
+        st for st in full.strokes if st.kind != "volume"), body=BodyPose(enabled=False)).with_settings(
         guides=40, strands=50, strand_model=model)
     _with_guides_at_example_roots(monkeypatch, project)
     hs = build_hairstyle(project)
@@ -122,8 +125,10 @@ def test_guides_between_a_combed_back_fringe_and_a_hanging_strand_comb_back_part
 
 @pytest.mark.parametrize("model", ["shape", "paper"])
 def test_sliders_act_on_the_guides(model):
+    # without the body under the head: its shoulders and back hold long hair up, so softer
+    # hair would sag less there (hair resting on the body: tests/head/test_body.py)
     project = load_project(SAMPLES / "long_wavy.project.json").with_settings(
-        guides=30, strands=50, strand_model=model)
+        guides=30, strands=50, strand_model=model).with_body(BodyPose(enabled=False))
     base = build_hairstyle(project)
     wavy = [ex for ex in base.examples if ex.params.curvature_per_m > 0]
     assert wavy, "long_wavy has wavy examples"
