@@ -238,6 +238,7 @@ def hulls_at(origin, h, off, P, out):
     for i in range(P.shape[0]):
         out[i, 0], out[i, 1], out[i, 2] = hull_at(origin, h[i], off[i], P[i, 1], P[i, 2])
 
+
 @njit(cache=True)
 def deepest_inside(X, sdf, origin, inv_h, out):
     """out[s] = how deep (m) the deepest node (but the root) of chain X[s] (S, n, 3) lies inside

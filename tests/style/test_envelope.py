@@ -5,7 +5,8 @@ import pytest
 
 from photohair.head import distance_field
 from photohair.strand import HullEnvelope, SignedDistanceObstacle, StrandParams, solve_statics
-from photohair.style.envelope import volume_envelope
+from photohair.strand._kernel import HULL_BLEND_M
+from photohair.style.envelope import BEYOND_RAMP_DEG, SMOOTHING_DEG, volume_envelope
 from photohair.style.volume import BASE_OFFSET_M
 
 RADIUS_M = 0.1
@@ -57,21 +58,36 @@ def test_the_outer_layer_lies_on_the_stroke_and_the_others_keep_their_fraction(s
     np.testing.assert_allclose(env.hull(0.001, pts), 0.001)
 
 
-def test_only_the_stroke_above_the_scalp_counts_and_the_gap_is_bridged(sphere_field):
+def test_only_the_stroke_above_the_scalp_counts_and_beyond_it_the_hair_is_the_maximum(sphere_field):
     # the stroke's part below the scalp (200 deg, 30 mm out, v < -0.05) does not set the
-    # thickness; where the stroke does not pass (the face and below, -160..40 deg), the
-    # thickness runs between its two ends' and never jumps
+    # thickness; where the stroke does not pass (the face and below, -160..40 deg) it says
+    # nothing: the thickness is the maximum (the paper's one offset), blended from each end's
+    # over BEYOND_RAMP_DEG, and it never jumps
     uv = stroke(a1=np.deg2rad(215.0))
     low_v = -0.04
-    env = volume_envelope(sphere_field, uv, scalp_low_v=low_v, max_offset_m=0.030,
+    max_m = 0.036  # above the stroke's own thickest, 30 mm: the two differ
+    env = volume_envelope(sphere_field, uv, scalp_low_v=low_v, max_offset_m=max_m,
                           centre_uv=[0.0, 0.0], radius_m=RADIUS_M)
-    a_end = np.arcsin(low_v / (RADIUS_M + 0.03)) % (2 * np.pi)  # where it goes below the scalp
-    # (angles on the arctan2 branch: the back end lies at -pi + ...)
-    gap = np.deg2rad(np.linspace(-140.0, 30.0, 35))
-    t_gap = env.hull(0.03, side_point(gap, 0.12))
-    lo, hi = sorted([float(thickness(np.deg2rad(40.0))), float(thickness(a_end))])
-    assert np.all(t_gap >= lo - 1e-3) and np.all(t_gap <= hi + 1e-3)
-    assert np.max(np.abs(np.diff(t_gap))) < 2e-3  # 5 deg steps: no jump
+    # the back end: where the stroke (30 mm out there) goes below the scalp, at 198 deg (on
+    # the arctan2 branch -162 deg); its part below, down to 215 deg, does not count
+    a_end = -np.pi - np.arcsin(low_v / (RADIUS_M + 0.03))
+    a_front = np.deg2rad(40.0)
+    margin = np.deg2rad(BEYOND_RAMP_DEG + 3 * SMOOTHING_DEG)  # past the blend and its smoothing
+    far = np.linspace(a_end + margin, a_front - margin, 30)
+    # (the outer layer's hull meets its ramped offset there: the kernel's C1 minimum of the
+    # two lies at most HULL_BLEND_M / 4 below)
+    np.testing.assert_allclose(env.hull(max_m, side_point(far, 0.12)), max_m,
+                               atol=HULL_BLEND_M / 4 + 1e-6)
+    gap = np.linspace(a_end, a_front, 600)  # 0.3 deg steps across the whole gap
+    t_gap = env.hull(max_m, side_point(gap, 0.12))
+    lo = min(float(thickness(a_front)), float(thickness(a_end + 2 * np.pi)))
+    assert np.all(t_gap >= lo - 1e-3) and np.all(t_gap <= max_m + 1e-9)
+    # no jump: over the blend the slope is at most smoothstep's 1.5 x (max - end) / ramp
+    assert np.max(np.abs(np.diff(t_gap))) < 1.5 * (max_m - lo) / BEYOND_RAMP_DEG * 0.3 + 1e-4
+    # the stroke's own thickness holds up to its ends (within the smoothing)
+    inside = np.deg2rad(np.arange(60.0, 160.0, 5.0))
+    np.testing.assert_allclose(env.hull(max_m, side_point(inside, 0.12)), thickness(inside),
+                               atol=1e-3)
     # without a thickness above the base layer's there is no envelope
     assert volume_envelope(sphere_field, uv, -0.04, BASE_OFFSET_M, [0.0, 0.0], RADIUS_M) is None
 

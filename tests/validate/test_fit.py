@@ -55,17 +55,26 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
     assert rep["evaluations"] == 12 and rep["stopped"] == "evaluations"
     # "after" is the fitted file rebuilt as saved: it is the best evaluation's own project
     assert rep["after"]["silhouette_iou"] == pytest.approx(rep["after"]["search_silhouette_iou"], abs=1e-9)
-    # the start is the proposal (IoU 0.874, boundary F 0.34 at the project's settings: the cuts
-    # along the outline did most of the work for the IoU, but they lie 2 px outside it and the
-    # hairline's roots on the skin hang strands over the forehead); in 12 evaluations the fit
-    # moves the hairline onto the hair, then the cut and volume strokes point by point onto the
-    # outline: boundary F 0.56 at IoU 0.886 (measured; the global levers
-    # alone reached F 0.43 here, scored at 1,000 strands)
+    # the start is the proposal, built with the volume stroke as the hair's local envelope
+    # (photohair.style.envelope): IoU 0.913, boundary F 0.43 at the project's settings (the
+    # crown lies on the traced outline; before the envelope the start was 0.874 / 0.34, with a
+    # band inside the outline from the crown to the back).  The cuts along the outline lie
+    # 2 px outside it and the hairline's roots on the skin hang strands over the forehead.  In
+    # 12 evaluations the fit moves the cut and volume strokes point by point onto the outline
+    # and the hairline onto the hair: IoU 0.924, boundary F 0.59 (measured)
     b, a = rep["before"], rep["after"]
     assert a["objective"] < b["objective"] - 0.08
     assert a["boundary_f_score"] > b["boundary_f_score"] + 0.15
     assert a["silhouette_iou"] > b["silhouette_iou"] and a["silhouette_iou"] > 0.86
+    # the end quality against the exact mask, which the head's offsets alone did not reach on
+    # this case (a single hull offset from the stroke's maximum: IoU 0.886, F 0.561)
+    assert a["silhouette_iou"] > 0.91 and a["boundary_f_score"] > 0.58
     assert rep["parameters"]["outline_steps_kept"] >= 1 and rep["parameters"]["outline_cut_rms_m"] > 0
+    # the first evaluation is the whole hairline step, kept exactly when it lowered the
+    # objective (here it does not: it pulls the fringe's front back more than it takes off
+    # the forehead); what is left of it is the last stage's hairline lever, which moves it
+    step = rep["parameters"]["hairline_step"]
+    assert step == (1.0 if rep["history"][0] < b["objective"] else 0.0)
     assert rep["parameters"]["hairline_step"] + rep["parameters"].get("hairline", 0.0) > 0.2
     fitted = load_project(out)
     assert fitted.volume is not None
