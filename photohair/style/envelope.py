@@ -11,14 +11,18 @@ outer layer follows the stroke (photohair.strand.HullEnvelope; the penalty is ev
 strand kernel, in metres, so its stiffness does not change with T).
 
 Only the stroke's part above the scalp's lowest point counts (as the paper's maximum).  Where
-the stroke does not pass (below the head, over the face beyond its front end) it says nothing,
-and T is the paper's single offset, the stroke's maximum, as in a sketch: from each end T
-blends into it over BEYOND_RAMP_DEG (smoothstep in angle), so the hull never jumps (a jump
-would jump the contact force).  A thinner hull there (T running between the two ends' values,
-as first built) moved hair the stroke never described: on a long traced style the strands
-behind the neck lay closer in, the tail's front edge then hung on the few strands rooted on
-the skin in front of the ear, and the fit could not take those away without losing the edge
-(long01: fitted IoU 0.84 against 0.91 without an envelope).
+the stroke does not pass (below the head, over the face beyond its front end), T runs linearly
+in angle between the thicknesses at its two ends: near an end it is that end's, and it never
+jumps (a jump in the hull would jump the contact force).  Over the face the hair is then no
+thicker than the user drew it at the forehead, so a fringe combed forward is not lifted more
+than the stroke says (with the maximum there, a bob's fringe guide stood 20 cm in front of the
+face).  Behind the head and below it (from straight back to straight down), where long hair
+hangs behind the neck, the stroke says nothing either, and T blends from the back end over
+BEYOND_RAMP_DEG into the paper's single offset, the stroke's maximum, fading back out over as
+much toward straight down (smoothstep in angle both ways).  Thinner there, long hair lay closer
+in behind the neck, the tail's front edge hung on the few strands rooted on the skin in front
+of the ear, and the fit could not take those away without losing the edge (long01: fitted IoU
+0.84 at 25 evaluations against 0.91 without an envelope).
 """
 
 from __future__ import annotations
@@ -46,8 +50,8 @@ SMOOTHING_DEG = 2.5
 #: and cost the solver a third more iterations).
 INNER_FRACTION = 0.4
 OUTER_FRACTION = 0.8
-#: Angle (degrees about the head's centre) over which the thickness blends from the stroke's
-#: end value into the maximum where the stroke does not pass.
+#: Angle (degrees about the head's centre) over which the thickness behind and below the head
+#: blends from the stroke's back end into the maximum, and out of it toward straight down.
 BEYOND_RAMP_DEG = 20.0
 
 
@@ -103,12 +107,18 @@ def volume_envelope(distance_field, volume_uv, scalp_low_v: float, max_offset_m:
     have = np.isfinite(table)
     # where the stroke does not pass: linear in angle between its ends (periodic) ...
     table = np.interp(angles, angles[have], table[have], period=2.0 * np.pi)
-    # ... blended, from each end over BEYOND_RAMP_DEG, into the paper's single offset (the
-    # stroke's maximum): what the stroke does not describe keeps the hulls of a sketch
+    # ... and behind the head (side-view angles from straight back down to straight below,
+    # -180..-90 deg, where long hair hangs behind the neck) blended, from the back end over
+    # BEYOND_RAMP_DEG and fading out over as much toward straight below, into the paper's
+    # single offset (the stroke's maximum); the face side keeps the interpolation
     idx = np.nonzero(have)[0]
     gap = np.abs(np.arange(bins)[:, None] - idx[None, :])
     gap_deg = np.minimum(gap, bins - gap).min(axis=1) * np.rad2deg(step)
     w = np.clip(gap_deg / BEYOND_RAMP_DEG, 0.0, 1.0)
+    deg = np.rad2deg(angles)
+    back = np.clip((-90.0 - deg) / BEYOND_RAMP_DEG, 0.0, 1.0)  # 0 at straight down, 1 past -110
+    back = np.where(deg > 90.0, 1.0, back)  # (the back's upper half, +90..+180)
+    w = w * back
     table = table + w * w * (3.0 - 2.0 * w) * (max_offset_m - table)
     table = gaussian_filter1d(table, SMOOTHING_DEG / np.rad2deg(step), mode="wrap")
     return HullEnvelope(c, BASE_OFFSET_M, float(max_offset_m),

@@ -58,11 +58,13 @@ def test_the_outer_layer_lies_on_the_stroke_and_the_others_keep_their_fraction(s
     np.testing.assert_allclose(env.hull(0.001, pts), 0.001)
 
 
-def test_only_the_stroke_above_the_scalp_counts_and_beyond_it_the_hair_is_the_maximum(sphere_field):
+def test_only_the_stroke_above_the_scalp_counts_and_behind_the_neck_the_hair_is_the_maximum(
+        sphere_field):
     # the stroke's part below the scalp (200 deg, 30 mm out, v < -0.05) does not set the
-    # thickness; where the stroke does not pass (the face and below, -160..40 deg) it says
-    # nothing: the thickness is the maximum (the paper's one offset), blended from each end's
-    # over BEYOND_RAMP_DEG, and it never jumps
+    # thickness; where the stroke does not pass it says nothing: over the face (down to
+    # straight below, -90 deg) the thickness runs between its two ends' (a fringe is not lifted
+    # more than drawn), behind and below the head (straight below to the back end) it is the
+    # maximum, the paper's one offset, blended over BEYOND_RAMP_DEG; it never jumps
     uv = stroke(a1=np.deg2rad(215.0))
     low_v = -0.04
     max_m = 0.036  # above the stroke's own thickest, 30 mm: the two differ
@@ -72,18 +74,24 @@ def test_only_the_stroke_above_the_scalp_counts_and_beyond_it_the_hair_is_the_ma
     # the arctan2 branch -162 deg); its part below, down to 215 deg, does not count
     a_end = -np.pi - np.arcsin(low_v / (RADIUS_M + 0.03))
     a_front = np.deg2rad(40.0)
-    margin = np.deg2rad(BEYOND_RAMP_DEG + 3 * SMOOTHING_DEG)  # past the blend and its smoothing
-    far = np.linspace(a_end + margin, a_front - margin, 30)
+    t_front, t_back = float(thickness(a_front)), float(thickness(a_end + 2 * np.pi))
+    margin = np.deg2rad(3 * SMOOTHING_DEG)  # past the blends' smoothing
+    ramp = np.deg2rad(BEYOND_RAMP_DEG)
+    behind = np.linspace(a_end + ramp + margin, -np.pi / 2 - ramp - margin, 10)
     # (the outer layer's hull meets its ramped offset there: the kernel's C1 minimum of the
     # two lies at most HULL_BLEND_M / 4 below)
-    np.testing.assert_allclose(env.hull(max_m, side_point(far, 0.12)), max_m,
+    np.testing.assert_allclose(env.hull(max_m, side_point(behind, 0.12)), max_m,
                                atol=HULL_BLEND_M / 4 + 1e-6)
+    face = np.linspace(-np.pi / 2 + margin, a_front - margin, 30)
+    t_face = env.hull(max_m, side_point(face, 0.12))
+    assert np.all(t_face >= t_front - 1e-3) and np.all(t_face <= t_back + 1e-3)
+    assert np.all(np.diff(t_face) <= 1e-6)  # thinning toward the front end, as interpolated
     gap = np.linspace(a_end, a_front, 600)  # 0.3 deg steps across the whole gap
     t_gap = env.hull(max_m, side_point(gap, 0.12))
-    lo = min(float(thickness(a_front)), float(thickness(a_end + 2 * np.pi)))
-    assert np.all(t_gap >= lo - 1e-3) and np.all(t_gap <= max_m + 1e-9)
-    # no jump: over the blend the slope is at most smoothstep's 1.5 x (max - end) / ramp
-    assert np.max(np.abs(np.diff(t_gap))) < 1.5 * (max_m - lo) / BEYOND_RAMP_DEG * 0.3 + 1e-4
+    assert np.all(t_gap >= t_front - 1e-3) and np.all(t_gap <= max_m + 1e-9)
+    # no jump: the blend in and out (each smoothstep over BEYOND_RAMP_DEG) is at most 3 x
+    # (max - thinnest) / BEYOND_RAMP_DEG steep
+    assert np.max(np.abs(np.diff(t_gap))) < 3 * (max_m - t_front) / BEYOND_RAMP_DEG * 0.3 + 1e-4
     # the stroke's own thickness holds up to its ends (within the smoothing)
     inside = np.deg2rad(np.arange(60.0, 160.0, 5.0))
     np.testing.assert_allclose(env.hull(max_m, side_point(inside, 0.12)), thickness(inside),
