@@ -56,12 +56,12 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
     # "after" is the fitted file rebuilt as saved: it is the best evaluation's own project
     assert rep["after"]["silhouette_iou"] == pytest.approx(rep["after"]["search_silhouette_iou"], abs=1e-9)
     # the start is the proposal, built with the volume stroke as the hair's local envelope
-    # (photohair.style.envelope): IoU 0.913, boundary F 0.43 at the project's settings (the
+    # (photohair.style.envelope): IoU 0.910, boundary F 0.38 at the project's settings (the
     # crown lies on the traced outline; before the envelope the start was 0.874 / 0.34, with a
     # band inside the outline from the crown to the back).  The cuts along the outline lie
     # 2 px outside it and the hairline's roots on the skin hang strands over the forehead.  In
-    # 12 evaluations the fit moves the cut and volume strokes point by point onto the outline
-    # and lengthens two examples: IoU 0.926, boundary F 0.60 (measured)
+    # 12 evaluations the fit moves the hairline onto the hair, then the cut and volume strokes
+    # point by point onto the outline: IoU 0.927, boundary F 0.59 (measured)
     b, a = rep["before"], rep["after"]
     assert a["objective"] < b["objective"] - 0.08
     assert a["boundary_f_score"] > b["boundary_f_score"] + 0.15
@@ -71,10 +71,10 @@ def test_fit_raises_iou_and_keeps_the_users_file(proposed):
     assert a["silhouette_iou"] > 0.91 and a["boundary_f_score"] > 0.58
     assert rep["parameters"]["outline_steps_kept"] >= 1 and rep["parameters"]["outline_cut_rms_m"] > 0
     # the first evaluation is the whole hairline step, kept exactly when it lowered the
-    # objective (on this start it does not: moving the hairline's front points into the hair
-    # pulls the fringe's front back more than it takes off the forehead); the fitted file's
-    # hairline is the proposal's exactly when neither that step nor the last stage's hairline
-    # lever moved it
+    # objective (here it does, 0.567 -> 0.562; it need not: moving the hairline's front points
+    # into the hair also pulls the fringe's front back, and an envelope whose start had a
+    # smaller loop of strands on the forehead refused it); the fitted file's hairline is the
+    # proposal's exactly when neither that step nor the last stage's hairline lever moved it
     step, lever = rep["parameters"]["hairline_step"], rep["parameters"].get("hairline", 0.0)
     assert step == (1.0 if rep["history"][0] < b["objective"] else 0.0)
     fitted = load_project(out)
