@@ -274,11 +274,17 @@ def cmd_fit(args) -> int:
     if args.max_evaluations is not None and args.max_evaluations < 1:
         raise OutputError(f"--max-evaluations must be at least 1, got {args.max_evaluations}")
     project = load_project(args.project, require_files=True)
+    traced = None if args.traced is None else load_project(args.traced, require_files=True)
     bar = Progress(_quiet(args))
     res = fit_project(project, mask=_mask_arg(args.mask), budget_s=args.budget,
-                      max_evaluations=args.max_evaluations, progress=lambda f, msg: bar(msg[:16], f))
+                      max_evaluations=args.max_evaluations, progress=lambda f, msg: bar(msg[:16], f),
+                      traced=traced)
     paths = write_fit(res, args.project, out, source_path=args.project)
     b, a = res.before, res.after
+    if traced is not None:
+        c = res.before["candidates"]
+        _say(args, f"start: {res.start} (objective: given {c['given']['objective']:.3f}, traced "
+                   f"{c['traced']['objective']:.3f})")
     _say(args, f"fit ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s): IoU "
                f"{b['silhouette_iou']:.3f} -> {a['silhouette_iou']:.3f}, boundary F (2 px) "
                f"{b['boundary_f_score']:.2f} -> {a['boundary_f_score']:.2f}, orientation "
@@ -372,6 +378,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=float, default=60.0, help="time budget in seconds (default 60)")
     p.add_argument("--max-evaluations", type=int, default=None,
                    help="stop the search after this many evaluations (the same work on any machine)")
+    p.add_argument("--traced", default=None, metavar="PROJECT",
+                   help="your own project before `propose` (same photo): scored as a second start, the "
+                        "fit starts from the better one, so it never ends below what you traced")
     _add_mask(p)
 
     p = sub.add_parser("gui", help="open the desktop app", description="Open the Dear PyGui app.")

@@ -26,6 +26,9 @@ class PhotoTools:
         self._error: BaseException | None = None
         self._progress = ("", 0.0)
         self._revision = None
+        # (the project propose ran on, the project it made): while the latter is still the open
+        # project, the fit scores the user's own strokes as a second start
+        self._proposed = None
 
     # --- helpers -------------------------------------------------------------------------
     def _ready(self) -> None:
@@ -51,8 +54,10 @@ class PhotoTools:
         except PhotohairError as exc:
             self.c.report_error("propose", self.c._message(exc))
             return False
+        traced = self.c.state.project
         self.c.end_gesture()
         self.c._commit(new, label="proposed from photo")
+        self._proposed = (traced, self.c.state.project)
         self.c.state.status = "proposed from the photo: " + "; ".join(proposal.notes)
         return True
 
@@ -67,6 +72,7 @@ class PhotoTools:
             self.c.report_error("fit", str(exc))
             return False
         project = self.c.state.project
+        traced = self._proposed[0] if self._proposed is not None and self._proposed[1] is project else None
         self._revision = self.c.state.revision
         self._cancel.clear()
         self._result = self._error = None
@@ -76,7 +82,8 @@ class PhotoTools:
             from photohair.validate.fit import fit_project
             try:
                 self._result = fit_project(project, budget_s=budget_s, cancel=self._cancel.is_set,
-                                           progress=lambda f, msg: setattr(self, "_progress", (msg, f)))
+                                           progress=lambda f, msg: setattr(self, "_progress", (msg, f)),
+                                           traced=traced)
             except BaseException as exc:  # shown by poll() on the GUI thread
                 self._error = exc
 
@@ -119,7 +126,8 @@ class PhotoTools:
         self.c.end_gesture()
         self.c._commit(res.project, label="fit to photo")
         b, a = res.before, res.after
-        st.status = (f"fit to photo ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s): "
+        start = ", from your traced strokes (they scored better than the proposal)" if res.start == "traced" else ""
+        st.status = (f"fit to photo ({res.stopped}, {res.evaluations} evaluations, {res.elapsed_s:.0f} s{start}): "
                      f"IoU {b['silhouette_iou']:.2f} -> {a['silhouette_iou']:.2f}, orientation "
                      f"{b['orientation_deg']:.0f} -> {a['orientation_deg']:.0f} deg (Ctrl+Z undoes it)")
         return True

@@ -28,6 +28,12 @@ the start if nothing beat it, and the check of the saved file confirms it.  The 
 a time budget (default 60 s), after ``max_evaluations`` (of all stages together), or when
 ``cancel`` says so; ``progress`` is called after each evaluation.  The result is a new project
 made of ordinary strokes: the user's file is never changed.
+
+**Two starts.**  A fit usually runs on a project with strokes ``propose`` added (its volume
+stroke replaces the user's); the proposal can start the fit below what the user traced (on a
+three-quarter photo, a volume and cuts from an imperfect hair mask).  Given the user's own
+project (``traced``), the fit measures both, starts from the one its objective scores better
+and reports which (``start``), so its end is never worse, by its own objective, than either.
 """
 
 from __future__ import annotations
@@ -80,6 +86,10 @@ class FitResult:
         (``outline_steps_kept``); all 0 when the start was kept.
     evaluations : int
     elapsed_s : float
+    start : str
+        The state the stages started from: ``"given"`` (the project fitted) or ``"traced"``
+        (the user's own project, scored better by the objective; ``before`` holds both as
+        ``candidates``).
     stopped : str
         Why the fit ended: ``"converged"`` only when the global search's convergence test
         passed (COBYLA's trust region shrank to its tolerance: no step of that size along its
@@ -101,6 +111,7 @@ class FitResult:
     evaluations: int
     elapsed_s: float
     stopped: str
+    start: str = "given"
     history: list = field(default_factory=list)
     overlay_rgb: np.ndarray = field(default=None, repr=False)
 
@@ -112,7 +123,7 @@ class FitResult:
     def to_dict(self) -> dict:
         return {"before": self.before, "after": self.after, "parameters": self.parameters,
                 "evaluations": self.evaluations, "elapsed_s": self.elapsed_s, "stopped": self.stopped,
-                "history": [float(h) for h in self.history]}
+                "start": self.start, "history": [float(h) for h in self.history]}
 
 
 class _Stop(Exception):
@@ -133,7 +144,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
                 w_boundary: float = W_BOUNDARY, w_prior: float = 0.02, guides: int | None = FIT_GUIDES,
                 strands: int | None = FIT_STRANDS, max_evaluations: int | None = None,
                 progress: Callable[[float, str], None] | None = None,
-                cancel: Callable[[], bool] | None = None, context=None) -> FitResult:
+                cancel: Callable[[], bool] | None = None, context=None, traced=None) -> FitResult:
     """Fit a photo project's cut and volume strokes, example lengths, hairline and face sphere to
     its photo.
 
@@ -158,12 +169,17 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     progress : callable(fraction, message), optional
     cancel : callable() -> bool, optional
         Polled before each evaluation; True stops the search, keeping the best so far.
+    traced : Project or path-like, optional
+        The user's own project (e.g. the one ``propose`` was run on), with the same photo: a
+        second candidate start, measured against the same hair mask; the stages start from
+        the better of the two by the objective (``FitResult.start``).
 
     Returns
     -------
     FitResult
         ``project`` is a new project (the given one and its file are not changed): the best
-        evaluated state, never worse than the start.
+        evaluated state, never worse than the start (the better of ``project`` and
+        ``traced``).
     """
     from scipy.optimize import minimize
 
@@ -174,6 +190,7 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     t0 = time.perf_counter()
     progress = progress or (lambda f, m: None)
     ctx = context or load_photo_context(project, mask=mask)
+    tp = None if traced is None else _traced_project(traced, ctx.project)
     prob = FitProblem(ctx, w_orient, w_prior, guides, strands, w_boundary=w_boundary)
     progress(0.0, "first build")
     try:
@@ -185,7 +202,17 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         raise type(exc)(photo_px_error(exc, ctx.registration)) from exc
     m0 = prob.measure(hs0)
     f0 = prob.score(m0)
-    before = {**_numbers(m0), "objective": f0}
+    start, start_project = "given", ctx.project
+    candidates = {"given": {**_numbers(m0), "objective": f0}}
+    if tp is not None:
+        progress(0.0, "first build of the traced project")
+        mt = prob.measure(prob.build_project(tp))
+        ft = prob.score(mt)
+        candidates["traced"] = {**_numbers(mt), "objective": ft}
+        if ft < f0:  # the user's own strokes score better: the stages start from them
+            start, start_project, m0, f0 = "traced", tp, mt, ft
+            prob.rebase(tp)
+    before = {**_numbers(m0), "objective": f0, "start": start, "candidates": candidates}
     state = {"stopped": None, "last_eval_s": 0.0, "t_eval": 0.0, "best_m": m0}
 
     def may_evaluate() -> bool:
@@ -273,14 +300,14 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
         state["stopped"] = "stages_done"
     # the fitted file, as saved and read back, rebuilt: the best evaluation's own project, so
     # the check gives the search's number (inferences are remembered, so it costs one build)
-    kept_start = prob.base is ctx.project and not np.any(best["x"])
-    fitted, m_saved = ctx.project, m0
+    kept_start = prob.base is start_project and not np.any(best["x"])
+    fitted, m_saved = start_project, m0
     if not kept_start:
         fitted = project_from_dict(json.loads(json.dumps(project_to_dict(prob.project_for(best["x"])))))
         progress(1.0, "measuring the fitted project as saved")
         m_saved = prob.measure(prob.build_project(fitted))
         if prob.score(m_saved, local_prior=0.0) > f0:  # (a build that is not repeatable)
-            fitted, kept_start, m_saved = ctx.project, True, m0
+            fitted, kept_start, m_saved = start_project, True, m0
     after = {**_numbers(m_saved), "objective": float(prob.score(m_saved, local_prior=0.0)),
              "search_silhouette_iou": best["m"]["silhouette_iou"],
              "search_boundary_f_score": best["m"]["boundary_f_score"],
@@ -293,8 +320,24 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m_saved['silhouette_iou']:.3f} in "
                   f"{prob.evaluations} evaluations")
     return FitResult(fitted, before, after, params, prob.evaluations, time.perf_counter() - t0,
-                     state["stopped"], list(prob.history),
+                     state["stopped"], start, list(prob.history),
                      _overlay(ctx, m0["render"].hair_mask, m_saved["render"].hair_mask))
+
+
+def _traced_project(traced, given):
+    """The user's traced project (a Project, or loaded from its path), checked to show the same
+    photo with the same registration as the project fitted: it is scored against that one's
+    hair mask and camera."""
+    from photohair.io import Project, load_project
+
+    tp = traced if isinstance(traced, Project) else load_project(traced)
+    same = (tp.photo is not None and given.photo is not None
+            and Path(tp.photo.image).resolve() == Path(given.photo.image).resolve()
+            and tp.photo.registration == given.photo.registration)
+    if not same:
+        raise PhotohairError("the traced project must show the same photo, registered the same way, as the "
+                             "project fitted (it is a second start of the same fit)")
+    return tp
 
 
 def _numbers(m: dict) -> dict:
