@@ -72,7 +72,7 @@ class PhotoTools:
             self.c.report_error("fit", str(exc))
             return False
         project = self.c.state.project
-        traced = self._proposed[0] if self._proposed is not None and self._proposed[1] is project else None
+        traced = self._proposed[0] if self._proposed is not None and self._proposed[1] == project else None
         self._revision = self.c.state.revision
         self._cancel.clear()
         self._result = self._error = None

@@ -52,3 +52,45 @@ def test_fit_runs_on_a_thread_shows_progress_and_can_be_cancelled(bob_controller
     assert c.state.project.volume is not None
     c.undo()  # the fit is one undo step
     assert (c.state.project.volume.points == volume_before).all()
+
+
+def test_fit_after_propose_scores_the_traced_strokes_as_a_second_start(bob_controller, monkeypatch):
+    """While the proposal is the open project, unedited, the fit gets the project propose ran on
+    as its ``traced`` start; after an edit of the proposal it gets none (the project propose ran
+    on no longer holds what the user drew since)."""
+    import photohair.validate.fit as fit
+
+    c = bob_controller
+    tools = PhotoTools(c)
+    seen = []
+
+    def fake_fit(project, **kw):
+        seen.append(kw.get("traced"))
+        numbers = {"silhouette_iou": 0.5, "orientation_deg": 30.0}
+        return type("R", (), {"project": project, "before": numbers, "after": numbers, "stopped": "evaluations",
+                              "evaluations": 1, "elapsed_s": 0.1, "start": "traced"})()
+
+    monkeypatch.setattr(fit, "fit_project", fake_fit)
+    traced = c.state.project
+    assert tools.propose()
+    assert tools.start_fit()
+    tools.wait(60)
+    assert tools.poll() and "from your traced strokes" in c.state.status
+    assert seen[-1] is traced
+    c.undo()  # undoes the fit: the proposal again, unedited
+    assert tools.start_fit()
+    tools.wait(60)
+    tools.poll()
+    assert seen[-1] is traced
+    c.undo()
+    c.undo()  # undoes the proposal too: nothing proposed, no second start
+    assert tools.start_fit()
+    tools.wait(60)
+    tools.poll()
+    assert seen[-1] is None
+    assert tools.propose()
+    assert c.delete_example(next(s.id for s in c.state.project.cut_strokes))  # the user edits the proposal
+    assert tools.start_fit()
+    tools.wait(60)
+    tools.poll()
+    assert seen[-1] is None
