@@ -2,17 +2,24 @@
 
 Evaluation set: the four synthetic side views with exact hair masks (tests/data/synthetic_side_views:
 bob01, long01, short01, ponytail01; CC0) and the bundled photo sample photo_long_wavy (flickr_acani_08,
-CC BY 2.0; no exact mask: measured against the stroke-seeded mask, as the report does).  Each synthetic
+CC BY 2.0; no exact mask: scored against the independent reference annotation
+tests/data/photo_hair_annotations/flickr_acani_08_hair_reference.png, drawn by eye, its boundary
+uncertain by about 5-10 px where dark hair meets her black sweater, so read its boundary F with that;
+its own stroke-seeded mask, what the report and the fit see, is a secondary column ``vs_seeded_mask``:
+it moves with every change of the segmentation and is what the fit optimises).  Each synthetic
 view is traced by eye with a hairline and 3-4 strand strokes (ponytail01: a hairline, one strand over
 the scalp, the tie where the hair gathers and three strokes along its tail, as a user would draw a
 ponytail; at most 8 strokes plus the tie; the volume stroke, the cuts and the face sphere come from
 ``propose``), registered with its rasteriser's exact camera.
 
 For each project: the traced project is measured ("before"), then ``propose`` and ``fit`` (default
-budget 60 s) run, and the fitted file is measured ("after"), each at the project's own settings
+budget 60 s; the traced project given as the fit's second start, ``traced``: the fit starts from the
+better of the two by its objective and the row says which, ``start``) run, and the fitted file is
+measured ("after"), each at the project's own settings
 (100 guides, 3000 strands) with a coverage-true, colour-calibrated render: IoU, boundary F at 2 px on
 the closed silhouettes, orientation (structure tensor), CIEDE2000, and the time of propose + fit.
-``propose`` and ``fit`` see only the stroke-seeded mask (what a user has); the scores use the exact mask.
+``propose`` and ``fit`` see only the stroke-seeded mask (what a user has); the scores use the exact mask
+(or the annotation).
 
 Each row also says where the photo's outline is missed after the fit (``outline``:
 :func:`photohair.validate.metrics.outline_offsets`: the share within 2 px, the shares where the
@@ -77,18 +84,17 @@ TRACES = {
 #: strand combed back over the scalp, the tie (issue 16) where the hair gathers, and three strokes
 #: along its tail: 5 strokes and the tie.
 TIED = {"ponytail01": "photo_ponytail_synthetic.project.json"}
-#: The bundled photo projects: (project, exact hair mask or None: then scored against the
-#: stroke-seeded mask, as the report does).
+#: The bundled photo projects: (project, the reference hair mask it is scored against, relative
+#: to the repository, and what that reference is).
 BUNDLED = {
-    "photo_bob_synthetic": ("photo_bob_synthetic.project.json", "photos/synthetic_bob01_side_hairmask.png"),
+    "photo_bob_synthetic": ("photo_bob_synthetic.project.json", "samples/photos/synthetic_bob01_side_hairmask.png",
+                            "exact"),
     "photo_ponytail_synthetic": ("photo_ponytail_synthetic.project.json",
-                                 "photos/synthetic_ponytail01_side_hairmask.png"),
-    "photo_long_wavy": ("photo_long_wavy.project.json", None),
+                                 "samples/photos/synthetic_ponytail01_side_hairmask.png", "exact"),
+    "photo_long_wavy": ("photo_long_wavy.project.json",
+                        "tests/data/photo_hair_annotations/flickr_acani_08_hair_reference.png",
+                        "annotation (by eye, independent of the segmentation; boundary uncertain by 5-10 px)"),
 }
-#: An extra column, the existing scoring unchanged: the render's IoU and boundary F against a
-#: reference annotated by eye (tests/data/photo_hair_annotations: not exact) where a bundled photo
-#: has one.
-ANNOTATED = {"photo_long_wavy": "tests/data/photo_hair_annotations/flickr_acani_08_hair_reference.png"}
 
 
 def traced_project(name: str, folder: Path) -> tuple[Path, np.ndarray]:
@@ -135,15 +141,17 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     from photohair.validate.fit import fit_project, write_fit
     from photohair.validate.photo_project import propose_project
     from photohair.validate.metrics import outline_offsets
+    from photohair.validate.photo_project import load_photo_context
     from photohair.validate.report import mask_difference_image
     from photohair.validate.report_images import outline_agreement_image
 
     if name in BUNDLED:
-        proj, mask = BUNDLED[name]
+        proj, mask, reference = BUNDLED[name]
         path = ROOT / "samples" / proj
-        truth = None if mask is None else cv2.imread(str(ROOT / "samples" / mask), cv2.IMREAD_GRAYSCALE) > 127
+        truth = cv2.imread(str(ROOT / mask), cv2.IMREAD_GRAYSCALE) > 127
     else:
         path, truth = traced_project(name, folder)
+        reference = "exact"
     n_traced = len(load_project(path).strokes)
     before, before_mask = measure(path, truth)
     t0 = time.perf_counter()
@@ -151,13 +159,14 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     t_prop = time.perf_counter() - t0
     ppath = folder / f"{name}.proposed.project.json"
     save_project(proposed, ppath)
-    res = fit_project(ppath, budget_s=budget_s - t_prop)  # propose + fit within the budget
+    # propose + fit within the budget; the traced project is the fit's second start
+    res = fit_project(ppath, budget_s=budget_s - t_prop, traced=path)
     fpath = folder / f"{name}.fitted.project.json"
     write_fit(res, ppath, fpath, source_path=ppath)
     t_total = time.perf_counter() - t0
     after, after_mask = measure(fpath, truth)
     photo = load_photo(load_project(path).photo.image)
-    ref = truth if truth is not None else measure_mask(path)
+    ref = truth
     a = mask_difference_image(photo.rgb, ref, before_mask)
     b = mask_difference_image(photo.rgb, ref, after_mask)
     img = np.hstack([a, np.full((a.shape[0], 8, 3), 255, np.uint8), b])
@@ -170,24 +179,19 @@ def run_one(name: str, folder: Path, budget_s: float) -> dict:
     img = np.hstack([a, np.full((a.shape[0], 8, 3), 255, np.uint8), b])
     cv2.imwrite(str(ROOT / "docs" / "img" / f"photo_fit_outline_{name}.png"), cv2.cvtColor(img, cv2.COLOR_RGB2BGR))
     outline = {k: outline_offsets(m, ref).to_dict() for k, m in (("before", before_mask), ("after", after_mask))}
-    annotated = {}
-    if name in ANNOTATED:
+    seeded = {}
+    if reference != "exact":  # the secondary column: the stroke-seeded mask the fit optimised
         from photohair.validate.metrics import boundary_f_score, silhouette_iou
 
-        ann = cv2.imread(str(ROOT / ANNOTATED[name]), cv2.IMREAD_GRAYSCALE) > 127
-        annotated = {k: {"silhouette_iou": silhouette_iou(ann, m),
-                         "boundary_f_score": boundary_f_score(m, ann, tolerance_px=2.0).f_score}
-                     for k, m in (("before", before_mask), ("after", after_mask), ("seeded_mask", ref))}
-    return {"name": name, "strokes_traced": n_traced, "before": before, "after": after,
+        mask = load_photo_context(path).mask
+        seeded = {k: {"silhouette_iou": silhouette_iou(mask, m),
+                      "boundary_f_score": boundary_f_score(m, mask, tolerance_px=2.0).f_score}
+                  for k, m in (("before", before_mask), ("after", after_mask), ("reference", ref))}
+    return {"name": name, "reference": reference, "strokes_traced": n_traced, "before": before, "after": after,
             "propose_s": t_prop, "fit_s": res.elapsed_s, "total_s": t_total, "evaluations": res.evaluations,
-            "stopped": res.stopped, "fit_parameters": res.parameters, "proposal": proposal.to_dict(),
-            "outline": outline, "vs_annotation": annotated}
-
-
-def measure_mask(path):
-    from photohair.validate.photo_project import load_photo_context
-
-    return load_photo_context(path).mask
+            "stopped": res.stopped, "start": res.start,
+            "start_candidates": res.before["candidates"], "fit_parameters": res.parameters,
+            "proposal": proposal.to_dict(), "outline": outline, "vs_seeded_mask": seeded}
 
 
 def main(argv=None) -> int:
@@ -206,13 +210,15 @@ def main(argv=None) -> int:
             print(f"{name:16s} IoU {b['silhouette_iou']:.3f} -> {a['silhouette_iou']:.3f} | F@2px "
                   f"{b['boundary_f_score']:.3f} -> {a['boundary_f_score']:.3f} | orient {b['orientation_deg']:.1f} -> "
                   f"{a['orientation_deg']:.1f} | dE {b['colour_ciede2000']:.2f} -> {a['colour_ciede2000']:.2f} | "
-                  f"propose+fit {r['total_s']:.0f} s ({r['evaluations']} evals)", flush=True)
-            if r["vs_annotation"]:
-                v = r["vs_annotation"]
-                print(f"{'':16s} vs the annotation (by eye, not exact): IoU {v['before']['silhouette_iou']:.3f} -> "
-                      f"{v['after']['silhouette_iou']:.3f} | F@2px {v['before']['boundary_f_score']:.3f} -> "
-                      f"{v['after']['boundary_f_score']:.3f} | the seeded mask itself: IoU "
-                      f"{v['seeded_mask']['silhouette_iou']:.3f}, F {v['seeded_mask']['boundary_f_score']:.3f}", flush=True)
+                  f"propose+fit {r['total_s']:.0f} s ({r['evaluations']} evals, from the {r['start']} start)",
+                  flush=True)
+            if r["vs_seeded_mask"]:
+                v = r["vs_seeded_mask"]
+                print(f"{'':16s} scored vs the {r['reference']}; vs its own seeded mask (what the fit sees): IoU "
+                      f"{v['before']['silhouette_iou']:.3f} -> {v['after']['silhouette_iou']:.3f} | F@2px "
+                      f"{v['before']['boundary_f_score']:.3f} -> {v['after']['boundary_f_score']:.3f} | the reference "
+                      f"vs the seeded mask: IoU {v['reference']['silhouette_iou']:.3f}, F "
+                      f"{v['reference']['boundary_f_score']:.3f}", flush=True)
             o = r["outline"]["after"]
             print(f"{'':16s} photo outline after: within 2 px {o['within']:.2f}, render beyond by 2-6 px "
                   f"{o['beyond_near']:.2f} / > 6 px {o['beyond_far']:.2f}, short by 2-6 px {o['short_near']:.2f} / "
