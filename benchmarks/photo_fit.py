@@ -21,6 +21,10 @@ the closed silhouettes, orientation (structure tensor), CIEDE2000, and the time 
 ``propose`` and ``fit`` see only the stroke-seeded mask (what a user has); the scores use the exact mask
 (or the annotation).
 
+A project with a body (photohair.head.body) also says what the body hides in the render (``body_hides_px``:
+the pixels of the same render without the body as an occluder that it takes away, split into those the
+reference shows as hair and the others).
+
 Each row also says where the photo's outline is missed after the fit (``outline``:
 :func:`photohair.validate.metrics.outline_offsets`: the share within 2 px, the shares where the
 render reaches beyond it or falls short by 2-6 px and by more, and the median offset of the parts
@@ -133,8 +137,16 @@ def measure(project_path: Path, truth=None) -> tuple[dict, np.ndarray]:
                            [s.points for s in ctx.project.strand_strokes], [], photo_mask=mask, head=ctx.head,
                            body=hs.body)
     m = cmp.metrics()
-    return ({k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg", "colour_ciede2000")},
-            cmp.render_mask)
+    numbers = {k: m[k] for k in ("silhouette_iou", "boundary_f_score", "orientation_deg", "colour_ciede2000")}
+    if hs.body is not None:  # what the body hides: the same hair rendered without it as an occluder
+        import dataclasses
+
+        bare = render_for_photo(dataclasses.replace(hs, body=None), ctx.head, ctx.registration, w, h,
+                                colour=ctx.colour).hair_mask
+        hidden = bare & ~cmp.render_mask
+        numbers["body_hides_px"] = {"reference_hair": int((hidden & mask).sum()),
+                                    "not_hair": int((hidden & ~mask).sum())}
+    return numbers, cmp.render_mask
 
 
 def run_one(name: str, folder: Path, budget_s: float) -> dict:
@@ -219,6 +231,10 @@ def main(argv=None) -> int:
                       f"{v['before']['boundary_f_score']:.3f} -> {v['after']['boundary_f_score']:.3f} | the reference "
                       f"vs the seeded mask: IoU {v['reference']['silhouette_iou']:.3f}, F "
                       f"{v['reference']['boundary_f_score']:.3f}", flush=True)
+            if "body_hides_px" in a:
+                bh = a["body_hides_px"]
+                print(f"{'':16s} the body hides (after): {bh['reference_hair']} px the reference shows as hair, "
+                      f"{bh['not_hair']} px it does not", flush=True)
             o = r["outline"]["after"]
             print(f"{'':16s} photo outline after: within 2 px {o['within']:.2f}, render beyond by 2-6 px "
                   f"{o['beyond_near']:.2f} / > 6 px {o['beyond_far']:.2f}, short by 2-6 px {o['short_near']:.2f} / "
