@@ -15,10 +15,42 @@ import trimesh
 
 from photohair.errors import StrokeError
 
-__all__ = ["to_side_view", "from_side_view", "project_to_mesh", "VIEW_DIRECTION"]
+__all__ = ["to_side_view", "from_side_view", "project_to_mesh", "VIEW_DIRECTION", "SIDE_VIEW_PLANE",
+           "outline_stretch", "outline_plane"]
 
 #: Direction the side-view camera looks along (from -X toward +X).
 VIEW_DIRECTION = np.array([1.0, 0.0, 0.0])
+#: The side view as a linear map: (u, v) = SIDE_VIEW_PLANE @ (x, y, z).
+SIDE_VIEW_PLANE = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+SIDE_VIEW_PLANE.flags.writeable = False
+
+
+def outline_stretch(yaw_rad: float, mesh) -> float:
+    """How much an outline traced on a photo of the head turned by ``yaw_rad`` is stretched in u
+    to become a side-view stroke: ``B / sqrt(A^2 sin^2 psi + B^2 cos^2 psi)``, the head's
+    horizontal section taken as an ellipse of half-width A (x) and half-depth B (z), its
+    bounding box's (photohair.photo.turned explains it); 1 in profile."""
+    lo, hi = np.asarray(mesh.bounds, dtype=np.float64)
+    a, b = 0.5 * (hi[0] - lo[0]), 0.5 * (hi[2] - lo[2])
+    return float(b / np.sqrt((a * np.sin(yaw_rad)) ** 2 + (b * np.cos(yaw_rad)) ** 2))
+
+
+def outline_plane(yaw_rad: float, mirror: bool, mesh) -> np.ndarray:
+    """(2, 3) the linear map from a head point (x, y, z) to where a camera turned by ``yaw_rad``
+    (orthographic, mirrored or not, photohair.photo.registration) sees it, in the side-view
+    coordinates of the outline strokes traced on its photo (their u stretched by
+    :func:`outline_stretch`): ``u = k (cos psi z + m sin psi x)``, ``v = y``.
+
+    A cut or volume stroke traced on such a photo is a line in this plane; hair crosses it where
+    its points so mapped do (the stroke extruded along the camera's view direction: what "the
+    hair ends here in the photo" means).  In profile (psi = 0) it is :data:`SIDE_VIEW_PLANE`, the
+    paper's extrusion along X.
+    """
+    if yaw_rad == 0.0:
+        return np.array(SIDE_VIEW_PLANE)
+    k = max(outline_stretch(yaw_rad, mesh), 1.0)  # (a head wider than deep: no stretch, as the strokes)
+    m = -1.0 if mirror else 1.0
+    return np.array([[k * m * np.sin(yaw_rad), 0.0, k * np.cos(yaw_rad)], [0.0, 1.0, 0.0]])
 
 
 def to_side_view(points3d: np.ndarray) -> np.ndarray:

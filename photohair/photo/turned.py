@@ -110,11 +110,9 @@ def _at_depth(on_plane, f, x) -> np.ndarray:
 def outline_stretch(registration, head) -> float:
     """``B / sqrt(A^2 sin^2 psi + B^2 cos^2 psi)``: how much an outline's u is stretched from the
     photo (see the module), A and B the head's half-width and half-depth (its bounding box)."""
-    mesh = getattr(head, "mesh", head)
-    lo, hi = np.asarray(mesh.bounds, dtype=np.float64)
-    a, b = 0.5 * (hi[0] - lo[0]), 0.5 * (hi[2] - lo[2])
-    psi = float(registration.yaw_rad)
-    return b / math.sqrt((a * math.sin(psi)) ** 2 + (b * math.cos(psi)) ** 2)
+    from photohair.head.sideview import outline_stretch as stretch
+
+    return stretch(float(registration.yaw_rad), getattr(head, "mesh", head))
 
 
 def outline_registration(registration, head):

@@ -40,7 +40,7 @@ from photohair.style.partings import parting_lines
 from photohair.style.strands import interpolate_strands, resample_polylines
 from photohair.sketch.lift import HULL_CLEARANCE_M
 from photohair.style.volume import (BASE_OFFSET_M, DEFAULT_MAX_OFFSET_M, MIN_CUT_LENGTH_M,
-                                    all_cut_segments, clip_at_crossings, distance_to_segments,
+                                    all_cut_segments, clip_at_crossings, cut_plane, distance_to_segments,
                                     drawn_clearance, example_hull_ratio, first_crossing_lengths,
                                     hull_offsets, max_offset_from_volume)
 
@@ -214,6 +214,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                   max_offset_from_volume(dist, volume.points, scalp_low_v))
     cut_segments = all_cut_segments(None if volume is None else volume.points,
                                     [c.points for c in project.cut_strokes], scalp_low_v)
+    plane = cut_plane(project, head)  # the side view, or a turned photo's view of the head
     layer_range = (float(roots.positions_m[:, 1].min()), float(roots.positions_m[:, 1].max()))
     offsets = hull_offsets(roots.positions_m[:, 1], max_offset, layer_range)
     obstacles_extra = []
@@ -425,7 +426,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
 
     todo = F
     for _round in range(CUT_ROUNDS if len(cut_segments) else 0):
-        at = first_crossing_lengths(dense[todo], cut_segments)
+        at = first_crossing_lengths(dense[todo], cut_segments, plane)
         hit = np.isfinite(at) & (at < lengths[todo] - 1e-4)
         if not np.any(hit):
             break
@@ -436,7 +437,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
         if _round == 0:
             # a shorter strand is lighter and springs up, ending short of the line: give
             # back the gap (tip to the cut line) once, the crossing rounds trim any excess
-            gap = distance_to_segments(dense[idx, -1][:, [2, 1]], cut_segments)
+            gap = distance_to_segments(dense[idx, -1] @ plane.T, cut_segments)
             longer = np.minimum(lengths[idx] + gap, full_len[idx])
             more = longer > lengths[idx] + 1e-3
             if np.any(more):
@@ -451,7 +452,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                                   SHAPE_POINTS_PER_STRAND if shape else POINTS_PER_STRAND)
     if len(cut_segments):
         trimmed = np.zeros(G, dtype=bool)
-        guides_m[F], trimmed[F] = clip_at_crossings(guides_m[F], cut_segments)
+        guides_m[F], trimmed[F] = clip_at_crossings(guides_m[F], cut_segments, plane=plane)
         cut |= trimmed
         trimmed_len = np.linalg.norm(np.diff(guides_m, axis=1), axis=2).sum(axis=1)
         for i in np.nonzero(trimmed)[0]:
@@ -467,7 +468,7 @@ def build_loose(project, *, head: Head | None = None, progress: Progress | None 
                                   variation=settings.variation, clumping=settings.clumping,
                                   partings=partings if partings else None)
     if len(cut_segments):  # blended strands can cross where no guide does
-        strands, _ = clip_at_crossings(strands, cut_segments)
+        strands, _ = clip_at_crossings(strands, cut_segments, plane=plane)
     widths = np.full(len(strands), settings.strand_width_m)
     timings["strands_s"] = time.perf_counter() - t
     timings["total_s"] = time.perf_counter() - t_all

@@ -37,7 +37,7 @@ from photohair.style.strands import interpolate_strands, push_out_of_head, resam
 from photohair.style.tail import (BAND_FRACTION, BAND_RADIUS_FACTOR, BAND_STRANDS_MAX,
                                   BAND_STRANDS_MIN, band_shapes, build_tail,
                                   continue_strands, resample_by_length, tail_shapes)
-from photohair.style.volume import all_cut_segments, clip_at_crossings
+from photohair.style.volume import all_cut_segments, clip_at_crossings, cut_plane
 
 #: Tail guides per tie: this fraction of its tied guides, within the bounds.
 TAIL_GUIDE_FRACTION = 0.5
@@ -259,7 +259,7 @@ def build_updo(project, *, head=None, progress=None, scalp=None, overrides=None,
     if np.any(loose):
         part = strands[loose]
         if len(cut_segments):
-            part, _ = clip_at_crossings(part, cut_segments)
+            part, _ = clip_at_crossings(part, cut_segments, plane=cut_plane(project, head))
         out[loose] = resample_by_length(part, M)
     for k, tie in enumerate(ties):
         sel = np.nonzero(strand_tie == k)[0]

@@ -23,7 +23,11 @@
   guides, so they can cross where no guide does.  :func:`clip_at_crossings` trims any polyline
   geometrically at its first crossing, so that after a build no strand reaches past a cut.
 All of it is 2-D geometry in the side view (u, v) = (z, y): the cutting planes are the strokes
-extruded along X, as in the paper.
+extruded along X, as in the paper.  Over a photo of a turned head (a registration with a yaw) the
+cut and volume strokes are lines traced on that photo: they cut along the camera's view direction
+instead (``plane``: photohair.head.sideview.outline_plane, :func:`cut_plane`), so hair that
+stands out sideways beyond the outline the photo shows is cut too, not only hair beyond it in the
+side view.
 """
 
 from __future__ import annotations
@@ -193,7 +197,26 @@ def all_cut_segments(volume_uv, cut_strokes_uv, scalp_low_v: float) -> np.ndarra
     return np.concatenate(segs, axis=0) if segs else np.zeros((0, 2, 2))
 
 
-def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np.ndarray:
+def cut_plane(project, head) -> np.ndarray:
+    """(2, 3) the map from head points to the plane a project's cut and volume strokes cut in:
+    the side view, or over a photo of a turned head the camera's view of it in the strokes'
+    coordinates (photohair.head.sideview.outline_plane)."""
+    from photohair.head.sideview import SIDE_VIEW_PLANE, outline_plane
+
+    reg = None if project.photo is None else project.photo.registration
+    yaw = 0.0 if not reg else float(reg.get("yaw_rad", 0.0))
+    if yaw == 0.0:
+        return np.array(SIDE_VIEW_PLANE)
+    return outline_plane(yaw, bool(reg.get("mirror", False)), getattr(head, "mesh", head))
+
+
+def _plane(plane) -> np.ndarray:
+    from photohair.head.sideview import SIDE_VIEW_PLANE
+
+    return np.ascontiguousarray(SIDE_VIEW_PLANE if plane is None else plane, dtype=np.float64).reshape(2, 3)
+
+
+def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray, plane=None) -> np.ndarray:
     """Arc length (m) at which each strand's side-view projection first crosses any of the
     segments; +inf for strands that cross none.
 
@@ -203,6 +226,9 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np
         Strand polylines, metres, root first.
     segments_uv : (k, 2, 2) array
         Cutting segments in the side view.
+    plane : (2, 3) array, optional
+        The projection the crossings are found in, ``(u, v) = plane @ (x, y, z)``
+        (:func:`cut_plane`); the side view when None.  Arc lengths are the strands' own (3-D).
     """
     P = np.asarray(strands_m, dtype=np.float64)
     S, n, _ = P.shape
@@ -211,13 +237,14 @@ def first_crossing_lengths(strands_m: np.ndarray, segments_uv: np.ndarray) -> np
     if len(seg) == 0 or n < 2 or S == 0:
         return out
     # (the kernel skips the strand segments outside the cut segments' bounding boxes)
-    return _first_crossings(np.ascontiguousarray(P), np.ascontiguousarray(seg))
+    return _first_crossings(np.ascontiguousarray(P), np.ascontiguousarray(seg), _plane(plane))
 
 
 @njit(cache=True, parallel=True)
-def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
-    """First crossing arc length (S,) of each strand (S, n, 3) with the segments (k, 2, 2):
-    the strand's segments walked root first, stopping at the first one that crosses."""
+def _first_crossings(P: np.ndarray, seg: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """First crossing arc length (S,) of each strand (S, n, 3) with the segments (k, 2, 2) in
+    the plane (u, v) = A @ p: the strand's segments walked root first, stopping at the first one
+    that crosses."""
     S, n = P.shape[0], P.shape[1]
     out = np.full(S, np.inf)
     # bounding boxes of the cut segments (a little grown: a crossing lies inside both boxes)
@@ -233,10 +260,13 @@ def _first_crossings(P: np.ndarray, seg: np.ndarray) -> np.ndarray:
     for s in prange(S):
         cum = 0.0
         for i in range(n - 1):
-            p0, p1 = P[s, i, 2], P[s, i, 1]  # side view (u, v) = (z, y)
-            r0, r1 = P[s, i + 1, 2] - p0, P[s, i + 1, 1] - p1
-            d0 = P[s, i + 1, 0] - P[s, i, 0]
-            seg_len = math.sqrt(d0 * d0 + r0 * r0 + r1 * r1)
+            x, y, z = P[s, i, 0], P[s, i, 1], P[s, i, 2]
+            dx, dy, dz = P[s, i + 1, 0] - x, P[s, i + 1, 1] - y, P[s, i + 1, 2] - z
+            p0 = A[0, 0] * x + A[0, 1] * y + A[0, 2] * z  # (u, v) in the cut plane (the side
+            p1 = A[1, 0] * x + A[1, 1] * y + A[1, 2] * z  # view: (z, y))
+            r0 = A[0, 0] * dx + A[0, 1] * dy + A[0, 2] * dz
+            r1 = A[1, 0] * dx + A[1, 1] * dy + A[1, 2] * dz
+            seg_len = math.sqrt(dx * dx + dy * dy + dz * dz)
             u_lo, u_hi = min(p0, p0 + r0), max(p0, p0 + r0)
             v_lo, v_hi = min(p1, p1 + r1), max(p1, p1 + r1)
             if u_hi < all_lo0 or u_lo > all_hi0 or v_hi < all_lo1 or v_lo > all_hi1:
@@ -275,7 +305,7 @@ def distance_to_segments(points_uv: np.ndarray, segments_uv: np.ndarray) -> np.n
 
 
 def clip_at_crossings(strands_m: np.ndarray, segments_uv: np.ndarray,
-                      margin_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+                      margin_m: float = 0.0, plane=None) -> tuple[np.ndarray, np.ndarray]:
     """Trim each strand at its first side-view crossing of a cut segment.
 
     A crossing strand keeps its shape up to ``at - margin_m`` of arc length (never less than a
@@ -290,6 +320,8 @@ def clip_at_crossings(strands_m: np.ndarray, segments_uv: np.ndarray,
         Cut segments in the side view.
     margin_m : float
         How far before the crossing to end (m).
+    plane : (2, 3) array, optional
+        The projection the crossings are found in (:func:`first_crossing_lengths`).
 
     Returns
     -------
@@ -298,7 +330,7 @@ def clip_at_crossings(strands_m: np.ndarray, segments_uv: np.ndarray,
         Which strands were trimmed.
     """
     P = np.array(strands_m, dtype=np.float64)
-    at = first_crossing_lengths(P, segments_uv)
+    at = first_crossing_lengths(P, segments_uv, plane)
     clipped = np.isfinite(at)
     if not np.any(clipped):
         return P, clipped
