@@ -111,9 +111,9 @@ class FitResult:
     evaluations: int
     elapsed_s: float
     stopped: str
-    start: str = "given"
     history: list = field(default_factory=list)
     overlay_rgb: np.ndarray = field(default=None, repr=False)
+    start: str = "given"
 
     @property
     def converged(self) -> bool:
@@ -320,8 +320,8 @@ def fit_project(project, *, mask=None, budget_s: float = DEFAULT_BUDGET_S, w_ori
     progress(1.0, f"done: IoU {m0['silhouette_iou']:.3f} -> {m_saved['silhouette_iou']:.3f} in "
                   f"{prob.evaluations} evaluations")
     return FitResult(fitted, before, after, params, prob.evaluations, time.perf_counter() - t0,
-                     state["stopped"], start, list(prob.history),
-                     _overlay(ctx, m0["render"].hair_mask, m_saved["render"].hair_mask))
+                     state["stopped"], list(prob.history),
+                     _overlay(ctx, m0["render"].hair_mask, m_saved["render"].hair_mask), start=start)
 
 
 def _traced_project(traced, given):
