@@ -28,19 +28,11 @@ from skimage.filters import sato
 
 from photohair.errors import PhotoError, StrokeError
 from photohair.photo.orientation import orientation_field, to_grey_float
+from photohair.polyline import arc_lengths, resample_spacing
 
 __all__ = ["snap_stroke", "STROKE_KINDS"]
 
 STROKE_KINDS = ("strand", "hairline", "volume")
-
-
-def _resample(points: np.ndarray, step_px: float):
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(int(np.ceil(s[-1] / step_px)) + 1, 3)
-    si = np.linspace(0.0, s[-1], n)
-    res = np.column_stack([np.interp(si, s, points[:, 0]), np.interp(si, s, points[:, 1])])
-    return res, si, s
 
 
 def _sample(arr: np.ndarray, xy: np.ndarray) -> np.ndarray:
@@ -134,7 +126,9 @@ def snap_stroke(image, points_px, kind: str, *, corridor_px: float = 6.0, mode: 
         raise StrokeError("stroke contains NaN or inf points")
     g = to_grey_float(image)
     h, w = g.shape
-    samples, s_samp, s_in = _resample(pts, step_px)
+    samples = resample_spacing(pts, step_px, min_points=3)
+    s_in = arc_lengths(pts)
+    s_samp = np.linspace(0.0, s_in[-1], len(samples))
     if s_in[-1] < 2 * step_px:
         raise StrokeError(f"stroke is too short to snap ({s_in[-1]:.2f} px); draw at least {2 * step_px:.0f} px")
     sm = gaussian_filter1d(samples, sigma=max(2.0, 3.0 / step_px), axis=0, mode="nearest")

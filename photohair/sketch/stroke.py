@@ -19,6 +19,7 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from photohair.errors import StrokeError
+from photohair.polyline import arc_lengths, resample_at
 
 #: Shortest accepted stroke, metres of drawn arc length: shorter than this is a click, not a hair.
 MIN_STROKE_LENGTH_M = 5e-3
@@ -180,19 +181,17 @@ def prepare_stroke(points, *, spacing_m: float = SAMPLE_SPACING_M,
         scribble without principal axis.
     """
     pts = validate_points(points)
-    seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    s_in = np.concatenate(([0.0], np.cumsum(seg)))
+    s_in = arc_lengths(pts)
     length = float(s_in[-1])
     _check_axis(pts, length)
     n = int(np.clip(np.ceil(length / spacing_m) + 1, MIN_SAMPLES, MAX_SAMPLES))
-    s = np.linspace(0.0, length, n)
-    res = np.column_stack([np.interp(s, s_in, pts[:, 0]), np.interp(s, s_in, pts[:, 1])])
+    res = resample_at(pts, np.linspace(0.0, length, n), s_in)
     ds = length / (n - 1)
     window = int(round(smoothing_window_m / ds)) | 1  # odd
     window = min(window, n if n % 2 else n - 1)
     if window >= 5:
         res = savgol_filter(res, window, 3, axis=0, mode="interp")
     res[0] = pts[0]  # the root is where the pen went down; the tip stays smoothed
-    arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(res, axis=0), axis=1))))
+    arc = arc_lengths(res)
     return PreparedStroke(points_m=res, arc_length_m=arc, length_m=float(arc[-1]),
                           drawn_length_m=length, input_count=len(points))

@@ -21,13 +21,13 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
+from skimage.color import deltaE_ciede2000
 
 from photohair.errors import PhotoError, ReportError
 from photohair.photo.hairmask import hair_mask
 from photohair.photo.orientation import orientation_field
 from photohair.validate.metrics import (BoundaryScore, _median_lab, boundary_f_score, chamfer_distance_px,
-                                        colour_difference_ciede2000, orientation_agreement_deg,
-                                        silhouette_iou, ssim_in_bbox)
+                                        orientation_agreement_deg, silhouette_iou, ssim_in_bbox)
 
 __all__ = ["Comparison", "compare_to_photo", "render_for_photo", "coverage_widths_m", "scalp_cap_mesh",
            "REAL_HEAD_FIBRES",
@@ -325,12 +325,11 @@ def _field_full(image, roi, shape, method, **kw):
     return ang, coh
 
 
-def _median_srgb(rgb, mask) -> np.ndarray:
+def _lab_to_srgb64(lab) -> np.ndarray:
+    """A median CIELAB colour as sRGB 0..1, float64 (the report's swatches)."""
     from photohair.photo.colour import lab_to_srgb
 
-    if not np.any(mask):
-        return np.full(3, np.nan)
-    return np.asarray(lab_to_srgb(_median_lab(rgb, mask)[None].astype(np.float32))[0], dtype=np.float64)
+    return np.asarray(lab_to_srgb(np.asarray(lab)[None].astype(np.float32))[0], dtype=np.float64)
 
 
 def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, projected_strands_px: Sequence,
@@ -424,12 +423,13 @@ def compare_to_photo(photo, registration, render, traced_strokes_uv: Sequence, p
     common = pmask & rmask & (pc >= min_coherence) & (rc >= min_coherence) & np.isfinite(pa) & np.isfinite(ra)
     orient = orientation_agreement_deg(np.nan_to_num(pa), np.nan_to_num(ra), common)
 
-    if pmask.any() and rmask.any():
-        de = colour_difference_ciede2000(prgb, pmask, rgba[:, :, :3], rmask)
-    else:
-        de = float("nan")
-    pmed = _median_srgb(prgb, pmask) if pmask.any() else nan3
-    rmed = _median_srgb(rgba[:, :, :3], rmask) if rmask.any() else nan3
+    # colour_difference_ciede2000, on the medians that the report also shows (each taken once)
+    plab = _median_lab(prgb, pmask) if pmask.any() else None
+    rlab = _median_lab(rgba[:, :, :3], rmask) if rmask.any() else None
+    de = (float(deltaE_ciede2000(plab, rlab)) if plab is not None and rlab is not None
+          else float("nan"))
+    pmed = nan3 if plab is None else _lab_to_srgb64(plab)
+    rmed = nan3 if rlab is None else _lab_to_srgb64(rlab)
 
     proj = [np.asarray(p, np.float64).reshape(-1, 2) for p in projected_strands_px]
     per = []

@@ -241,16 +241,40 @@ def orientation_agreement_images(image_a, mask_a, image_b, mask_b, *, method: st
     return orientation_agreement_deg(fa.angle_rad, fb.angle_rad, common)
 
 
+def _weighted_median(values: np.ndarray, counts: np.ndarray) -> float:
+    """``np.median`` of ``values`` each repeated ``counts`` times (the mean of the two middle
+    values for an even total), without the repeats."""
+    order = np.argsort(values, kind="stable")
+    v, cum = values[order], np.cumsum(counts[order])
+    n = int(cum[-1])
+    lo, hi = v[np.searchsorted(cum, (n - 1) // 2, side="right")], v[np.searchsorted(cum, n // 2, side="right")]
+    return float(lo) if n % 2 else float(np.mean([lo, hi]))
+
+
 def _median_lab(image, mask) -> np.ndarray:
+    """The per-channel CIELAB median of ``image``'s pixels under ``mask``.
+
+    An integer image holds far fewer distinct colours than hair pixels (a camera-sized photo:
+    millions of pixels, some ten thousand colours), so each distinct colour is converted once
+    and the median weighted by its count: the same numbers as converting every pixel, at a
+    fraction of the cost."""
     a = image.rgb if hasattr(image, "rgb") else np.asarray(image)
     m = np.asarray(mask).astype(bool)
     if a.ndim != 3 or a.shape[:2] != m.shape:
         raise PhotoError(f"image {a.shape} and mask {m.shape} do not match")
     if not m.any():
         raise PhotoError("colour difference needs a non-empty hair mask")
-    px = a[m][:, :3].astype(np.float32)
-    px = px / 255.0 if a.dtype == np.uint8 else px / 65535.0 if a.dtype == np.uint16 else px
-    return np.median(srgb_to_lab(px), axis=0)
+    px = a[m][:, :3]
+    if a.dtype not in (np.uint8, np.uint16):
+        return np.median(srgb_to_lab(px.astype(np.float32)), axis=0)
+    bits = 8 * a.dtype.itemsize
+    key = ((px[:, 0].astype(np.int64) << (2 * bits)) | (px[:, 1].astype(np.int64) << bits)
+           | px[:, 2].astype(np.int64))
+    key, counts = np.unique(key, return_counts=True)
+    mask_c = (1 << bits) - 1
+    colours = np.column_stack([(key >> (2 * bits)) & mask_c, (key >> bits) & mask_c, key & mask_c])
+    lab = srgb_to_lab(colours.astype(np.float32) / float(mask_c))
+    return np.array([_weighted_median(lab[:, c], counts) for c in range(3)])
 
 
 def colour_difference_ciede2000(image_a, mask_a, image_b, mask_b) -> float:

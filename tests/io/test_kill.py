@@ -125,8 +125,11 @@ def test_sigkill_during_build(tmp_path):
         z.wait()
 
 
+#: A process that imports photohair once and forks one saver per line of stdin (a kill then
+#: costs the save, not the interpreter's start): the saver writes the two projects in turn,
+#: for ever, until it is killed; the parent prints its pid, then its exit status.
 SAVER = r"""
-import sys
+import os, sys
 from photohair.io import Project, Stroke, save_project, write_autosave
 path, which = sys.argv[1], sys.argv[2]
 pts = [[0.0, 0.001 * i] for i in range(2000)]          # a big file: a save takes a while
@@ -134,10 +137,16 @@ a = Project("a.obj", (Stroke("hairline", pts, id="aaaaaaaa"),))
 b = Project("b.obj", (Stroke("hairline", pts[::-1], id="bbbbbbbb"),))
 write = save_project if which == "save" else write_autosave
 print("ready", flush=True)
-i = 0
-while True:
-    write(a if i % 2 else b, path)
-    i += 1
+for line in sys.stdin:
+    pid = os.fork()
+    if pid == 0:
+        i = 0
+        while True:
+            write(a if i % 2 else b, path)
+            i += 1
+    print(pid, flush=True)
+    _, status = os.waitpid(pid, 0)
+    print(os.waitstatus_to_exitcode(status), flush=True)
 """
 
 
@@ -151,18 +160,25 @@ def test_sigkill_during_save_and_autosave(tmp_path, which):
     (save_project if which == "save" else write_autosave)(
         Project("a.obj", (Stroke("hairline", pts, id="aaaaaaaa"),)), path)
     rng = np.random.default_rng(7)
-    for k in range(KILLS):
-        p = subprocess.Popen([sys.executable, "-c", SAVER, str(path), which], env=ENV,
-                             stdout=subprocess.PIPE, text=True)
-        assert p.stdout.readline().strip() == "ready"
-        time.sleep(float(rng.uniform(0.0, 0.25)))
-        p.send_signal(signal.SIGKILL)
-        p.wait()
-        project = load_project(target)  # complete JSON, valid project
-        assert project.head_mesh.endswith(("a.obj", "b.obj"))
-        sid = project.strokes[0].id
-        assert sid == ("aaaaaaaa" if project.head_mesh.endswith("a.obj") else "bbbbbbbb")
-        assert len(project.strokes[0].points) == 2000
+    z = subprocess.Popen([sys.executable, "-c", SAVER, str(path), which], env=ENV,
+                         stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert z.stdout.readline().strip() == "ready"
+        for k in range(KILLS):
+            z.stdin.write("save\n")
+            z.stdin.flush()
+            pid = int(z.stdout.readline())
+            time.sleep(float(rng.uniform(0.0, 0.25)))
+            os.kill(pid, signal.SIGKILL)
+            assert int(z.stdout.readline()) == -signal.SIGKILL  # killed while it wrote
+            project = load_project(target)  # complete JSON, valid project
+            assert project.head_mesh.endswith(("a.obj", "b.obj"))
+            sid = project.strokes[0].id
+            assert sid == ("aaaaaaaa" if project.head_mesh.endswith("a.obj") else "bbbbbbbb")
+            assert len(project.strokes[0].points) == 2000
+    finally:
+        z.kill()
+        z.wait()
     temps = [n for n in os.listdir(tmp_path) if n.endswith(".tmp")]
     old = time.time() - 2 * STALE_TEMP_AGE_S
     for n in temps:  # what the kills left: removed by the next save once stale

@@ -106,6 +106,29 @@ def test_colour_difference(view):
     assert _increasing(dark)
 
 
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16, np.float32])
+def test_median_colour_is_the_median_of_every_pixel(view, dtype):
+    """The hair's median CIELAB colour (taken once per distinct colour, weighted by count)
+    equals the median of every masked pixel converted on its own, for odd and even counts."""
+    from photohair.photo.colour import srgb_to_lab
+    from photohair.validate.metrics import _median_lab
+
+    rgb, m = (a[::3, ::3] for a in view)  # the photo's colours, a ninth of its pixels
+    top = {np.uint8: 255, np.uint16: 65535, np.float32: 1.0}[dtype]
+    rng = np.random.default_rng(3)
+    noisy = np.clip(rgb.astype(np.float64) / 255 + rng.normal(0, 0.02, rgb.shape), 0, 1) * top
+    images = [(rgb * (top / 255)).astype(dtype), noisy.astype(dtype),
+              rng.integers(0, 3, rgb.shape).astype(dtype)]  # few colours: many ties at the middle
+    for image in images:
+        for mask in (m, m & (rng.random(m.shape) < 0.5)):
+            for k in (0, 1):  # an even and an odd number of pixels
+                mk = mask.copy()
+                mk.flat[np.flatnonzero(mk)[:k]] = False
+                px = image[mk].astype(np.float32) / np.float32(1.0 if dtype == np.float32 else top)
+                every = np.median(srgb_to_lab(px), axis=0)
+                np.testing.assert_allclose(_median_lab(image, mk), every, rtol=0, atol=1e-9)
+
+
 def test_chamfer():
     t = np.linspace(0, 2 * np.pi, 200)
     curve = np.column_stack([100 + 50 * t, 80 + 20 * np.sin(t)])
