@@ -10,8 +10,12 @@ fitted project beside an old report.  :func:`write_fit` therefore commits them t
 2. a commit journal ``.FITTED.fit-commit.json`` listing the renames is written atomically: the
    commit point (before it, the old files are whole and the staging files are garbage; after
    it, the new ones are, as soon as the renames are finished);
-3. the renames run (overlay, report, project last), the folder is fsynced and the journal
-   removed.
+3. the old report is removed (while the staged one waits), the renames run (overlay, project,
+   report last), the folder is fsynced and the journal removed.
+
+So a reader that opens the files at any moment, even ``FITTED.fit.json`` directly between two
+renames, finds the old report with the old files, no report (the files changing), or the new
+report with the new files: never a report beside files it does not describe.
 
 :func:`recover_fit` finishes a commit a killed run left (its journal) or discards the staging
 files of one killed before its commit point; :func:`write_fit` and :func:`read_fit` call it
@@ -37,8 +41,9 @@ STAGING_TAG = ".fit-staging"
 #: Suffix of the commit journal (``.FITTED.fit-commit.json``).
 JOURNAL_TAG = ".fit-commit.json"
 _SUFFIXES = {"project": ".project.json", "json": ".fit.json", "png": ".fit.png"}
-#: Commit order of the renames: the project, what a user opens, last.
-_ORDER = ("png", "json", "project")
+#: Commit order of the renames: the report, which describes the others, last (the old report
+#: is removed before the first).
+_ORDER = ("png", "project", "json")
 
 
 def _stem(out: Path) -> str:
@@ -93,6 +98,9 @@ def recover_fit(out_path) -> str:
         except (OSError, ValueError, KeyError, TypeError) as exc:  # the journal is written atomically
             raise OutputError(f"{journal}: the commit journal of a killed fit is unreadable ({exc}); "
                               f"remove it and its staging files and run the fit again") from None
+        report = fit_paths(out)["json"]
+        if any(d == report.name and s is not None and out.with_name(s).exists() for s, d in moves):
+            report.unlink(missing_ok=True)  # the new one is not in place yet: no report meanwhile
         for src, dst in moves:
             dst = out.with_name(dst)
             if src is None:  # a file the new output does not have
@@ -147,7 +155,7 @@ def write_fit(result, project_path, out_path, *, source_path=None) -> dict:
         data = {"project": str(source_path) if source_path else None, "fitted": str(Path(out_path)),
                 **result.to_dict(), "files": files}
         atomic_write_text(stage["json"], json.dumps(data, indent=1))
-        moves += [[stage["json"].name, paths["json"].name], [stage["project"].name, paths["project"].name]]
+        moves += [[stage["project"].name, paths["project"].name], [stage["json"].name, paths["json"].name]]
         assert [m[1] for m in moves] == [paths[k].name for k in _ORDER]
         atomic_write_text(_journal(out), json.dumps({"moves": moves}))  # the commit point
         recover_fit(out)
@@ -167,9 +175,12 @@ def read_fit(out_path) -> dict:
     from photohair.io.atomic import output_lock
 
     out = Path(out_path)
-    paths = fit_paths(out)
-    with output_lock(out):
+    with output_lock(out):  # no write_fit between the files read here
         recover_fit(out)
+        return _checked_report(fit_paths(out), out)
+
+
+def _checked_report(paths: dict, out: Path) -> dict:
     if not paths["json"].exists():
         raise OutputError(f"{paths['json']}: no fit report here (run `photohair fit ... -o {out.name}`)")
     try:

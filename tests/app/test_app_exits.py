@@ -40,15 +40,23 @@ time.sleep(600)
 """
 
 
-def _gone_within(pids, limit_s: float) -> float:
+#: How long the processes may take to leave by themselves.  Without the parent watch (or the
+#: display-loss handler) they never leave; with it they leave within the watch's poll plus the
+#: app's autosave and exit (forced after ORPHAN_GRACE_S).  The deadline only has to tell
+#: "leaves" from "never leaves" under any load (an 8 s budget failed at load 14).
+EXIT_DEADLINE_S = 90.0
+
+
+def _assert_gone(pids, deadline_s: float = EXIT_DEADLINE_S) -> None:
+    """Every process in ``pids`` ends by itself within ``deadline_s``; whatever is left is
+    killed (nothing left behind, even when the test fails)."""
     t0 = time.monotonic()
-    while any(alive(p) for p in pids) and time.monotonic() - t0 < limit_s + 10:
+    while any(alive(p) for p in pids) and time.monotonic() - t0 < deadline_s:
         time.sleep(0.1)
     left = [p for p in pids if alive(p)]
-    for p in left:  # leave nothing behind, even when the test fails
+    for p in left:
         os.kill(p, signal.SIGKILL)
     assert not left, f"still running {time.monotonic() - t0:.1f} s later: {left}"
-    return time.monotonic() - t0
 
 
 def _kill_harness(tmp_path, display: str) -> list:
@@ -75,7 +83,7 @@ def test_the_app_and_its_display_end_with_a_killed_harness(tmp_path):
     # the harness's Xvfb ends with it (SIGTERM on its parent's death), and so does the app
     pids = _kill_harness(tmp_path, "")
     assert len(pids) >= 2, pids
-    assert _gone_within(pids, 8.0) < 8.0
+    _assert_gone(pids)
 
 
 @pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
@@ -85,7 +93,7 @@ def test_the_app_ends_with_a_killed_harness_on_a_display_that_stays(tmp_path):
     with VirtualDisplay() as display:
         pids = _kill_harness(tmp_path, display.display)
         assert display.proc.poll() is None
-        assert _gone_within(pids, 8.0) < 8.0
+        _assert_gone(pids)
 
 
 @pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
@@ -97,7 +105,7 @@ def test_the_app_ends_when_its_display_goes_away(tmp_path):
             pids = [app.proc.pid, *children(app.proc.pid)]
             display.proc.kill()
             display.proc.wait(10)
-            assert _gone_within(pids, 5.0) < 5.0
+            _assert_gone(pids)
             assert app.proc.wait(1) != 0  # it did not close its window: the display broke
         finally:
             app.close()

@@ -144,13 +144,59 @@ def fit_dir(tmp_path):
 
 def _state(out: Path) -> int:
     """Which fit the output holds (its ``tag``), after checking that its three files agree."""
-    rep = read_fit(out)
-    tag = int(rep["parameters"]["tag"])
-    radius = load_project(out).face_sphere.radius_m
-    assert radius == pytest.approx(SPHERE.radius_m * (1 + 0.01 * tag), rel=1e-9)
-    import cv2
-    assert int(cv2.imread(str(fit_paths(out)["png"]))[0, 0, 0]) == 40 * tag
+    tag = int(read_fit(out)["parameters"]["tag"])
+    assert _report_describes_the_files(out, "read_fit") == tag
     return tag
+
+
+def _report_describes_the_files(out: Path, when: str):
+    """The output as a reader opening ``.fit.json`` directly finds it: no report, or one whose
+    fit (``tag``) is that of the project and overlay beside it.  Returns the tag (None: no report)."""
+    import cv2
+
+    path = fit_paths(out)["json"]
+    if not path.exists():
+        return None
+    tag = int(json.loads(path.read_text())["parameters"]["tag"])
+    radius = load_project(out).face_sphere.radius_m
+    assert radius == pytest.approx(SPHERE.radius_m * (1 + 0.01 * tag), rel=1e-9), \
+        f"{when}: the report of fit {tag} beside another fit's project"
+    assert int(cv2.imread(str(fit_paths(out)["png"]))[0, 0, 0]) == 40 * tag, \
+        f"{when}: the report of fit {tag} beside another fit's overlay"
+    return tag
+
+
+def test_a_reader_between_two_renames_never_sees_a_report_beside_other_files(fit_dir, monkeypatch):
+    """Opening ``.fit.json`` directly (not through read_fit) while a fit is written: before and
+    after every rename and removal the write makes, the report there (if any) describes the
+    project and overlay beside it."""
+    import os
+    from pathlib import Path as _Path
+
+    from photohair.validate import fit_output
+
+    d, src = fit_dir
+    out = d / "bob.fitted.project.json"
+    write_fit(_result(load_project(src), 1), src, out, source_path=src)
+    seen = []
+    real_replace, real_unlink = os.replace, _Path.unlink
+
+    def replace(a, b):
+        seen.append(_report_describes_the_files(out, f"before renaming {_Path(a).name}"))
+        real_replace(a, b)
+        seen.append(_report_describes_the_files(out, f"after renaming {_Path(a).name}"))
+
+    def unlink(self, missing_ok=False):
+        real_unlink(self, missing_ok=missing_ok)
+        seen.append(_report_describes_the_files(out, f"after removing {self.name}"))
+
+    monkeypatch.setattr(fit_output.os, "replace", replace)
+    monkeypatch.setattr(_Path, "unlink", unlink)
+    write_fit(_result(load_project(src), 2), src, out, source_path=src)
+    monkeypatch.undo()
+    assert seen[0] == 1 and seen[-1] == 2 and None in seen  # old, then none, then new
+    assert [t for i, t in enumerate(seen) if i == 0 or t != seen[i - 1]] == [1, None, 2]
+    assert _state(out) == 2
 
 
 def test_write_fit_records_and_read_fit_checks_the_files(fit_dir):
@@ -212,10 +258,8 @@ def test_a_kill_at_any_rename_leaves_the_old_fit_or_the_new_one(fit_dir):
     for k in range(renames):
         r = run(k)
         assert r.returncode == 9, r.stderr
-        # what a kill leaves, before anything reads it: never a new project beside an old report
-        listed = json.loads(fit_paths(out)["json"].read_text())["parameters"]["tag"]
-        project_new = load_project(out).face_sphere.radius_m != load_project(src).face_sphere.radius_m * 1.01
-        assert not (project_new and listed == 1.0), f"kill at rename {k}: new project beside the old report"
+        # what a kill leaves, before anything reads it: a report only beside the files it describes
+        _report_describes_the_files(out, f"kill at rename {k}")
         seen.append(_state(out))  # read_fit finishes a committed write, or the old output stands
         assert not [p.name for p in d.iterdir() if "fit-staging" in p.name or "fit-commit" in p.name]
     # killed before the commit point: the old fit; after it: the new one (finished by read_fit)
