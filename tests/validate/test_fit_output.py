@@ -215,6 +215,10 @@ def test_write_fit_records_and_read_fit_checks_the_files(fit_dir):
         write_fit(_result(load_project(src), 1), src, src, source_path=src)
 
 
+#: A process that imports photohair once and forks one writer per line of stdin (each write then
+#: costs the write, not the interpreter's start): the writer counts the renames of its
+#: ``write_fit`` and is killed (``os._exit``: nothing after it runs, no cleanup) at the one the
+#: line names; the parent prints the renames a finished write made, or the exit status.
 _KILLER = textwrap.dedent("""
     import os, sys
     from pathlib import Path
@@ -223,17 +227,30 @@ _KILLER = textwrap.dedent("""
     from test_fit_output import _result
     from photohair.io import load_project
     from photohair.validate.fit import write_fit
-    kill_at = int(sys.argv[1])
-    real, calls = os.replace, [0]
-    def replace(a, b):
-        if calls[0] == kill_at:
-            os._exit(9)  # killed: nothing after this runs, no cleanup
-        calls[0] += 1
-        real(a, b)
-    os.replace = replace
-    src = Path(sys.argv[2])
-    write_fit(_result(load_project(src), 2), src, src.with_name("bob.fitted.project.json"), source_path=src)
-    print("RENAMES", calls[0])
+    src = Path(sys.argv[1])
+    print("ready", flush=True)
+    for line in sys.stdin:
+        kill_at = int(line)
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(r)
+            real, calls = os.replace, [0]
+            def replace(a, b):
+                if calls[0] == kill_at:
+                    os._exit(9)
+                calls[0] += 1
+                real(a, b)
+            os.replace = replace
+            write_fit(_result(load_project(src), 2), src, src.with_name("bob.fitted.project.json"),
+                      source_path=src)
+            os.write(w, str(calls[0]).encode())
+            os._exit(0)
+        os.close(w)
+        renames = os.read(r, 64).decode()
+        os.close(r)
+        _, status = os.waitpid(pid, 0)
+        print(os.waitstatus_to_exitcode(status), renames or -1, flush=True)
 """)
 
 
@@ -242,26 +259,33 @@ def test_a_kill_at_any_rename_leaves_the_old_fit_or_the_new_one(fit_dir):
     out = d / "bob.fitted.project.json"
     script = d / "killer.py"
     script.write_text(_KILLER.format(root=str(ROOT), here=str(Path(__file__).parent)))
+    z = subprocess.Popen([sys.executable, str(script), str(src)], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE, text=True)
 
     def run(kill_at):
         write_fit(_result(load_project(src), 1), src, out, source_path=src)  # the old, whole output
         assert _state(out) == 1
-        return subprocess.run([sys.executable, str(script), str(kill_at), str(src)], capture_output=True,
-                              text=True, timeout=120)
+        z.stdin.write(f"{kill_at}\n")
+        z.stdin.flush()
+        code, renames = (int(v) for v in z.stdout.readline().split())
+        return code, renames
 
-    full = run(10_000)  # not killed: how many renames a write makes
-    assert full.returncode == 0, full.stderr
-    renames = int(full.stdout.split("RENAMES")[1])
-    assert renames >= 7  # 3 staged files + the journal + 3 commits
-    assert _state(out) == 2
-    seen = []
-    for k in range(renames):
-        r = run(k)
-        assert r.returncode == 9, r.stderr
-        # what a kill leaves, before anything reads it: a report only beside the files it describes
-        _report_describes_the_files(out, f"kill at rename {k}")
-        seen.append(_state(out))  # read_fit finishes a committed write, or the old output stands
-        assert not [p.name for p in d.iterdir() if "fit-staging" in p.name or "fit-commit" in p.name]
+    try:
+        assert z.stdout.readline().strip() == "ready"
+        code, renames = run(10_000)  # not killed: how many renames a write makes
+        assert code == 0
+        assert renames >= 7  # 3 staged files + the journal + 3 commits
+        assert _state(out) == 2
+        seen = []
+        for k in range(renames):
+            assert run(k)[0] == 9  # killed at rename k
+            # what a kill leaves, before anything reads it: a report only beside the files it describes
+            _report_describes_the_files(out, f"kill at rename {k}")
+            seen.append(_state(out))  # read_fit finishes a committed write, or the old output stands
+            assert not [p.name for p in d.iterdir() if "fit-staging" in p.name or "fit-commit" in p.name]
+    finally:
+        z.kill()
+        z.wait()
     # killed before the commit point: the old fit; after it: the new one (finished by read_fit)
     assert seen[0] == 1 and seen[-1] == 2 and seen == sorted(seen)
     assert recover_fit(out) == "clean"
