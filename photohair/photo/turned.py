@@ -34,9 +34,12 @@ tracing a stroke and mapping it back gives the traced pixels (where the ray's fi
 the head's outermost point along X, i.e. away from the ear's and the nose's shadows).  A strand
 point whose line along X meets the body where the camera sees it is read back as lying there
 (of two such places, the one nearest the previous point's depth), the others by the same
-interpolation: a strand drawn on the body and beside it maps back to its pixels; a point drawn
-hanging free beside the body whose side-view line meets the body's visible side is read back
-as lying on it.
+interpolation: a strand drawn on the body and beside it maps back to its pixels.  Only a point
+that cannot lie in its root's plane is read back on the body: one whose ray from the camera, at
+the root's depth, would meet the body first (tracing would have put it there); a point traced
+hanging free beside the body stays in the plane even where its side-view line meets the body's
+visible side (read back on the body, the bundled 3/4 sample's strands down her back landed on her
+sweater, and seeded the hair mask there).
 
 Limits: a strand's plane is its root's, so a strand that leaves the crown and falls down the
 side of the head is placed as if it hung in the root's plane; the app's side-view canvas maps
@@ -234,7 +237,15 @@ def side_view_to_photo(uv, kind: str, registration, head, body=None) -> np.ndarr
             x0 = _nearest_on_ray(mesh, origin, np.array([1.0, 0.0, 0.0]), reach)[0]
         x = np.full(len(pts), x0)
         if body is not None and len(pts) > 1:
-            x = _by_index(np.r_[x0, _seen_on_body(pts[1:], x0, side, reach, registration, mesh, body.mesh())])
+            bm = body.mesh()
+            on = _seen_on_body(pts[1:], x0, side, reach, registration, mesh, bm)
+            # read on the body only a point that cannot lie in its root's plane: there, the
+            # camera's ray through it meets the body first (tracing would have put it on the
+            # body); one beside the body stays in the plane, as tracing put it
+            f = np.asarray(registration.view_direction, dtype=np.float64)
+            in_plane = np.column_stack([np.full(len(pts) - 1, x0), pts[1:, 1], pts[1:, 0]])
+            on[~np.isfinite(_body_hits(mesh, bm, in_plane - reach * f, f)[:, 0])] = np.nan
+            x = _by_index(np.r_[x0, on])
     else:
         x = _filled_along(pts, _side_depths(mesh, pts, side, reach))
         if x is None:

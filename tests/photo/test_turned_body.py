@@ -87,3 +87,27 @@ def test_points_between_the_root_and_the_body_take_depths_by_index(head):
     uv = stroke_to_side_view(px, "strand", reg, head, body)
     np.testing.assert_allclose(uv, strand[:, [2, 1]], atol=1e-9)
     np.testing.assert_allclose(side_view_to_photo(uv, "strand", reg, head, body), px, atol=1e-6)
+
+
+def test_strands_traced_beside_the_body_map_back_to_their_pixels(head):
+    """The bundled 3/4 sample: its strands down her back were traced beside her body (their rays
+    miss it), so tracing keeps them in their roots' planes, with or without the body; read back
+    with the body they must land on the pixels they were traced on, not on her sweater (their
+    side-view lines meet the body's visible side)."""
+    from pathlib import Path
+
+    from photohair.io import load_project
+
+    project = load_project(Path(__file__).resolve().parents[2] / "samples" / "photo_long_wavy.project.json")
+    reg = Registration.from_dict(project.photo.registration)
+    body = body_for_head(head, project.body)
+    moved = 0
+    for s in project.strand_strokes:
+        uv = np.asarray(s.points)
+        px = side_view_to_photo(uv, "strand", reg, head)  # in the roots' planes
+        if not np.allclose(stroke_to_side_view(px, "strand", reg, head, body), uv, atol=1e-9):
+            continue  # drawn over the body: the other tests' case
+        back = side_view_to_photo(uv, "strand", reg, head, body)
+        np.testing.assert_allclose(back, px, atol=1e-6)
+        moved += 1
+    assert moved >= 2
