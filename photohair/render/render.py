@@ -113,6 +113,39 @@ def _downsample(img: np.ndarray, width: int, height: int) -> np.ndarray:
     return cv2.resize(img, (width, height), interpolation=cv2.INTER_AREA)
 
 
+def _resolve_box(color: np.ndarray, width: int, height: int) -> np.ndarray:
+    """The colour pass (``(Hc, Wc, 4)`` uint8, straight alpha) averaged down to ``(height,
+    width)`` with premultiplied alpha and un-premultiplied again, as uint8."""
+    if color.shape[:2] == (height, width):  # nothing to average: each pixel comes back as it was
+        return color * (color[..., 3:] > 0)
+    prem = color.astype(np.float32)
+    prem[..., :3] *= prem[..., 3:4] / 255.0
+    prem = _downsample(prem, width, height)
+    alpha = prem[..., 3:4]
+    rgba = np.zeros(prem.shape, np.float32)
+    rgba[..., 3:] = alpha
+    np.divide(prem[..., :3] * 255.0, alpha, out=rgba[..., :3], where=alpha > 0)
+    np.rint(rgba, out=rgba)
+    return np.clip(rgba, 0, 255, out=rgba).astype(np.uint8)
+
+
+def _resolve(color: np.ndarray, width: int, height: int) -> np.ndarray:
+    """:func:`_resolve_box` of the whole pass, worked out only over the box of drawn pixels
+    where the pass is a whole number of times the output (each output pixel then averages its
+    own block: the same numbers; a camera-sized render is mostly empty background)."""
+    hc, wc = color.shape[:2]
+    kx, ky = wc // width, hc // height
+    drawn = color[..., 3] > 0
+    rows, cols = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
+    if kx * width != wc or ky * height != hc or not len(rows):
+        return _resolve_box(color, width, height)
+    y0, y1 = rows[0] // ky, -(-(rows[-1] + 1) // ky)  # output rows and columns the box covers
+    x0, x1 = cols[0] // kx, -(-(cols[-1] + 1) // kx)
+    out = np.zeros((height, width, 4), np.uint8)
+    out[y0:y1, x0:x1] = _resolve_box(color[y0 * ky:y1 * ky, x0 * kx:x1 * kx], x1 - x0, y1 - y0)
+    return out
+
+
 def render_hair(
     strands: Any,
     camera: Any,
@@ -310,13 +343,7 @@ def render_hair(
             r._platform.make_uncurrent()
 
     # --- post: downsample, un-premultiply, mask and depth ----------------------------------
-    prem = color.astype(np.float32)
-    prem[..., :3] *= prem[..., 3:4] / 255.0
-    prem = _downsample(prem, W, H)
-    alpha = prem[..., 3:4]
-    rgb_out = np.where(alpha > 0, prem[..., :3] * 255.0 / np.maximum(alpha, 1e-6), 0.0)
-    rgba = np.concatenate([rgb_out, alpha], axis=-1)
-    rgba = np.clip(np.rint(rgba), 0, 255).astype(np.uint8)
+    rgba = _resolve(color, W, H)
     hair = depth = None
     if with_mask:
         hair = seg[..., 0] > 127

@@ -128,6 +128,41 @@ def test_supersampling_gives_soft_edges(wavy_strands):
     np.testing.assert_allclose(cov[1:], cov[0], rtol=0.08)
 
 
+def _resolved_by_definition(color, width, height):
+    """The colour pass averaged to the output with premultiplied alpha (cv2 INTER_AREA over the
+    whole pass), then un-premultiplied and rounded: what the render's output is defined as."""
+    prem = color.astype(np.float32)
+    prem[..., :3] *= prem[..., 3:4] / 255.0
+    if prem.shape[:2] != (height, width):
+        prem = cv2.resize(prem, (width, height), interpolation=cv2.INTER_AREA)
+    alpha = prem[..., 3:4]
+    rgb = np.where(alpha > 0, prem[..., :3] * 255.0 / np.maximum(alpha, 1e-6), 0.0)
+    return np.clip(np.rint(np.concatenate([rgb, alpha], axis=-1)), 0, 255).astype(np.uint8)
+
+
+def test_resolve_on_the_drawn_box_is_the_whole_pass_average():
+    """The render resolves its supersampled pass only over the box of drawn pixels (and skips
+    the average without supersampling): the same bytes as the definition over the whole pass."""
+    from photohair.render.render import _resolve
+
+    c, a = np.meshgrid(np.arange(256), np.arange(256))  # every colour value with every alpha
+    every = np.stack([c, 255 - c, c // 2, a], -1).astype(np.uint8)
+    assert np.array_equal(_resolve(every, 256, 256), _resolved_by_definition(every, 256, 256))
+    rng = np.random.default_rng(0)
+    for h, w, k in [(8, 8, 2), (30, 20, 2), (33, 17, 3), (64, 64, 4), (50, 40, 1), (96, 128, 2)]:
+        for _ in range(10):
+            col = np.zeros((h * k, w * k, 4), np.uint8)
+            y0, x0 = rng.integers(0, h * k), rng.integers(0, w * k)
+            y1, x1 = y0 + rng.integers(1, h * k - y0 + 1), x0 + rng.integers(1, w * k - x0 + 1)
+            col[y0:y1, x0:x1] = rng.integers(0, 256, (y1 - y0, x1 - x0, 4))
+            col[..., :3][rng.random(col.shape[:2]) < 0.2] = rng.integers(0, 256, 3)  # colour at alpha 0
+            assert np.array_equal(_resolve(col, w, h), _resolved_by_definition(col, w, h)), (h, w, k)
+    for hc, wc, h, w in [(45, 31, 30, 20), (100, 100, 64, 64)]:  # not a whole number of times
+        col = rng.integers(0, 256, (hc, wc, 4)).astype(np.uint8)
+        col[::3, ::2, 3] = 0
+        assert np.array_equal(_resolve(col, w, h), _resolved_by_definition(col, w, h))
+
+
 @pytest.mark.slow
 def test_largest_size(wavy_strands):
     cam = SideViewCamera.framing(wavy_strands, 4096, 4096)
