@@ -91,7 +91,8 @@ def test_draw_a_parting_on_the_top_view(tmp_path):
     over the top of the head; it becomes a top-view parting stroke, drawn selected."""
     demo = load_project("tests/app/data/demo.project.json")
     keep = [s for s in demo.strokes if s.kind == "hairline"] + [demo.strand_strokes[0]]
-    project = type(demo)(demo.head_mesh, tuple(keep), settings=demo.settings)
+    project = type(demo)(demo.head_mesh, tuple(keep), settings=demo.settings).with_settings(
+        guides=30, strands=400)  # the drawing and the panel are checked, not the hair
     path = tmp_path / "top.project.json"
     save_project(project, path)
     parting_uv = np.array([[0.02, -0.06], [0.021, -0.04], [0.021, -0.02], [0.02, 0.0],
@@ -101,9 +102,14 @@ def test_draw_a_parting_on_the_top_view(tmp_path):
         try:
             probe = app.wait_for(lambda p: p["examples"] == 1, 240, "the app to be ready")
             x, y, w, h = probe["tab_rects"]["top"]
+            # hover, press, release, each held for a few of the app's frames (under load a
+            # frame takes up to ~0.4 s: a click within one frame was missed at load 16)
+            hold_s = min(3.0, max(0.3, 3 * probe["max_frame_s"]))
             display.xdotool("mousemove", str(int(x + w / 2)), str(int(y + h / 2)))
-            time.sleep(0.3)
-            display.xdotool("click", "1")
+            time.sleep(hold_s)
+            display.xdotool("mousedown", "1")
+            time.sleep(hold_s)
+            display.xdotool("mouseup", "1")
             probe = app.wait_for(lambda p: p["view"] == "top", 30, "the top view's tab")
             screen = app.canvas_to_screen(probe, parting_uv, view="top")
             display.xdotool("mousemove", str(int(screen[0, 0])), str(int(screen[0, 1])))
