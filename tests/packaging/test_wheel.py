@@ -105,14 +105,16 @@ def test_installed_wheel_runs_the_demo_from_any_folder(wheel, tmp_path):
     from packaging.requirements import Requirement
 
     env_dir = tmp_path / "venv"
-    venv.EnvBuilder(with_pip=True).create(env_dir)
+    venv.EnvBuilder(with_pip=False).create(env_dir)  # no pip of its own: ensurepip is slow
     py = env_dir / "bin" / "python"
     site = Path(subprocess.check_output(
         [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
         text=True).strip())
-    # install the wheel itself, non-editable, with the fresh venv's own pip (console script too)
-    subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)],
-                   check=True, timeout=300, env=_clean_env())
+    # install the wheel itself, non-editable, into the fresh venv (pip --python: this pip run by
+    # the venv's interpreter, its console script too)
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(py), "install", "-q", "--no-deps",
+                    "--no-index", str(wheel)], check=True, timeout=300, env=_clean_env())
+    assert not list(site.glob("pip")), "the venv should hold only what the wheel installs"
     (site / "zz_borrowed_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     _borrow_compiled_kernels(ROOT / "photohair", site / "photohair")
     # every requirement the wheel declares is met by what is borrowed
