@@ -48,11 +48,12 @@ def _check_whole(out: Path) -> dict:
 
 #: A process that imports photohair once, loads the sample's head (its distance field) and scalp,
 #: and forks one build per line of stdin (each build then costs its own work, not the
-#: interpreter's start nor the head's); it prints the pid of each build.  (No compiled kernel
-#: runs before a fork: numba's OpenMP threads do not survive one.)
+#: interpreter's start, the imports nor the head's); it prints the pid of each build.  (No
+#: compiled kernel runs before a fork: numba's OpenMP threads do not survive one.)
 ZYGOTE = r"""
 import os, sys
 import photohair.cli, photohair.style, photohair.io.exports  # noqa: F401  (imported once)
+import cv2, jsonschema, pxr.Usd, pxr.UsdGeom  # noqa: F401  (what a build imports on its way)
 from photohair.io import load_project
 from photohair.style.project_head import load_project_head, project_scalp
 project = load_project(sys.argv[1])
