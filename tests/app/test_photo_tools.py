@@ -2,17 +2,28 @@
 same library calls as the CLI, the fit on a thread that can be cancelled."""
 
 import time
+from pathlib import Path
 
 import pytest
 
 from photohair.app.controller import Controller
 from photohair.app.photo_tools import PhotoTools
+from photohair.io import load_project, save_project
+
+SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 
 
 @pytest.fixture
-def bob_controller():
+def bob_controller(tmp_path):
+    """The bundled bob photo project with a small build (30 guides, 500 strands: the tools'
+    threading, progress and undo are checked here, not the hair), open in a controller."""
+    for sub in ("heads", "photos"):
+        (tmp_path / sub).symlink_to(SAMPLES / sub)
+    path = tmp_path / "bob.project.json"
+    save_project(load_project(SAMPLES / "photo_bob_synthetic.project.json").with_settings(
+        guides=30, strands=500), path)
     c = Controller(processes=False)
-    assert c.open("samples/photo_bob_synthetic.project.json")
+    assert c.open(str(path))
     assert c.state.project.photo is not None and c.state.photo is not None
     return c
 
