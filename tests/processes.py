@@ -5,9 +5,11 @@ a display)."""
 from __future__ import annotations
 
 import os
+import signal
+import time
 from pathlib import Path
 
-__all__ = ["children", "alive"]
+__all__ = ["children", "alive", "assert_gone", "EXIT_DEADLINE_S"]
 
 
 def _stat_fields(pid: int) -> list[str]:
@@ -35,3 +37,25 @@ def alive(pid: int) -> bool:
         return _stat_fields(pid)[0] != "Z"
     except (OSError, IndexError):
         return False
+
+
+#: How long processes that must end by themselves (a dead parent's workers, an orphaned app) may
+#: take.  Without their watch they never end; with it they end within its poll plus their own
+#: exit (an app autosaves first).  The deadline only has to tell "ends" from "never ends" under
+#: any load: fixed budgets of 5-10 s failed at load 14.
+EXIT_DEADLINE_S = 90.0
+
+
+def assert_gone(pids, deadline_s: float = EXIT_DEADLINE_S) -> None:
+    """Every process in ``pids`` ends by itself within ``deadline_s``; whatever is left is
+    killed (nothing left behind, even when the test fails)."""
+    t0 = time.monotonic()
+    while any(alive(p) for p in pids) and time.monotonic() - t0 < deadline_s:
+        time.sleep(0.1)
+    left = [p for p in pids if alive(p)]
+    for p in left:
+        try:
+            os.kill(p, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    assert not left, f"still running {time.monotonic() - t0:.1f} s later: {left}"

@@ -8,13 +8,12 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 from photohair.app.xvfb import AppProcess, VirtualDisplay, missing_tools
-from tests.processes import alive, children
+from tests.processes import assert_gone, children
 
 pytestmark = [pytest.mark.gui, pytest.mark.slow]
 
@@ -38,25 +37,6 @@ app.wait_for(lambda p: True, 300, "the app's first frame")
 print(display.proc.pid if display.proc else 0, app.proc.pid, flush=True)
 time.sleep(600)
 """
-
-
-#: How long the processes may take to leave by themselves.  Without the parent watch (or the
-#: display-loss handler) they never leave; with it they leave within the watch's poll plus the
-#: app's autosave and exit (forced after ORPHAN_GRACE_S).  The deadline only has to tell
-#: "leaves" from "never leaves" under any load (an 8 s budget failed at load 14).
-EXIT_DEADLINE_S = 90.0
-
-
-def _assert_gone(pids, deadline_s: float = EXIT_DEADLINE_S) -> None:
-    """Every process in ``pids`` ends by itself within ``deadline_s``; whatever is left is
-    killed (nothing left behind, even when the test fails)."""
-    t0 = time.monotonic()
-    while any(alive(p) for p in pids) and time.monotonic() - t0 < deadline_s:
-        time.sleep(0.1)
-    left = [p for p in pids if alive(p)]
-    for p in left:
-        os.kill(p, signal.SIGKILL)
-    assert not left, f"still running {time.monotonic() - t0:.1f} s later: {left}"
 
 
 def _kill_harness(tmp_path, display: str) -> list:
@@ -83,7 +63,7 @@ def test_the_app_and_its_display_end_with_a_killed_harness(tmp_path):
     # the harness's Xvfb ends with it (SIGTERM on its parent's death), and so does the app
     pids = _kill_harness(tmp_path, "")
     assert len(pids) >= 2, pids
-    _assert_gone(pids)
+    assert_gone(pids)
 
 
 @pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
@@ -93,7 +73,7 @@ def test_the_app_ends_with_a_killed_harness_on_a_display_that_stays(tmp_path):
     with VirtualDisplay() as display:
         pids = _kill_harness(tmp_path, display.display)
         assert display.proc.poll() is None
-        _assert_gone(pids)
+        assert_gone(pids)
 
 
 @pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
@@ -105,7 +85,7 @@ def test_the_app_ends_when_its_display_goes_away(tmp_path):
             pids = [app.proc.pid, *children(app.proc.pid)]
             display.proc.kill()
             display.proc.wait(10)
-            _assert_gone(pids)
+            assert_gone(pids)
             assert app.proc.wait(1) != 0  # it did not close its window: the display broke
         finally:
             app.close()

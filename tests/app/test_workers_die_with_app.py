@@ -6,12 +6,11 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
-from tests.processes import alive, children
+from tests.processes import alive, assert_gone, children
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -39,12 +38,7 @@ def test_kill_9_of_the_app_ends_its_workers_and_resource_tracker(round_):
         assert len(kids) >= 3, kids  # two workers and the resource tracker
         os.kill(app.pid, signal.SIGKILL)
         app.wait(10)
-        t0 = time.monotonic()
-        while any(alive(k) for k in kids) and time.monotonic() - t0 < 15:
-            time.sleep(0.1)
-        left = [k for k in kids if alive(k)]
-        assert left == [], f"still running {time.monotonic() - t0:.1f} s after kill -9: {left}"
-        assert time.monotonic() - t0 < 5.0
+        assert_gone(kids)  # each watches its parent: they end by themselves
     finally:  # leave nothing behind, even when the test fails
         for k in kids | (children(app.pid) if app.poll() is None else set()):
             if alive(k):

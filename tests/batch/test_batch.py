@@ -20,7 +20,7 @@ from photohair.errors import BatchError, OutputLockedError
 from photohair.io.atomic import MARKER_NAME, output_lock, read_marker
 
 from tests.browser import page_dom
-from tests.processes import alive, children
+from tests.processes import assert_gone, children
 
 from .conftest import BROKEN_MESSAGE, BUILD_SAMPLES, ROOT, cli, small_copy
 
@@ -255,10 +255,8 @@ def test_killed_batch_loses_nothing_finished(tmp_path):
             proc.kill()
     # the workers notice their parent is gone and exit (one may still complete the project it
     # was writing: its output is swapped in whole, so it counts as finished)
-    t = time.time()
-    while any(alive(w) for w in workers) and time.time() - t < 10:
-        time.sleep(0.1)
-    assert workers and not any(alive(w) for w in workers)
+    assert workers
+    assert_gone(workers)
     finished = [n for n in names if (out / n / MARKER_NAME).is_file()]
     assert 2 <= len(finished) < len(names)
     # nothing half-written is taken for finished: every folder present is complete
