@@ -148,6 +148,7 @@ def test_resolve_on_the_drawn_box_is_the_whole_pass_average():
     c, a = np.meshgrid(np.arange(256), np.arange(256))  # every colour value with every alpha
     every = np.stack([c, 255 - c, c // 2, a], -1).astype(np.uint8)
     assert np.array_equal(_resolve(every, 256, 256), _resolved_by_definition(every, 256, 256))
+    assert _resolve(every, 256, 256).dtype == _resolve(every, 128, 128).dtype == np.uint8
     rng = np.random.default_rng(0)
     for h, w, k in [(8, 8, 2), (30, 20, 2), (33, 17, 3), (64, 64, 4), (50, 40, 1), (96, 128, 2)]:
         for _ in range(10):
