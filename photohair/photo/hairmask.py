@@ -85,7 +85,8 @@ def hair_features(rgb, size_hw) -> np.ndarray:
     for one direction) and its fineness (log energy at ``GRADIENT_SIGMA_PX`` minus that at
     ``COARSE_SIGMA_PX``: strands a pixel or two wide lose their gradient when smoothed so, a
     step edge between two regions keeps it)."""
-    from photohair.photo.colour import srgb_to_lab
+    from photohair.photo.colour import srgb_lightness, srgb_to_lab
+    from photohair.photo.orientation import structure_tensor
 
     h, w = rgb.shape[:2]
     hs, ws = size_hw
@@ -94,20 +95,11 @@ def hair_features(rgb, size_hw) -> np.ndarray:
     ts = min(1.0, TEXTURE_LONG_SIDE_PX / max(h, w))
     mid = rgb if ts >= 1 else cv2.resize(rgb, (max(int(round(w * ts)), 1), max(int(round(h * ts)), 1)),
                                          interpolation=cv2.INTER_AREA)
-    # L* for the texture: OpenCV's float conversion (its table is up to 0.5 dE off on dark
-    # colours, nothing to a gradient's energy) is much faster than the CIE formula on a photo
-    L = cv2.cvtColor(mid.astype(np.float32) / 255.0, cv2.COLOR_RGB2Lab)[..., 0]
-
-    def tensor(sigma):
-        g = cv2.GaussianBlur(L, (0, 0), sigma)
-        gx = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3) / 8.0
-        gy = cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3) / 8.0
-        return [cv2.GaussianBlur(a, (0, 0), WINDOW_SIGMA_PX) for a in (gx * gx, gy * gy, gx * gy)]
-
-    jxx, jyy, jxy = tensor(GRADIENT_SIGMA_PX)
+    L = srgb_lightness(mid)
+    jxx, jxy, jyy = structure_tensor(L, WINDOW_SIGMA_PX, GRADIENT_SIGMA_PX)
     trace = jxx + jyy + ENERGY_FLOOR
     coherence = np.sqrt((jxx - jyy) ** 2 + 4 * jxy ** 2) / trace
-    cxx, cyy, _ = tensor(COARSE_SIGMA_PX)
+    cxx, _, cyy = structure_tensor(L, WINDOW_SIGMA_PX, COARSE_SIGMA_PX)
     fineness = np.log(trace) - np.log(cxx + cyy + ENERGY_FLOOR)
     tex = [c if c.shape == (hs, ws) else cv2.resize(np.ascontiguousarray(c), (ws, hs), interpolation=cv2.INTER_AREA)
            for c in (np.log(trace), coherence, fineness)]

@@ -25,7 +25,7 @@ import numpy as np
 
 from photohair.errors import PhotoError
 
-__all__ = ["OrientationField", "orientation_field", "to_grey_float"]
+__all__ = ["OrientationField", "orientation_field", "to_grey_float", "structure_tensor"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,12 +85,21 @@ def _fold(angle) -> np.ndarray:
     return a
 
 
-def _structure_tensor(g: np.ndarray, sigma_px: float):
+def structure_tensor(g: np.ndarray, window_sigma_px: float, gradient_sigma_px: float = 0.0):
+    """The structure tensor of a float32 (H, W) image: ``(jxx, jxy, jyy)``, each (H, W) float32,
+    the outer products of the Sobel gradients (per pixel: divided by 8, so a unit ramp has
+    gradient 1) smoothed by a Gaussian of ``window_sigma_px``; with ``gradient_sigma_px`` > 0 the
+    image is smoothed by that Gaussian first (the gradient's scale).  The one structure tensor of
+    the project: :func:`orientation_field` and the hair mask's texture features."""
+    if gradient_sigma_px > 0:
+        g = cv2.GaussianBlur(g, (0, 0), gradient_sigma_px)
     gx = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3) / 8.0
     gy = cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3) / 8.0
-    jxx = cv2.GaussianBlur(gx * gx, (0, 0), sigma_px)
-    jxy = cv2.GaussianBlur(gx * gy, (0, 0), sigma_px)
-    jyy = cv2.GaussianBlur(gy * gy, (0, 0), sigma_px)
+    return tuple(cv2.GaussianBlur(a, (0, 0), window_sigma_px) for a in (gx * gx, gx * gy, gy * gy))
+
+
+def _structure_tensor(g: np.ndarray, sigma_px: float):
+    jxx, jxy, jyy = structure_tensor(g, sigma_px)
     grad_dir = 0.5 * np.arctan2(2.0 * jxy, jxx - jyy)
     angle = _fold(grad_dir + np.pi / 2)
     tr = jxx + jyy

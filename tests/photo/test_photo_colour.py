@@ -112,6 +112,13 @@ def test_lab_is_the_cie_formula_and_seeds_follow_it_at_the_threshold():
         np.testing.assert_allclose(srgb_to_lab(np.array(rgb, float)), lab, atol=0.01)
     x = np.random.default_rng(4).random((50, 3))
     np.testing.assert_allclose(lab_to_srgb(srgb_to_lab(x)), x, atol=1e-9)
+    # the L*-only path (the hair mask's texture) is the same conversion: every grey level and
+    # 20,000 random colours give srgb_to_lab's L*; white 100, black 0
+    from photohair.photo.colour import srgb_lightness
+    u8 = np.vstack([np.repeat(np.arange(256, dtype=np.uint8)[:, None], 3, 1),
+                    np.random.default_rng(5).integers(0, 256, (20000, 3)).astype(np.uint8)])
+    np.testing.assert_allclose(srgb_lightness(u8), srgb_to_lab(u8 / 255.0)[:, 0], atol=1e-4)
+    assert srgb_lightness(u8[:1])[0] == 0.0 and abs(srgb_lightness(u8[255:256])[0] - 100.0) < 1e-4
     # the seeds: 4,000 browns around one stroke colour (its spread 0, so the threshold is
     # SEED_MIN_DELTA_E); each pixel 0.05 or more from the threshold is on the side the CIE
     # distance puts it (OpenCV's 8-bit Lab put 148 of them on the other side)

@@ -9,6 +9,24 @@ from photohair.photo import orientation_field, snap_stroke
 from photohair.photo.synthetic import edge_image, hand_noise, strand_image
 
 
+def test_structure_tensor_of_a_ramp_is_its_gradient_squared():
+    # the one structure tensor (orientation fields and the hair mask's texture): on a linear
+    # ramp a x + b y every gradient is (a, b), so away from the border jxx = a^2, jxy = a b,
+    # jyy = b^2 whatever the scales; a vertical step keeps jyy = jxy = 0
+    from photohair.photo.orientation import structure_tensor
+
+    yy, xx = np.mgrid[0:64, 0:64].astype(np.float32)
+    a, b = 0.3, -0.7
+    for gs in (0.0, 1.5):
+        jxx, jxy, jyy = structure_tensor(a * xx + b * yy, 2.0, gs)
+        sl = (slice(16, 48), slice(16, 48))
+        np.testing.assert_allclose([jxx[sl], jxy[sl], jyy[sl]], [np.full((32, 32), v) for v in (a * a, a * b, b * b)],
+                                   rtol=1e-4, atol=1e-6)
+    step = (xx > 31).astype(np.float32)
+    jxx, jxy, jyy = structure_tensor(step, 1.0)
+    assert jxx[32, 31] > 0.05 and np.abs(jxy).max() < 1e-6 and np.abs(jyy).max() < 1e-6
+
+
 def _mean_dist(points, curve):
     return float(cKDTree(curve).query(points)[0].mean())
 
