@@ -9,21 +9,28 @@ two GrabCuts (Rother et al. 2004), the second in a feature space of colour and t
    the strokes that have the hair's colour (:func:`photohair.photo.colour.hair_coloured`) are
    sure hair, their neighbourhood probable hair, everything else probable not-hair, optional
    background strokes sure not-hair; the components touching the sure hair are kept;
-2. **colour and texture**, when the photo shows textured hair (the sure-hair pixels' median
-   fine-texture log energy at least ``GATE_LOG_ENERGY`` and fineness ``GATE_FINENESS``: a render
-   of hair cards, or a blurred photo, keeps step 1's mask): per pixel CIELAB colour and the fine texture's energy,
-   coherence and fineness (:func:`hair_features`, measured before the reduction); a Gaussian
-   mixture each for hair and not-hair (``GMM_COMPONENTS`` full-covariance components, k-means
-   then hard EM, as GrabCut fits its colour models) started from step 1's labels; first
-   ``SPREAD_ITERATIONS`` refits to the per-pixel likelier label (the components touching the
-   sure hair kept: the hair model spreads to the hair step 1 lost to a clothing of its colour),
-   then ``TEXTURE_CUTS`` graph cuts (scipy's max-flow) of the mixtures' log-likelihoods with
-   GrabCut's contrast-sensitive smoothness (``GAMMA``) on the colour, each after a refit;
-   the hair is what either step found;
+2. **colour and texture**, when the photo is a photograph of textured hair: near the strokes
+   fewer than ``GATE_NOISE_FREE_SHARE`` of the 2x2 pixel blocks are exactly flat (a render's
+   shading leaves most flat, a photograph's sensor noise and strands almost none:
+   :func:`_noise_free_share`), and the sure-hair pixels' median fine-texture log energy is at
+   least ``GATE_LOG_ENERGY`` (a blurred photo keeps step 1's mask).  Per pixel CIELAB colour
+   and the fine texture's energy, coherence and fineness (:func:`hair_features`, measured
+   before the reduction); a Gaussian mixture each for hair and not-hair (``GMM_COMPONENTS``
+   full-covariance components, k-means then hard EM, as GrabCut fits its colour models)
+   started from step 1's labels; first ``SPREAD_ITERATIONS`` refits to the per-pixel likelier
+   label (the components touching the sure hair kept: the hair model spreads to the hair
+   step 1 lost to a clothing of its colour), then ``TEXTURE_CUTS`` graph cuts (scipy's
+   max-flow) of the mixtures' log-likelihoods with GrabCut's contrast-sensitive smoothness
+   (``GAMMA``) on the colour, each after a refit.  The face's skin colour
+   (:func:`photohair.photo.skin.face_skin_model`: a Haar face detection, where one is found
+   and its skin is not the hair's colour) is sure not-hair in this step: without it the
+   texture model fills the skin between a fringe's strands and the neck the hair falls over,
+   whose texture at the working size is the hair's.  The hair is what either step found,
+   less the skin;
 3. the mask upsampled and refined at full size by a guided filter (cv2.ximgproc.guidedFilter)
    with the photo as guide.
 
-How it does on real photos (no exact mask: independent annotations of two bundled photos,
+How it does on real photos (no exact mask: independent annotations of four photos,
 tests/data/photo_hair_annotations/) and on the synthetic side views (exact masks):
 ``benchmarks/hair_mask.py`` and docs/photo.md.
 """
@@ -37,7 +44,7 @@ from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 
 from photohair.errors import StrokeError
 
-__all__ = ["hair_mask", "hair_features", "TEXTURE_LONG_SIDE_PX", "GATE_LOG_ENERGY", "GATE_FINENESS", "GMM_COMPONENTS",
+__all__ = ["hair_mask", "hair_features", "TEXTURE_LONG_SIDE_PX", "GATE_LOG_ENERGY", "GATE_NOISE_FREE_SHARE", "GMM_COMPONENTS",
            "SPREAD_ITERATIONS", "TEXTURE_CUTS", "GAMMA"]
 
 #: The texture is measured on the photo reduced to this long side (px), before the reduction to
@@ -49,16 +56,19 @@ GRADIENT_SIGMA_PX, WINDOW_SIGMA_PX, COARSE_SIGMA_PX = 0.7, 2.0, 2.5
 #: Noise floor of the structure tensor's trace (CIELAB L* units squared per px^2): flat regions'
 #: log energy saturates at its log (-3.0) instead of following JPEG noise.
 ENERGY_FLOOR = 0.05
-#: Step 2 runs when the sure-hair pixels' median fine-texture log energy is at least
-#: ``GATE_LOG_ENERGY`` (0.75: an RMS gradient of 1.5 L* per px) and their median fineness at
-#: least ``GATE_FINENESS``: photographed hair's detail is strands a pixel or two wide, a render of
-#: hair cards has none or card-wide facets.  The seeds of the two annotated photos: energy 2.1 /
-#: 1.4, fineness 2.0 / 1.7; of the synthetic side views (6 strokes inside each): energy -2.9 to
-#: -0.6; of the bundled photo_bob_synthetic: -0.9 / 0.75; of photo_ponytail_synthetic, whose
-#: tail strokes run along the cards' edges: energy 2.85 but fineness 1.28 (the margin to the
-#: fineness gate is thin: 0.2 below it, 0.2 above for flickr_acani_20).
+#: Step 2 runs on a photograph: near the strokes (within ``NOISE_RADIUS_FRAC`` of the long
+#: side) fewer than ``GATE_NOISE_FREE_SHARE`` of the 2x2 blocks have a zero diagonal detail.
+#: Measured: the synthetic side views 0.75-0.92 (bob01 0.92, long01 0.82, ponytail01 0.90,
+#: short01 0.75; photo_bob_synthetic 0.84, photo_ponytail_synthetic 0.80); the photos 0.05-0.14
+#: (flickr_acani_08 0.05, flickr_acani_20 0.14, skimage_astronaut 0.05, the sailor 0.12): the
+#: gate sits a factor 1.9 below the renders and 2.9 above the photos.  (It replaces a gate on
+#: the seeds' fineness, 1.5, which photographed hair passed by 0.2 or missed by 0.07: the sailor
+#: 1.49, the astronaut 1.43, against 1.28 for photo_ponytail_synthetic.)
+GATE_NOISE_FREE_SHARE = 0.4
+NOISE_RADIUS_FRAC = 0.02
+#: ... and the sure-hair pixels' median fine-texture log energy is at least ``GATE_LOG_ENERGY``
+#: (0.75: an RMS gradient of 1.5 L* per px; a blurred photo has none): the photos' seeds 1.4-2.6.
 GATE_LOG_ENERGY = 0.75
-GATE_FINENESS = 1.5
 #: Gaussian components of each of the hair and not-hair models.
 GMM_COMPONENTS = 5
 #: Step 2 stops when hair or not-hair holds fewer pixels than this (no model to fit).
@@ -195,6 +205,24 @@ def _graph_cut(cost_fg, cost_bg, sure_fg, sure_bg, edges) -> np.ndarray:
     return out[:n]
 
 
+def _noise_free_share(rgb, strokes) -> float:
+    """The share of the 2x2 pixel blocks near the strokes (within ``NOISE_RADIUS_FRAC`` of the
+    long side) whose diagonal detail (the Haar wavelet's HH: ``(a - b - c + d) / 2`` of the
+    grey levels) is exactly 0: a render's shading leaves most blocks flat, a photograph's
+    sensor noise and fine detail almost none."""
+    from photohair.photo.colour import _draw
+
+    h, w = rgb.shape[:2]
+    h2, w2 = h // 2 * 2, w // 2 * 2
+    if h2 == 0 or w2 == 0:
+        return 1.0
+    near = cv2.distanceTransform((~_draw(strokes, (h, w), 1.0, 1)).astype(np.uint8), cv2.DIST_L2, 3)
+    near = near[:h2:2, :w2:2] <= NOISE_RADIUS_FRAC * max(h, w)
+    g = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY)[:h2, :w2].astype(np.int16)
+    hh = g[0::2, 0::2] - g[0::2, 1::2] - g[1::2, 0::2] + g[1::2, 1::2]
+    return float((hh[near] == 0).mean()) if near.any() else 1.0
+
+
 def _touching(m, seeds):
     """The connected components (8-neighbour) of ``m`` that hold a seed."""
     n, comp = cv2.connectedComponents(m.astype(np.uint8), connectivity=8)
@@ -238,7 +266,7 @@ def _texture_grabcut(feats, start, sure_fg, sure_bg) -> np.ndarray:
 
 def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radius_px: float = 3.0,
               probable_radius_frac: float = 0.03, work_long_side_px: int = 400, iterations: int = 3,
-              texture: bool = True, refine: bool = True) -> np.ndarray:
+              texture: bool = True, skin: bool = True, refine: bool = True) -> np.ndarray:
     """Segment the hair of a photo, seeded by the strokes traced over it (see the module docstring).
 
     Parameters
@@ -260,6 +288,9 @@ def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radi
         Iterations of the colour GrabCut (step 1).
     texture : bool
         Run step 2 (colour and texture) when the photo shows textured hair; False: colour only.
+    skin : bool
+        In step 2, keep the face's skin colour out of the hair (:mod:`photohair.photo.skin`);
+        False: without it.
     refine : bool
         Refine the upsampled mask at full size with a guided filter.
 
@@ -274,6 +305,7 @@ def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radi
         Without any strand stroke, or with strokes outside the image.
     """
     from photohair.photo.colour import _draw, _rgb_uint8, _stroke_list, hair_coloured
+    from photohair.photo.skin import face_skin_model
 
     rgb = _rgb_uint8(image)
     h, w = rgb.shape[:2]
@@ -297,11 +329,14 @@ def hair_mask(image, strand_strokes_px, *, background_strokes_px=None, seed_radi
         sure_bg = bd <= seed_radius_px
     probable = dist <= probable_radius_frac * max(hs, ws)
     m = _colour_grabcut(small, sure_fg, sure_bg, probable, iterations)
-    if texture and sure_fg.any():
+    if texture and sure_fg.any() and _noise_free_share(rgb, fg) < GATE_NOISE_FREE_SHARE:
         feats = hair_features(rgb, (hs, ws))
-        if (float(np.median(feats[..., 3][sure_fg])) >= GATE_LOG_ENERGY
-                and float(np.median(feats[..., 5][sure_fg])) >= GATE_FINENESS):
-            m = _touching(m | _texture_grabcut(feats, m, sure_fg, sure_bg & ~sure_fg), sure_fg)
+        if float(np.median(feats[..., 3][sure_fg])) >= GATE_LOG_ENERGY:
+            model = face_skin_model(small, feats[..., :3], sure_fg) if skin else None
+            skin_bg = np.zeros_like(sure_fg) if model is None else (
+                model.skin_coloured(feats[..., :3]) & (dist > 2 * seed_radius_px))
+            start = m & ~skin_bg
+            m = _touching(start | _texture_grabcut(feats, start, sure_fg, (sure_bg | skin_bg) & ~sure_fg), sure_fg)
     if scale >= 1 or not refine:
         return cv2.resize(m.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool) if scale < 1 else m
     soft = cv2.resize(m.astype(np.float32), (w, h), interpolation=cv2.INTER_LINEAR)

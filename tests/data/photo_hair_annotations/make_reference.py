@@ -11,7 +11,9 @@ for the hair's outer outline against the backdrop, which the polygons leave to i
   exceeds ``tau`` (a smooth studio backdrop);
 * ``"dark"``: a pixel is hair-dark when L* < ``max_lightness`` and chroma < ``max_chroma``, or
   L* < ``dark_lightness`` (black hair on a bright backdrop with lettering: the lettering is
-  excluded by polygons).
+  excluded by polygons);
+* ``"warm"``: a pixel is hair when a* >= ``min_a`` or L* < ``dark_lightness`` (light-brown hair
+  against a blue-grey curtain, whose a* is below 0 and L* above 20).
 
 The reference is (inside the polygons) & (keyed), its specks under 30 px removed and holes
 under 40 px filled.  Run from the repository root::
@@ -31,6 +33,11 @@ from skimage import color
 
 HERE = Path(__file__).resolve().parent
 PHOTOS = HERE.parents[2] / "samples" / "photos"
+
+
+def photo_path(name: str) -> Path:
+    """The annotated photo: beside the annotation (photos copied for it), else a bundled sample."""
+    return HERE / name if (HERE / name).is_file() else PHOTOS / name
 
 
 def reference(annotation: dict, rgb: np.ndarray) -> np.ndarray:
@@ -55,6 +62,8 @@ def reference(annotation: dict, rgb: np.ndarray) -> np.ndarray:
         chroma = np.hypot(lab[..., 1], lab[..., 2])
         keyed = (((lab[..., 0] < key["max_lightness"]) & (chroma < key["max_chroma"]))
                  | (lab[..., 0] < key["dark_lightness"]))
+    elif key["kind"] == "warm":
+        keyed = (lab[..., 1] >= key["min_a"]) | (lab[..., 0] < key["dark_lightness"])
     else:
         raise ValueError(f"unknown keying {key['kind']!r}")
     ref = (poly > 0) & keyed
@@ -71,7 +80,7 @@ def reference(annotation: dict, rgb: np.ndarray) -> np.ndarray:
 def main() -> int:
     for path in sorted(HERE.glob("*.annotation.json")):
         ann = json.loads(path.read_text())
-        rgb = cv2.cvtColor(cv2.imread(str(PHOTOS / ann["image"])), cv2.COLOR_BGR2RGB)
+        rgb = cv2.cvtColor(cv2.imread(str(photo_path(ann["image"]))), cv2.COLOR_BGR2RGB)
         out = HERE / (Path(ann["image"]).stem + "_hair_reference.png")
         cv2.imwrite(str(out), reference(ann, rgb).astype(np.uint8) * 255)
         print(out.name)
