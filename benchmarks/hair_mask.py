@@ -10,7 +10,8 @@ all these stroke sets).  Scores: IoU and boundary F at 2 px (closed silhouettes)
 reference, and the time of one mask (median of ``--runs``, all strokes).
 
 Run: ``PYTHONPATH=. python benchmarks/hair_mask.py [--runs 3]``; prints a table and writes
-benchmarks/results/hair_mask.json.  Say the load (``uptime``) with the times.
+benchmarks/results/hair_mask.json and docs/img/hair_mask_photos.png (the default masks on the
+photos: magenta taken but not in the annotation, cyan missed, yellow outline, red strokes).  Say the load (``uptime``) with the times.
 """
 
 from __future__ import annotations
@@ -55,11 +56,24 @@ def cases():
         yield name, "annotation", rgb, ref, [st] + [st[:i] + st[i + 1:] for i in range(len(st))]
 
 
+def overlay(rgb, m, ref, strokes, height=480):
+    o = rgb.astype(np.float64)
+    o[m & ~ref] = 0.5 * o[m & ~ref] + [127, 0, 127]
+    o[ref & ~m] = 0.5 * o[ref & ~m] + [0, 127, 127]
+    o = np.ascontiguousarray(o.astype(np.uint8))
+    cs, _ = cv2.findContours(m.astype(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    cv2.drawContours(o, cs, -1, (255, 255, 0), 1)
+    for s in strokes:
+        cv2.polylines(o, [np.round(s).astype(np.int32)], False, (255, 0, 0), 2)
+    f = height / o.shape[0]
+    return cv2.resize(o, (int(round(o.shape[1] * f)), height), interpolation=cv2.INTER_AREA)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
     args = ap.parse_args(argv)
-    rows = []
+    rows, pictures = [], []
     load0 = os.getloadavg()[0]
     print(f"load average {load0:.1f}")
     head = " | ".join(f"{k + ' IoU':>14s} {'F':>5s} {'s':>5s}" for k, _ in MODES)
@@ -75,6 +89,8 @@ def main(argv=None) -> int:
                     if k == 0:
                         ts.append(time.perf_counter() - t)
                 scores.append((silhouette_iou(m, ref), boundary_f_score(m, ref, tolerance_px=2.0).f_score))
+                if k == 0 and key == "default" and kind == "annotation":
+                    pictures.append(overlay(rgb, m, ref, st))
             sc = np.array(scores)
             row[key] = {"iou": float(sc[0, 0]), "boundary_f": float(sc[0, 1]), "time_s": float(np.median(ts)),
                         "iou_mean_over_stroke_sets": float(sc[:, 0].mean()),
@@ -92,6 +108,7 @@ def main(argv=None) -> int:
     out = {"rows": rows, "runs": args.runs, "load_average": [load0, load1], "machine": platform.platform(),
            "python": platform.python_version()}
     (ROOT / "benchmarks" / "results" / "hair_mask.json").write_text(json.dumps(out, indent=1))
+    cv2.imwrite(str(ROOT / "docs" / "img" / "hair_mask_photos.png"), cv2.cvtColor(np.hstack(pictures), cv2.COLOR_RGB2BGR))
     return 0
 
 
