@@ -8,13 +8,12 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 from photohair.app.xvfb import AppProcess, VirtualDisplay, missing_tools
-from tests.processes import alive, children
+from tests.processes import assert_gone, children
 
 pytestmark = [pytest.mark.gui, pytest.mark.slow]
 
@@ -38,17 +37,6 @@ app.wait_for(lambda p: True, 300, "the app's first frame")
 print(display.proc.pid if display.proc else 0, app.proc.pid, flush=True)
 time.sleep(600)
 """
-
-
-def _gone_within(pids, limit_s: float) -> float:
-    t0 = time.monotonic()
-    while any(alive(p) for p in pids) and time.monotonic() - t0 < limit_s + 10:
-        time.sleep(0.1)
-    left = [p for p in pids if alive(p)]
-    for p in left:  # leave nothing behind, even when the test fails
-        os.kill(p, signal.SIGKILL)
-    assert not left, f"still running {time.monotonic() - t0:.1f} s later: {left}"
-    return time.monotonic() - t0
 
 
 def _kill_harness(tmp_path, display: str) -> list:
@@ -75,7 +63,7 @@ def test_the_app_and_its_display_end_with_a_killed_harness(tmp_path):
     # the harness's Xvfb ends with it (SIGTERM on its parent's death), and so does the app
     pids = _kill_harness(tmp_path, "")
     assert len(pids) >= 2, pids
-    assert _gone_within(pids, 8.0) < 8.0
+    assert_gone(pids)
 
 
 @pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
@@ -85,7 +73,7 @@ def test_the_app_ends_with_a_killed_harness_on_a_display_that_stays(tmp_path):
     with VirtualDisplay() as display:
         pids = _kill_harness(tmp_path, display.display)
         assert display.proc.poll() is None
-        assert _gone_within(pids, 8.0) < 8.0
+        assert_gone(pids)
 
 
 @pytest.mark.skipif(bool(MISSING), reason="needs Xvfb (apt-get install xvfb; scripts/apt-deps.sh)")
@@ -97,7 +85,7 @@ def test_the_app_ends_when_its_display_goes_away(tmp_path):
             pids = [app.proc.pid, *children(app.proc.pid)]
             display.proc.kill()
             display.proc.wait(10)
-            assert _gone_within(pids, 5.0) < 5.0
+            assert_gone(pids)
             assert app.proc.wait(1) != 0  # it did not close its window: the display broke
         finally:
             app.close()
