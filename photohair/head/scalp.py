@@ -26,6 +26,14 @@ same scalp.  ``inside="gesture"`` applies the paper's rule literally (the side b
 counter-clockwise seen from outside the head).  The returned contour is always oriented so that
 n x t points into the scalp.
 
+The ears (issue 12): no hair grows on the pinna nor on the skin it covers, and a real hairline runs
+around the ear's root; tracing it straight across the ear is normal.  Where the resampled stroke
+enters an ear's side-view outline (:func:`photohair.head.ears.ear_region`) grown by
+``EAR_CLEARANCE_M``, that part is replaced by the outline's boundary on the scalp's side (the way
+nearer the top of the head first, kept when the scalp found lies on that side of the stroke, else
+the other way), and the ear's faces never enter T_int or T_Gamma (a hairline below the ear leaves
+a hole there).  ``ears=False`` is the paper's literal scalp.
+
 Errors (:class:`ScalpError`): a stroke that is too short or misses the head, a contour that
 does not separate the surface into two regions (the propagation leaks over the whole head), an
 empty interior, or a scalp covering more than 90 % of the head.
@@ -43,6 +51,7 @@ from scipy.spatial import cKDTree
 
 from photohair.errors import ScalpError
 from photohair.polyline import resample_spacing
+from photohair.head.ears import ear_region, grow_convex, inside_convex
 from photohair.head.sideview import project_to_mesh
 
 __all__ = ["Scalp", "scalp_from_hairline", "MIN_HAIRLINE_LENGTH_M"]
@@ -51,6 +60,8 @@ __all__ = ["Scalp", "scalp_from_hairline", "MIN_HAIRLINE_LENGTH_M"]
 MIN_HAIRLINE_LENGTH_M = 0.03
 #: Largest fraction of the head's area a scalp may cover.
 MAX_SCALP_FRACTION = 0.9
+#: A hairline traced over the ear goes around its side-view outline this far out, metres.
+EAR_CLEARANCE_M = 0.003
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,6 +270,7 @@ def scalp_from_hairline(
     *,
     inside: str = "auto",
     sample_spacing_m: float = 0.003,
+    ears: bool = True,
 ) -> Scalp:
     """Build the scalp from a hairline stroke drawn on the side view (paper Section 3.2).
 
@@ -273,6 +285,8 @@ def scalp_from_hairline(
         How to choose the inside of the contour (see the module docstring).
     sample_spacing_m : float
         Arc-length spacing the stroke is resampled to before projection, metres.
+    ears : bool
+        Keep the ears out of the scalp (:mod:`photohair.head.ears`; see the module docstring).
 
     Returns
     -------
@@ -288,7 +302,127 @@ def scalp_from_hairline(
         raise ScalpError(f"inside must be 'auto' or 'gesture', got {inside!r}")
     mesh = head if isinstance(head, trimesh.Trimesh) else head.mesh
     drawn = _check_stroke(stroke_uv)
-    uv = resample_spacing(drawn, float(sample_spacing_m))
+    spacing = float(sample_spacing_m)
+    uv = resample_spacing(drawn, spacing)
+    ear = ear_region(head) if ears else None
+    outline = None if ear is None else ear.outline(-1)
+    if outline is None:
+        found = _scalp(mesh, uv, inside)
+    else:  # the hairline runs around the ear's root: on the scalp's side of the stroke
+        path = grow_convex(outline, EAR_CLEARANCE_M, spacing)
+        found = _scalp(mesh, uv, inside) if not inside_convex(path, uv).any() else None
+        if found is None:
+            # first the way over the side nearer the top of the head (where the scalp is,
+            # mostly); kept only where the scalp lies on its side (else the other way)
+            top = np.asarray(mesh.vertices)[int(np.argmax(np.asarray(mesh.vertices)[:, 1]))][[2, 1]]
+            routes = {left: _around_ear(uv, path, left, spacing) for left in (True, False)}
+            near = {left: -float(np.linalg.norm(arcs - top, axis=1).mean())
+                    for left, (_, arcs) in routes.items()}
+            error = None
+            for left in sorted(routes, key=near.get, reverse=True):
+                try:
+                    found = _scalp(mesh, routes[left][0], inside)
+                except ScalpError as exc:
+                    error = error or exc
+                    continue
+                if found.scalp_left == left:
+                    break
+            else:
+                if found is None:
+                    raise error
+    return found.scalp(drawn, None if ear is None else ear.face_mask, mesh.area_faces)
+
+
+@dataclass(frozen=True, eq=False)
+class _Found:
+    """The contour, T_Gamma and T_int of one hairline, before the ears are taken out."""
+
+    contour: np.ndarray
+    contour_f: np.ndarray
+    gamma: np.ndarray
+    interior: np.ndarray
+    choose_in: bool
+    scalp_left: bool
+
+    def scalp(self, drawn, ear_mask, face_area) -> Scalp:
+        gamma, interior = self.gamma, self.interior
+        if ear_mask is not None:  # no hair grows on the ears (a bob's hairline below them)
+            gamma, interior = gamma & ~ear_mask, interior & ~ear_mask
+        mask = interior | gamma
+        return Scalp(
+            contour_m=self.contour,
+            contour_face_ids=self.contour_f,
+            face_ids=np.flatnonzero(mask).astype(np.int64),
+            face_mask=mask,
+            boundary_face_ids=np.flatnonzero(gamma).astype(np.int64),
+            area_m2=float(face_area[mask].sum()),
+            interior_area_m2=float(face_area[interior].sum() + 0.5 * face_area[gamma].sum()),
+            stroke_uv=drawn.copy(),
+            gesture_inside=bool(self.choose_in),
+        )
+
+
+def _around_ear(uv: np.ndarray, path: np.ndarray, scalp_left: bool, spacing: float) -> np.ndarray:
+    """The side-view stroke ``uv`` with each run of points inside the convex CCW polygon ``path``
+    replaced by the polygon's boundary between where it enters and leaves, the way that keeps the
+    polygon off the scalp: clockwise when the scalp lies left of the stroke, else
+    counter-clockwise.  A run at an end of the stroke is cut at the boundary.
+
+    Returns the new stroke and the points of the boundary it follows (or the crossing points)."""
+    inside = inside_convex(path, uv)
+    n, k = len(uv), len(path)
+
+    def crossing(a, b):  # the boundary point on segment a (outside) -> b (inside)
+        lo, hi = 0.0, 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if inside_convex(path, a + mid * (b - a))[0]:
+                hi = mid
+            else:
+                lo = mid
+        return a + hi * (b - a)
+
+    def edge_of(p):  # index j of the polygon edge (path[j], path[j+1]) holding boundary point p
+        e = np.roll(path, -1, axis=0) - path
+        w = p - path
+        t = np.clip(np.einsum("ij,ij->i", w, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-30), 0.0, 1.0)
+        return int(np.argmin(np.linalg.norm(w - t[:, None] * e, axis=1)))
+
+    out, arcs, i = [], [], 0
+    while i < n:
+        if not inside[i]:
+            out.append(uv[i])
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and inside[j + 1]:
+            j += 1
+        if i == 0 and j == n - 1:  # all of it over the ear: nothing to go around
+            return uv, uv
+        if i == 0:
+            out.append(crossing(uv[j + 1], uv[j]))
+            arcs.append(out[-1][None])
+        elif j == n - 1:
+            out.append(crossing(uv[i - 1], uv[i]))
+            arcs.append(out[-1][None])
+        else:
+            a, b = crossing(uv[i - 1], uv[i]), crossing(uv[j + 1], uv[j])
+            ja, jb = edge_of(a), edge_of(b)
+            if scalp_left:  # clockwise: a, path[ja], path[ja - 1], ..., path[jb + 1], b
+                steps = (ja - jb) % k
+                corners = [path[(ja - m) % k] for m in range(steps)]
+            else:  # counter-clockwise: a, path[ja + 1], ..., path[jb], b
+                steps = (jb - ja) % k
+                corners = [path[(ja + 1 + m) % k] for m in range(steps)]
+            arc = resample_spacing(np.vstack([a, *corners, b]), spacing)
+            out.extend(arc)
+            arcs.append(arc)
+        i = j + 1
+    return np.asarray(out), np.vstack(arcs)
+
+
+def _scalp(mesh, uv: np.ndarray, inside: str) -> _Found:
+    """Steps 1-4 of the module docstring on the resampled stroke ``uv``."""
 
     # 1. projection along the view direction, trimming overshooting ends
     pts, fids, hit = project_to_mesh(mesh, uv, side=-1)
@@ -423,18 +557,12 @@ def scalp_from_hairline(
             f"the scalp would cover {area / mesh.area:.0%} of the head: the hairline does not enclose a "
             "sensible region"
         )
+    # which side of the stroke the scalp lies on in the side view (the ears are gone around on it)
+    m = len(left)
+    t_uv, b_uv = t[:m][:, [2, 1]], bk[:m][:, [2, 1]]
+    left_of = float(np.sum(t_uv[:, 0] * b_uv[:, 1] - t_uv[:, 1] * b_uv[:, 0])) > 0.0
     if not choose_in:  # orient so that n x t points into the scalp
         contour = contour[::-1]
         # segment i -> i+1 of the reversed contour lies in the face of original point m-2-i
         contour_f = np.roll(contour_f[::-1], -1)
-    return Scalp(
-        contour_m=contour,
-        contour_face_ids=contour_f,
-        face_ids=np.flatnonzero(mask).astype(np.int64),
-        face_mask=mask,
-        boundary_face_ids=np.flatnonzero(gamma).astype(np.int64),
-        area_m2=area,
-        interior_area_m2=float(face_area[interior].sum() + 0.5 * face_area[gamma].sum()),
-        stroke_uv=drawn.copy(),
-        gesture_inside=bool(choose_in),
-    )
+    return _Found(contour, contour_f, gamma, interior, bool(choose_in), left_of == bool(choose_in))
