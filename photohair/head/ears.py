@@ -29,6 +29,7 @@ symmetric), cached by mesh.  A head without ears (a sphere, a mannequin) has non
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import cv2
@@ -170,10 +171,9 @@ def ear_region(head) -> EarRegion:
     -------
     EarRegion
     """
-    from photohair.head.distance import mesh_hash
-
     mesh = head if isinstance(head, trimesh.Trimesh) else head.mesh
-    key = getattr(head, "mesh_hash", None) or mesh_hash(mesh)
+    key = hashlib.sha1(np.ascontiguousarray(mesh.vertices, np.float64).tobytes()
+                       + np.ascontiguousarray(mesh.faces, np.int64).tobytes()).hexdigest()
     if key in _CACHE:
         return _CACHE[key]
     centres = np.asarray(mesh.triangles_center, dtype=np.float64)

@@ -29,10 +29,10 @@ n x t points into the scalp.
 The ears (issue 12): no hair grows on the pinna nor on the skin it covers, and a real hairline runs
 around the ear's root; tracing it straight across the ear is normal.  Where the resampled stroke
 enters an ear's side-view outline (:func:`photohair.head.ears.ear_region`) grown by
-``EAR_CLEARANCE_M``, that part is replaced by the outline's boundary on the scalp's side (the way
-nearer the top of the head first, kept when the scalp found lies on that side of the stroke, else
-the other way), and the ear's faces never enter T_int or T_Gamma (a hairline below the ear leaves
-a hole there).  ``ears=False`` is the paper's literal scalp.
+``EAR_CLEARANCE_M``, that part is replaced by the outline's boundary the shorter way round (over
+the ear's top where the line crosses its upper part; under its lobe where it clips that, as a
+bob's line traced where the hair ends does), and the ear's faces never enter T_int or T_Gamma (a
+line below the ear leaves a hole there: ``Scalp.ear_face_ids``, which the hair around covers).  ``ears=False`` is the paper's literal scalp.
 
 Errors (:class:`ScalpError`): a stroke that is too short or misses the head, a contour that
 does not separate the surface into two regions (the propagation leaks over the whole head), an
@@ -41,7 +41,7 @@ empty interior, or a scalp covering more than 90 % of the head.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import trimesh
@@ -91,6 +91,9 @@ class Scalp:
         The hairline stroke as drawn (side view, metres).
     gesture_inside : bool
         Whether the chosen inside is the side the gesture's orientation points to.
+    ear_face_ids : (e,) int64 ndarray
+        Ear faces inside the contour, taken out of the scalp (a hairline traced below the ear:
+        no hair grows on them, the hair around hangs over them), sorted.
     """
 
     contour_m: np.ndarray
@@ -102,6 +105,7 @@ class Scalp:
     interior_area_m2: float
     stroke_uv: np.ndarray
     gesture_inside: bool
+    ear_face_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def n_faces(self) -> int:
@@ -308,28 +312,9 @@ def scalp_from_hairline(
     outline = None if ear is None else ear.outline(-1)
     if outline is None:
         found = _scalp(mesh, uv, inside)
-    else:  # the hairline runs around the ear's root: on the scalp's side of the stroke
+    else:  # the hairline runs around the ear's root, the shorter way
         path = grow_convex(outline, EAR_CLEARANCE_M, spacing)
-        found = _scalp(mesh, uv, inside) if not inside_convex(path, uv).any() else None
-        if found is None:
-            # first the way over the side nearer the top of the head (where the scalp is,
-            # mostly); kept only where the scalp lies on its side (else the other way)
-            top = np.asarray(mesh.vertices)[int(np.argmax(np.asarray(mesh.vertices)[:, 1]))][[2, 1]]
-            routes = {left: _around_ear(uv, path, left, spacing) for left in (True, False)}
-            near = {left: -float(np.linalg.norm(arcs - top, axis=1).mean())
-                    for left, (_, arcs) in routes.items()}
-            error = None
-            for left in sorted(routes, key=near.get, reverse=True):
-                try:
-                    found = _scalp(mesh, routes[left][0], inside)
-                except ScalpError as exc:
-                    error = error or exc
-                    continue
-                if found.scalp_left == left:
-                    break
-            else:
-                if found is None:
-                    raise error
+        found = _scalp(mesh, _around_ear(uv, path, spacing), inside)
     return found.scalp(drawn, None if ear is None else ear.face_mask, mesh.area_faces)
 
 
@@ -342,11 +327,12 @@ class _Found:
     gamma: np.ndarray
     interior: np.ndarray
     choose_in: bool
-    scalp_left: bool
 
     def scalp(self, drawn, ear_mask, face_area) -> Scalp:
         gamma, interior = self.gamma, self.interior
+        enclosed = np.zeros(0, dtype=np.int64)
         if ear_mask is not None:  # no hair grows on the ears (a bob's hairline below them)
+            enclosed = np.flatnonzero(interior & ear_mask).astype(np.int64)
             gamma, interior = gamma & ~ear_mask, interior & ~ear_mask
         mask = interior | gamma
         return Scalp(
@@ -359,16 +345,15 @@ class _Found:
             interior_area_m2=float(face_area[interior].sum() + 0.5 * face_area[gamma].sum()),
             stroke_uv=drawn.copy(),
             gesture_inside=bool(self.choose_in),
+            ear_face_ids=enclosed,
         )
 
 
-def _around_ear(uv: np.ndarray, path: np.ndarray, scalp_left: bool, spacing: float) -> np.ndarray:
+def _around_ear(uv: np.ndarray, path: np.ndarray, spacing: float) -> np.ndarray:
     """The side-view stroke ``uv`` with each run of points inside the convex CCW polygon ``path``
-    replaced by the polygon's boundary between where it enters and leaves, the way that keeps the
-    polygon off the scalp: clockwise when the scalp lies left of the stroke, else
-    counter-clockwise.  A run at an end of the stroke is cut at the boundary.
-
-    Returns the new stroke and the points of the boundary it follows (or the crossing points)."""
+    replaced by the polygon's boundary between where it enters and leaves, the shorter way round
+    (over the ear's top where the stroke crosses its upper part, under its lobe where it clips
+    that).  A run at an end of the stroke is cut at the boundary."""
     inside = inside_convex(path, uv)
     n, k = len(uv), len(path)
 
@@ -388,7 +373,7 @@ def _around_ear(uv: np.ndarray, path: np.ndarray, scalp_left: bool, spacing: flo
         t = np.clip(np.einsum("ij,ij->i", w, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-30), 0.0, 1.0)
         return int(np.argmin(np.linalg.norm(w - t[:, None] * e, axis=1)))
 
-    out, arcs, i = [], [], 0
+    out, i = [], 0
     while i < n:
         if not inside[i]:
             out.append(uv[i])
@@ -398,27 +383,22 @@ def _around_ear(uv: np.ndarray, path: np.ndarray, scalp_left: bool, spacing: flo
         while j + 1 < n and inside[j + 1]:
             j += 1
         if i == 0 and j == n - 1:  # all of it over the ear: nothing to go around
-            return uv, uv
+            return uv
         if i == 0:
             out.append(crossing(uv[j + 1], uv[j]))
-            arcs.append(out[-1][None])
         elif j == n - 1:
             out.append(crossing(uv[i - 1], uv[i]))
-            arcs.append(out[-1][None])
         else:
             a, b = crossing(uv[i - 1], uv[i]), crossing(uv[j + 1], uv[j])
             ja, jb = edge_of(a), edge_of(b)
-            if scalp_left:  # clockwise: a, path[ja], path[ja - 1], ..., path[jb + 1], b
-                steps = (ja - jb) % k
-                corners = [path[(ja - m) % k] for m in range(steps)]
-            else:  # counter-clockwise: a, path[ja + 1], ..., path[jb], b
-                steps = (jb - ja) % k
-                corners = [path[(ja + 1 + m) % k] for m in range(steps)]
-            arc = resample_spacing(np.vstack([a, *corners, b]), spacing)
-            out.extend(arc)
-            arcs.append(arc)
+            # clockwise: a, path[ja], path[ja - 1], ..., path[jb + 1], b;
+            # counter-clockwise: a, path[ja + 1], ..., path[jb], b
+            cw = np.vstack([a, *[path[(ja - m) % k] for m in range((ja - jb) % k)], b])
+            ccw = np.vstack([a, *[path[(ja + 1 + m) % k] for m in range((jb - ja) % k)], b])
+            arc = min(cw, ccw, key=lambda c: float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()))
+            out.extend(resample_spacing(arc, spacing))
         i = j + 1
-    return np.asarray(out), np.vstack(arcs)
+    return np.asarray(out)
 
 
 def _scalp(mesh, uv: np.ndarray, inside: str) -> _Found:
@@ -557,12 +537,8 @@ def _scalp(mesh, uv: np.ndarray, inside: str) -> _Found:
             f"the scalp would cover {area / mesh.area:.0%} of the head: the hairline does not enclose a "
             "sensible region"
         )
-    # which side of the stroke the scalp lies on in the side view (the ears are gone around on it)
-    m = len(left)
-    t_uv, b_uv = t[:m][:, [2, 1]], bk[:m][:, [2, 1]]
-    left_of = float(np.sum(t_uv[:, 0] * b_uv[:, 1] - t_uv[:, 1] * b_uv[:, 0])) > 0.0
     if not choose_in:  # orient so that n x t points into the scalp
         contour = contour[::-1]
         # segment i -> i+1 of the reversed contour lies in the face of original point m-2-i
         contour_f = np.roll(contour_f[::-1], -1)
-    return _Found(contour, contour_f, gamma, interior, bool(choose_in), left_of == bool(choose_in))
+    return _Found(contour, contour_f, gamma, interior, bool(choose_in))

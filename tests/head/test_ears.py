@@ -114,6 +114,17 @@ def test_no_scalp_on_the_ear_whatever_the_hairline(head, reference_ear, stroke):
     assert not _inside(EAR_BY_EYE_UV, c[c[:, 0] < 0][:, [2, 1]]).any()
     roots = spread_roots(head, scalp, 150, seed=1, iterations=10)
     assert not reference_ear[roots.face_ids].any()
+    # traced below the ear (where a bob's hair ends) the line runs under it, which the hair
+    # around covers (the comparison render's cap); traced across its top, around its top
+    enclosed = np.zeros(len(head.mesh.faces), bool)
+    enclosed[scalp.ear_face_ids] = True
+    if stroke is BELOW:
+        assert enclosed[reference_ear].all()
+        from photohair.validate.compare import scalp_cap_mesh
+        assert len(scalp_cap_mesh(head.mesh, scalp).faces) > int(np.sum(scalp.face_mask)) - len(
+            scalp.boundary_face_ids)
+    elif stroke is not ACROSS_MIDDLE:
+        assert not enclosed.any()
 
 
 def test_the_scalp_around_the_ear_keeps_the_drawn_line_elsewhere(head):
