@@ -29,10 +29,11 @@ n x t points into the scalp.
 The ears (issue 12): no hair grows on the pinna nor on the skin it covers, and a real hairline runs
 around the ear's root; tracing it straight across the ear is normal.  Where the resampled stroke
 enters an ear's side-view outline (:func:`photohair.head.ears.ear_region`) grown by
-``EAR_CLEARANCE_M``, that part is replaced by the outline's boundary the shorter way round (over
-the ear's top where the line crosses its upper part; under its lobe where it clips that, as a
-bob's line traced where the hair ends does), and the ear's faces never enter T_int or T_Gamma (a
-line below the ear leaves a hole there: ``Scalp.ear_face_ids``, which the hair around covers).  ``ears=False`` is the paper's literal scalp.
+``EAR_CLEARANCE_M``, that part is replaced by the outline's boundary the shorter way round, and
+where that leaves the ear outside the contour (a line across the ear's upper part goes over its
+top) the ear's faces never enter T_int or T_Gamma.  A line under the ear (a bob's, traced where
+the hair ends) keeps the paper's scalp as drawn, the ear in it: taking the ear out there left it
+bare under the bob's hair (the hair around does not yet cover it); not done.  ``ears=False`` is the paper's literal scalp.
 
 Errors (:class:`ScalpError`): a stroke that is too short or misses the head, a contour that
 does not separate the surface into two regions (the propagation leaks over the whole head), an
@@ -41,7 +42,7 @@ empty interior, or a scalp covering more than 90 % of the head.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import trimesh
@@ -91,9 +92,6 @@ class Scalp:
         The hairline stroke as drawn (side view, metres).
     gesture_inside : bool
         Whether the chosen inside is the side the gesture's orientation points to.
-    ear_face_ids : (e,) int64 ndarray
-        Ear faces inside the contour, taken out of the scalp (a hairline traced below the ear:
-        no hair grows on them, the hair around hangs over them), sorted.
     """
 
     contour_m: np.ndarray
@@ -105,7 +103,6 @@ class Scalp:
     interior_area_m2: float
     stroke_uv: np.ndarray
     gesture_inside: bool
-    ear_face_ids: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
 
     @property
     def n_faces(self) -> int:
@@ -315,6 +312,10 @@ def scalp_from_hairline(
     else:  # the hairline runs around the ear's root, the shorter way
         path = grow_convex(outline, EAR_CLEARANCE_M, spacing)
         found = _scalp(mesh, _around_ear(uv, path, spacing), inside)
+        if (found.interior & ear.face_mask).any():
+            # a line under the ear (a bob's, traced where the hair ends): the paper's scalp as
+            # drawn, the ear in it (not done: keeping the ear out left it bare under the hair)
+            found, ear = _scalp(mesh, uv, inside), None
     return found.scalp(drawn, None if ear is None else ear.face_mask, mesh.area_faces)
 
 
@@ -330,9 +331,7 @@ class _Found:
 
     def scalp(self, drawn, ear_mask, face_area) -> Scalp:
         gamma, interior = self.gamma, self.interior
-        enclosed = np.zeros(0, dtype=np.int64)
-        if ear_mask is not None:  # no hair grows on the ears (a bob's hairline below them)
-            enclosed = np.flatnonzero(interior & ear_mask).astype(np.int64)
+        if ear_mask is not None:  # no hair grows on the ears
             gamma, interior = gamma & ~ear_mask, interior & ~ear_mask
         mask = interior | gamma
         return Scalp(
@@ -345,7 +344,6 @@ class _Found:
             interior_area_m2=float(face_area[interior].sum() + 0.5 * face_area[gamma].sum()),
             stroke_uv=drawn.copy(),
             gesture_inside=bool(self.choose_in),
-            ear_face_ids=enclosed,
         )
 
 

@@ -227,8 +227,7 @@ def scalp_cap_mesh(head_mesh, scalp, offset_m: float = CAP_OFFSET_M):
     leave gaps where they diverge (the crown's whorl, the parting).  A comparison render draws
     this cap in the hair's colour under them (as real-time hair paints the scalp).  It holds
     ``T_int``, the triangles inside the hairline (not those it crosses), so it never reaches
-    past the hairline; an ear the hairline encloses (``Scalp.ear_face_ids``: traced below it,
-    where the hair covers it) is in it.
+    past the hairline.
 
     Returns
     -------
@@ -240,8 +239,6 @@ def scalp_cap_mesh(head_mesh, scalp, offset_m: float = CAP_OFFSET_M):
     faces = np.asarray(head_mesh.faces)
     inner = np.asarray(scalp.face_mask, bool).copy()
     inner[np.asarray(scalp.boundary_face_ids, np.int64)] = False
-    # an ear inside the hairline grows no hair, but the hair around it covers it
-    inner[np.asarray(getattr(scalp, "ear_face_ids", ()), np.int64)] = True
     if not inner.any():
         return None
     v = np.asarray(head_mesh.vertices, np.float64) + offset_m * np.asarray(head_mesh.vertex_normals, np.float64)
