@@ -26,6 +26,15 @@ same scalp.  ``inside="gesture"`` applies the paper's rule literally (the side b
 counter-clockwise seen from outside the head).  The returned contour is always oriented so that
 n x t points into the scalp.
 
+The ears (issue 12): no hair grows on the pinna nor on the skin it covers, and a real hairline runs
+around the ear's root; tracing it straight across the ear is normal.  Where the resampled stroke
+enters an ear's side-view outline (:func:`photohair.head.ears.ear_region`) grown by
+``EAR_CLEARANCE_M``, that part is replaced by the outline's boundary the shorter way round, and
+where that leaves the ear outside the contour (a line across the ear's upper part goes over its
+top) the ear's faces never enter T_int or T_Gamma.  A line under the ear (a bob's, traced where
+the hair ends) keeps the paper's scalp as drawn, the ear in it: taking the ear out there left it
+bare under the bob's hair (the hair around does not yet cover it); not done.  ``ears=False`` is the paper's literal scalp.
+
 Errors (:class:`ScalpError`): a stroke that is too short or misses the head, a contour that
 does not separate the surface into two regions (the propagation leaks over the whole head), an
 empty interior, or a scalp covering more than 90 % of the head.
@@ -43,6 +52,7 @@ from scipy.spatial import cKDTree
 
 from photohair.errors import ScalpError
 from photohair.polyline import resample_spacing
+from photohair.head.ears import ear_region, grow_convex, inside_convex
 from photohair.head.sideview import project_to_mesh
 
 __all__ = ["Scalp", "scalp_from_hairline", "MIN_HAIRLINE_LENGTH_M"]
@@ -51,6 +61,8 @@ __all__ = ["Scalp", "scalp_from_hairline", "MIN_HAIRLINE_LENGTH_M"]
 MIN_HAIRLINE_LENGTH_M = 0.03
 #: Largest fraction of the head's area a scalp may cover.
 MAX_SCALP_FRACTION = 0.9
+#: A hairline traced over the ear goes around its side-view outline this far out, metres.
+EAR_CLEARANCE_M = 0.003
 
 
 @dataclass(frozen=True, eq=False)
@@ -259,6 +271,7 @@ def scalp_from_hairline(
     *,
     inside: str = "auto",
     sample_spacing_m: float = 0.003,
+    ears: bool = True,
 ) -> Scalp:
     """Build the scalp from a hairline stroke drawn on the side view (paper Section 3.2).
 
@@ -273,6 +286,8 @@ def scalp_from_hairline(
         How to choose the inside of the contour (see the module docstring).
     sample_spacing_m : float
         Arc-length spacing the stroke is resampled to before projection, metres.
+    ears : bool
+        Keep the ears out of the scalp (:mod:`photohair.head.ears`; see the module docstring).
 
     Returns
     -------
@@ -288,7 +303,104 @@ def scalp_from_hairline(
         raise ScalpError(f"inside must be 'auto' or 'gesture', got {inside!r}")
     mesh = head if isinstance(head, trimesh.Trimesh) else head.mesh
     drawn = _check_stroke(stroke_uv)
-    uv = resample_spacing(drawn, float(sample_spacing_m))
+    spacing = float(sample_spacing_m)
+    uv = resample_spacing(drawn, spacing)
+    ear = ear_region(head) if ears else None
+    outline = None if ear is None else ear.outline(-1)
+    if outline is None:
+        found = _scalp(mesh, uv, inside)
+    else:  # the hairline runs around the ear's root, the shorter way
+        path = grow_convex(outline, EAR_CLEARANCE_M, spacing)
+        found = _scalp(mesh, _around_ear(uv, path, spacing), inside)
+        if (found.interior & ear.face_mask).any():
+            # a line under the ear (a bob's, traced where the hair ends): the paper's scalp as
+            # drawn, the ear in it (not done: keeping the ear out left it bare under the hair)
+            found, ear = _scalp(mesh, uv, inside), None
+    return found.scalp(drawn, None if ear is None else ear.face_mask, mesh.area_faces)
+
+
+@dataclass(frozen=True, eq=False)
+class _Found:
+    """The contour, T_Gamma and T_int of one hairline, before the ears are taken out."""
+
+    contour: np.ndarray
+    contour_f: np.ndarray
+    gamma: np.ndarray
+    interior: np.ndarray
+    choose_in: bool
+
+    def scalp(self, drawn, ear_mask, face_area) -> Scalp:
+        gamma, interior = self.gamma, self.interior
+        if ear_mask is not None:  # no hair grows on the ears
+            gamma, interior = gamma & ~ear_mask, interior & ~ear_mask
+        mask = interior | gamma
+        return Scalp(
+            contour_m=self.contour,
+            contour_face_ids=self.contour_f,
+            face_ids=np.flatnonzero(mask).astype(np.int64),
+            face_mask=mask,
+            boundary_face_ids=np.flatnonzero(gamma).astype(np.int64),
+            area_m2=float(face_area[mask].sum()),
+            interior_area_m2=float(face_area[interior].sum() + 0.5 * face_area[gamma].sum()),
+            stroke_uv=drawn.copy(),
+            gesture_inside=bool(self.choose_in),
+        )
+
+
+def _around_ear(uv: np.ndarray, path: np.ndarray, spacing: float) -> np.ndarray:
+    """The side-view stroke ``uv`` with each run of points inside the convex CCW polygon ``path``
+    replaced by the polygon's boundary between where it enters and leaves, the shorter way round
+    (over the ear's top where the stroke crosses its upper part, under its lobe where it clips
+    that).  A run at an end of the stroke is cut at the boundary."""
+    inside = inside_convex(path, uv)
+    n, k = len(uv), len(path)
+
+    def crossing(a, b):  # the boundary point on segment a (outside) -> b (inside)
+        lo, hi = 0.0, 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if inside_convex(path, a + mid * (b - a))[0]:
+                hi = mid
+            else:
+                lo = mid
+        return a + hi * (b - a)
+
+    def edge_of(p):  # index j of the polygon edge (path[j], path[j+1]) holding boundary point p
+        e = np.roll(path, -1, axis=0) - path
+        w = p - path
+        t = np.clip(np.einsum("ij,ij->i", w, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-30), 0.0, 1.0)
+        return int(np.argmin(np.linalg.norm(w - t[:, None] * e, axis=1)))
+
+    out, i = [], 0
+    while i < n:
+        if not inside[i]:
+            out.append(uv[i])
+            i += 1
+            continue
+        j = i
+        while j + 1 < n and inside[j + 1]:
+            j += 1
+        if i == 0 and j == n - 1:  # all of it over the ear: nothing to go around
+            return uv
+        if i == 0:
+            out.append(crossing(uv[j + 1], uv[j]))
+        elif j == n - 1:
+            out.append(crossing(uv[i - 1], uv[i]))
+        else:
+            a, b = crossing(uv[i - 1], uv[i]), crossing(uv[j + 1], uv[j])
+            ja, jb = edge_of(a), edge_of(b)
+            # clockwise: a, path[ja], path[ja - 1], ..., path[jb + 1], b;
+            # counter-clockwise: a, path[ja + 1], ..., path[jb], b
+            cw = np.vstack([a, *[path[(ja - m) % k] for m in range((ja - jb) % k)], b])
+            ccw = np.vstack([a, *[path[(ja + 1 + m) % k] for m in range((jb - ja) % k)], b])
+            arc = min(cw, ccw, key=lambda c: float(np.linalg.norm(np.diff(c, axis=0), axis=1).sum()))
+            out.extend(resample_spacing(arc, spacing))
+        i = j + 1
+    return np.asarray(out)
+
+
+def _scalp(mesh, uv: np.ndarray, inside: str) -> _Found:
+    """Steps 1-4 of the module docstring on the resampled stroke ``uv``."""
 
     # 1. projection along the view direction, trimming overshooting ends
     pts, fids, hit = project_to_mesh(mesh, uv, side=-1)
@@ -427,14 +539,4 @@ def scalp_from_hairline(
         contour = contour[::-1]
         # segment i -> i+1 of the reversed contour lies in the face of original point m-2-i
         contour_f = np.roll(contour_f[::-1], -1)
-    return Scalp(
-        contour_m=contour,
-        contour_face_ids=contour_f,
-        face_ids=np.flatnonzero(mask).astype(np.int64),
-        face_mask=mask,
-        boundary_face_ids=np.flatnonzero(gamma).astype(np.int64),
-        area_m2=area,
-        interior_area_m2=float(face_area[interior].sum() + 0.5 * face_area[gamma].sum()),
-        stroke_uv=drawn.copy(),
-        gesture_inside=bool(choose_in),
-    )
+    return _Found(contour, contour_f, gamma, interior, bool(choose_in))
